@@ -1,0 +1,1 @@
+"""Control laws, command filters, event triggers, baselines, and each paper's scheme (observer + controller)."""

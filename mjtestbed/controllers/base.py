@@ -1,0 +1,24 @@
+"""The Scheme interface: one paper's observer-controller pair (DESIGN.md, Interfaces)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+
+@runtime_checkable
+class Scheme(Protocol):
+    """reset(t0, y0) before the first step; step(t, y, ref) -> plant input, once per control tick.
+
+    ``ref`` is the scenario's reference sample at t (a flat array; its layout is the scenario's).
+    ``signals()`` returns a mapping of name -> array (estimates, NN outputs, errors, event flags) recorded each tick;
+    the arrays keep their shapes from tick to tick.
+    """
+
+    def reset(self, t0: float, y0: np.ndarray) -> None: ...
+
+    def step(self, t: float, y: np.ndarray, ref: np.ndarray) -> np.ndarray: ...
+
+    def signals(self) -> Mapping[str, np.ndarray]: ...

@@ -1,0 +1,41 @@
+"""Relative-threshold event trigger (Xing et al. 2017; quadrotor paper eqs. (7), (38)-(39))."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mjtestbed.errors import ConfigError
+
+
+class RelativeThresholdTrigger:
+    """Holds the transmitted input U per channel; transmits the new value when |U_bar - U| >= rho |U| + gamma2.
+
+    Checked once per control tick, so at most one event per channel per tick. The first check after reset always
+    transmits (t_0 = 0). Arrays of shape (channels,).
+    """
+
+    def __init__(self, rho: np.ndarray, gamma2: np.ndarray):
+        rho, gamma2 = np.asarray(rho, dtype=float), np.asarray(gamma2, dtype=float)
+        if np.any(rho <= 0) or np.any(rho >= 1):
+            raise ConfigError(f"trigger rho: must lie in (0, 1), got {rho.tolist()}")
+        if np.any(gamma2 <= 0):
+            raise ConfigError(f"trigger gamma2: must be positive, got {gamma2.tolist()}")
+        self.rho, self.gamma2 = rho, gamma2
+        self.held = np.zeros_like(rho)
+        self.fired = np.zeros(rho.shape, dtype=bool)
+        self._first = True
+
+    def reset(self) -> None:
+        self.held[:] = 0.0
+        self.fired[:] = False
+        self._first = True
+
+    def update(self, u_bar: np.ndarray) -> np.ndarray:
+        """Apply eq. (39) to the continuous control u_bar; returns the held input (the same array each call)."""
+        if self._first:
+            self.fired[:] = True
+            self._first = False
+        else:
+            np.greater_equal(np.abs(u_bar - self.held), self.rho * np.abs(self.held) + self.gamma2, out=self.fired)
+        np.copyto(self.held, u_bar, where=self.fired)
+        return self.held

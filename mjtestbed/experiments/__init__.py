@@ -1,0 +1,1 @@
+"""Scenarios (paper setups as data), the closed-loop runner, metrics, results I/O."""

@@ -1,0 +1,117 @@
+"""Scenario and vehicle registry.
+
+A vehicle module registers a `Vehicle` (how to build the plant, scheme, reference, disturbance and the analysis of a
+run) and any number of scenario factories. `mjtestbed list` shows every registered scenario.
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mjtestbed.controllers.base import Scheme
+from mjtestbed.errors import ConfigError
+from mjtestbed.experiments.scenario import Scenario
+from mjtestbed.models.base import Plant
+
+
+
+@dataclass
+class Analysis:
+    """How to read a finished run: functions of the timeseries dict (see runner.Recorder.arrays()).
+
+    tracking(ts) -> {signal: (actual (n,), reference (n,))}
+    estimation(ts) -> {signal: (estimate (n,), truth (n,))}
+    events(ts) -> {channel: bool (n,)}   (True at the ticks where the channel's input was transmitted)
+    path3d(ts) -> (actual (n, 3), reference (n, 3)) or None
+    extra(ts, scenario) -> dict of vehicle-specific metrics (JSON-ready)
+    plots(ts, scenario, out_dir) -> list of PNG paths written (vehicle-specific figures beyond the generic ones)
+    """
+
+    tracking: Callable[[dict], dict]
+    estimation: Callable[[dict], dict]
+    events: Callable[[dict], dict]
+    path3d: Callable[[dict], tuple | None] = lambda ts: None
+    extra: Callable[[dict, Scenario], dict] = lambda ts, scn: {}
+    plots: Callable[[dict, Scenario, object], list] = lambda ts, scn, out_dir: []
+
+
+@dataclass
+class Case:
+    """Everything the runner needs for one scenario.
+
+    reference(t) -> flat array (scenario layout; names in reference_names), recorded as "r".
+    disturbance(t) -> array applied by the plant over the tick (names in disturbance_names), or None.
+    noise_std: (ny,) standard deviation of additive Gaussian output noise, or None.
+    """
+
+    plant: Plant
+    scheme: Scheme
+    x0: np.ndarray
+    reference: Callable[[float], np.ndarray]
+    reference_names: tuple[str, ...]
+    disturbance: Callable[[float], np.ndarray] | None
+    disturbance_names: tuple[str, ...]
+    noise_std: np.ndarray | None
+    analysis: Analysis
+
+
+@dataclass
+class Vehicle:
+    name: str
+    build: Callable[[Scenario], Case]
+
+
+_VEHICLES: dict[str, Vehicle] = {}
+_SCENARIOS: dict[str, Callable[[], Scenario]] = {}
+_loaded = False
+
+
+def register_vehicle(vehicle: Vehicle) -> Vehicle:
+    _VEHICLES[vehicle.name] = vehicle
+    return vehicle
+
+
+def register_scenario(name: str) -> Callable:
+    """Decorator: register a zero-argument factory returning the named Scenario."""
+
+    def deco(factory: Callable[[], Scenario]) -> Callable[[], Scenario]:
+        _SCENARIOS[name] = factory
+        return factory
+
+    return deco
+
+
+def _load() -> None:
+    """Import every module of mjtestbed.experiments.scenarios (each registers its vehicle and scenarios)."""
+    global _loaded
+    if not _loaded:
+        from mjtestbed.experiments import scenarios
+
+        for info in pkgutil.iter_modules(scenarios.__path__):
+            importlib.import_module(f"{scenarios.__name__}.{info.name}")
+        _loaded = True
+
+
+def scenario_names() -> list[str]:
+    _load()
+    return sorted(_SCENARIOS)
+
+
+def get_scenario(name: str) -> Scenario:
+    """The registered scenario, or ConfigError listing the known names."""
+    _load()
+    if name not in _SCENARIOS:
+        raise ConfigError(f"scenario: unknown scenario {name!r}; known: {', '.join(sorted(_SCENARIOS))}")
+    return _SCENARIOS[name]()
+
+
+def build_case(scenario: Scenario) -> Case:
+    _load()
+    if scenario.vehicle not in _VEHICLES:
+        raise ConfigError(f"vehicle: unknown vehicle {scenario.vehicle!r}; known: {', '.join(sorted(_VEHICLES))}")
+    return _VEHICLES[scenario.vehicle].build(scenario)

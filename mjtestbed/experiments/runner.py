@@ -1,0 +1,152 @@
+"""The closed-loop runner (DESIGN.md, The loop).
+
+Per control tick k (t = k dt): y = sensor(plant.output()); u = scheme.step(t, y, r(t)); record; plant.step(u, dt, d(t))
+with u and d held over the tick (zero-order hold). The divergence guard stops at the first non-finite or
+out-of-envelope state or input and keeps what was recorded.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from mjtestbed.experiments.registry import Case, build_case
+from mjtestbed.experiments.scenario import Scenario, rng
+
+
+class Recorder:
+    """Preallocated per-tick arrays; `arrays()` gives them trimmed to the recorded length."""
+
+    def __init__(self, n: int, case: Case, signals: dict):
+        spec = case.plant.spec
+        self.n = n
+        self.k = 0
+        self.t = np.zeros(n)
+        self.x = np.zeros((n, spec.nx))
+        self.y = np.zeros((n, spec.ny))
+        self.u = np.zeros((n, spec.nu))
+        self.r = np.zeros((n, len(case.reference_names)))
+        self.d = np.zeros((n, len(case.disturbance_names)))
+        self.sig = {name: np.zeros((n,) + np.shape(v)) for name, v in signals.items()}
+        self._sig_items = list(self.sig.items())
+
+    def record(self, k, t, x, y, u, r, d, signals) -> None:
+        self.t[k] = t
+        self.x[k] = x
+        self.y[k] = y
+        self.u[k] = u
+        self.r[k] = r
+        if d is not None:
+            self.d[k] = d
+        for name, buf in self._sig_items:
+            buf[k] = signals[name]
+        self.k = k + 1
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """{'t', 'x', 'y', 'u', 'r', 'd', 'sig/<name>'...}, each trimmed to the recorded ticks."""
+        k = self.k
+        out = {"t": self.t[:k], "x": self.x[:k], "y": self.y[:k], "u": self.u[:k], "r": self.r[:k], "d": self.d[:k]}
+        out.update({f"sig/{name}": buf[:k] for name, buf in self.sig.items()})
+        return out
+
+
+@dataclass
+class RunResult:
+    scenario: Scenario
+    case: Case
+    timeseries: dict[str, np.ndarray]
+    status: str            # "ok" or "diverged"
+    reason: str            # "" or "diverged at t=... s: <signal>=<value>"
+    wall_time_s: float
+    simulated_s: float
+
+
+def _divergence(x, u, envelope, spec) -> str:
+    """'' if x and u are finite and x lies inside the envelope, else the offending signal."""
+    if not np.all(np.isfinite(u)):
+        i = int(np.argmin(np.isfinite(u)))
+        return f"input {spec.input_names[i]}={u[i]}"
+    if np.all(np.isfinite(x)) and np.all(np.abs(x) <= envelope):
+        return ""
+    bad = ~np.isfinite(x) | (np.abs(x) > envelope)
+    i = int(np.argmax(bad))
+    return f"state {spec.state_names[i]}={x[i]:.6g} (envelope +/-{envelope[i]:.6g})"
+
+
+def simulate(
+    scenario: Scenario,
+    *,
+    case: Case | None = None,
+    progress: bool = False,
+    frame_callback: Callable[[float, object], None] | None = None,
+    frame_dt: float | None = None,
+) -> RunResult:
+    """Run the scenario in closed loop and return the recorded timeseries.
+
+    frame_callback(t, plant) is called at t = 0, frame_dt, 2 frame_dt, ... (video frames, independent of dt).
+    """
+    case = case or build_case(scenario)
+    plant, scheme = case.plant, case.scheme
+    spec = plant.spec
+    dt, n = scenario.dt, scenario.n_ticks
+    envelope = np.asarray(spec.envelope, dtype=float)
+    noise = None if case.noise_std is None else np.asarray(case.noise_std, dtype=float)
+    sensor_rng = rng(scenario.seed, "sensor")
+    noise_buf = np.zeros(spec.ny)
+
+    def measure() -> np.ndarray:
+        y = plant.output()
+        if noise is not None:
+            sensor_rng.standard_normal(out=noise_buf)
+            y = y + noise * noise_buf
+        return y
+
+    plant.reset(case.x0)
+    x = plant.state()
+    y = measure()
+    scheme.reset(0.0, y)
+    rec = None
+    next_frame = 0.0
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n, desc=scenario.name, unit="tick", mininterval=0.5, leave=False)
+    status, reason = "ok", ""
+    wall0 = time.perf_counter()
+    try:
+        for k in range(n):
+            t = k * dt
+            r = case.reference(t)
+            u = scheme.step(t, y, r)
+            d = case.disturbance(t) if case.disturbance is not None else None
+            if rec is None:
+                rec = Recorder(n, case, scheme.signals())
+            rec.record(k, t, x, y, u, r, d, scheme.signals())
+            if frame_callback is not None and t >= next_frame - 1e-12:
+                frame_callback(t, plant)
+                next_frame += frame_dt
+            why = _divergence(x, u, envelope, spec)
+            if why:
+                status, reason = "diverged", f"diverged at t={t:.4f} s: {why}"
+                break
+            plant.step(u, dt, d)
+            x = plant.state()
+            if not np.all(np.isfinite(x)) or not np.all(np.abs(x) <= envelope):
+                status = "diverged"
+                reason = f"diverged at t={t + dt:.4f} s: {_divergence(x, u, envelope, spec)}"
+                break
+            y = measure()
+            if bar is not None and k % 1000 == 0:
+                bar.n = k
+                bar.refresh()
+    finally:
+        if bar is not None:
+            bar.close()
+    wall = time.perf_counter() - wall0
+    ts = rec.arrays() if rec is not None else {}
+    simulated = rec.k * dt if rec is not None else 0.0
+    return RunResult(scenario, case, ts, status, reason, wall, simulated)

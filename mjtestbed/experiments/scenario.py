@@ -1,0 +1,194 @@
+"""The Scenario data model: frozen dataclasses, validated on construction, overridable with `path=value`.
+
+A Scenario is plain data. Vehicle-specific parts (plant parameters, scheme gains, setup: reference, disturbance,
+initial state, noise) are frozen dataclasses of their own that validate themselves in ``__post_init__``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import types
+import typing
+from dataclasses import dataclass, field
+from typing import Any
+
+from mjtestbed.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One closed-loop experiment.
+
+    name: registry name. vehicle: which plant family builds it. plants/schemes: the allowed choices.
+    duration, dt, transient: seconds (run length, control period, start of the "after transient" window).
+    seed: one integer from which every random stream derives. paper: the paper's reported figures (for display).
+    """
+
+    name: str
+    vehicle: str
+    description: str
+    source: str
+    plants: tuple[str, ...]
+    schemes: tuple[str, ...]
+    plant: str
+    scheme: str
+    duration: float
+    dt: float
+    transient: float
+    seed: int
+    plant_params: Any
+    scheme_params: Any
+    setup: Any
+    paper: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.plant not in self.plants:
+            raise ConfigError(f"plant: {self.plant!r} is not available for {self.name}; allowed: {', '.join(self.plants)}")
+        if self.scheme not in self.schemes:
+            raise ConfigError(
+                f"scheme: {self.scheme!r} is not available for {self.name}; allowed: {', '.join(self.schemes)}")
+        for name in ("duration", "dt"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ConfigError(f"{name}: must be a positive finite number of seconds, got {v!r}")
+        if self.dt > self.duration:
+            raise ConfigError(f"dt: {self.dt} s is longer than the duration {self.duration} s")
+        if not (isinstance(self.transient, (int, float)) and math.isfinite(self.transient) and self.transient >= 0):
+            raise ConfigError(f"transient: must be a non-negative number of seconds, got {self.transient!r}")
+        if not (isinstance(self.seed, int) and self.seed >= 0):
+            raise ConfigError(f"seed: must be a non-negative integer, got {self.seed!r}")
+
+    @property
+    def n_ticks(self) -> int:
+        """Number of control ticks: round(duration / dt)."""
+        return int(round(self.duration / self.dt))
+
+    def to_dict(self) -> dict:
+        """JSON-ready fully resolved scenario (tuples become lists)."""
+        return dataclasses.asdict(self)
+
+
+def _parse_value(text: str) -> Any:
+    """JSON if it parses ('2', '[1, 2]', 'null', 'true'), a comma list of numbers, else the raw string."""
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        pass
+    if "," in text:
+        try:
+            return [json.loads(p) for p in text.split(",")]
+        except json.JSONDecodeError:
+            pass
+    return text
+
+
+def _coerce(value: Any, hint: Any, path: str) -> Any:
+    """Convert a parsed value to the annotated field type, or raise ConfigError naming path."""
+    origin = typing.get_origin(hint)
+    if origin in (typing.Union, types.UnionType):
+        args = typing.get_args(hint)
+        if value is None and type(None) in args:
+            return None
+        errors = []
+        for a in args:
+            if a is type(None):
+                continue
+            try:
+                return _coerce(value, a, path)
+            except ConfigError as e:
+                errors.append(str(e))
+        raise ConfigError(errors[0] if errors else f"{path}: cannot take {value!r}")
+    if hint is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{path}: expected a number, got {value!r}")
+        return float(value)
+    if hint is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{path}: expected an integer, got {value!r}")
+        return value
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{path}: expected true or false, got {value!r}")
+        return value
+    if hint is str:
+        return str(value)
+    if origin is tuple:
+        args = typing.get_args(hint)
+        if not isinstance(value, (list, tuple)):
+            value = [value]
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_coerce(v, args[0], f"{path}[{i}]") for i, v in enumerate(value))
+        if len(args) != len(value):
+            raise ConfigError(f"{path}: expected {len(args)} values, got {len(value)}: {value!r}")
+        return tuple(_coerce(v, a, f"{path}[{i}]") for i, (v, a) in enumerate(zip(value, args)))
+    if hint is dict or origin is dict:
+        if not isinstance(value, dict):
+            raise ConfigError(f"{path}: expected a JSON object, got {value!r}")
+        return value
+    return value
+
+
+def _replace(obj: Any, keys: list[str], value: Any, path: str) -> Any:
+    if not dataclasses.is_dataclass(obj):
+        raise ConfigError(f"{path}: {'.'.join(keys)} does not lead into a group of settings")
+    names = [f.name for f in dataclasses.fields(obj)]
+    key = keys[0]
+    if key not in names:
+        raise ConfigError(f"{path}: unknown field {key!r}; allowed: {', '.join(names)}")
+    if len(keys) > 1:
+        new = _replace(getattr(obj, key), keys[1:], value, path)
+    else:
+        hint = typing.get_type_hints(type(obj))[key]
+        current = getattr(obj, key)
+        if dataclasses.is_dataclass(current):
+            raise ConfigError(f"{path}: {key} is a group; set one of its fields: "
+                              f"{', '.join(f.name for f in dataclasses.fields(current))}")
+        new = _coerce(value, hint, path)
+    try:
+        return dataclasses.replace(obj, **{key: new})
+    except ConfigError:
+        raise
+    except (TypeError, ValueError) as e:
+        raise ConfigError(f"{path}: {e}") from None
+
+
+def apply_overrides(scenario: Scenario, overrides: list[str]) -> Scenario:
+    """Apply `path=value` overrides (e.g. 'scheme_params.rho=0.02', 'setup.initial_position=1,2,0.5').
+
+    Every resulting dataclass re-validates; errors name the path and what is allowed.
+    """
+    for item in overrides:
+        if "=" not in item:
+            raise ConfigError(f"--set {item!r}: expected path=value")
+        path, text = item.split("=", 1)
+        path = path.strip()
+        if not path:
+            raise ConfigError(f"--set {item!r}: empty path")
+        scenario = _replace(scenario, path.split("."), _parse_value(text.strip()), path)
+    return scenario
+
+
+def check_positive(owner: str, **values: float) -> None:
+    """Raise ConfigError unless every value is finite and > 0."""
+    for name, v in values.items():
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise ConfigError(f"{owner}.{name}: must be positive and finite, got {v!r}")
+
+
+def check_finite(owner: str, **values) -> None:
+    """Raise ConfigError unless every value (number or sequence of numbers) is finite."""
+    for name, v in values.items():
+        seq = v if isinstance(v, (tuple, list)) else (v,)
+        if not all(isinstance(x, (int, float)) and math.isfinite(x) for x in seq):
+            raise ConfigError(f"{owner}.{name}: must be finite numbers, got {v!r}")
+
+
+def rng(seed: int, purpose: str):
+    """An independent numpy Generator for one purpose ('sensor', 'scheme-init', ...), derived from the seed."""
+    import zlib
+
+    import numpy as np
+
+    return np.random.default_rng([seed, zlib.crc32(purpose.encode())])

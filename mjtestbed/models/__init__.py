@@ -1,0 +1,1 @@
+"""Plants: the Plant interface, MJCF assets, MuJoCo plants, analytic twins, parameter sets."""

@@ -1,0 +1,238 @@
+"""Quadrotor plants of Wang et al. (RIMNI 2026): the paper's eq. (1) (analytic, RK4) and a MuJoCo rigid body.
+
+State (both plants, paper coordinates), shape (12,):
+    [x, y, z, phi, theta, psi, xdot, ydot, zdot, phidot, thetadot, psidot]   (m, rad, m/s, rad/s)
+World frame z-up; ZYX Euler angles (mjtestbed.models.rotations).
+Input, shape (4,): [u_l, u_phi, u_theta, u_psi] in N. u_l is the total lift; the body moments are L*u_phi,
+L*u_theta, L*u_psi (N m), as eq. (1) writes them.
+Disturbance, shape (6,): [d_x, d_y, d_z, d_phi, d_theta, d_psi] in m/s^2 and rad/s^2, added to the accelerations of
+eq. (1); the MuJoCo plant applies them as the world force m*d_xyz and the body torque I*d_angles.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+
+import mujoco
+import numpy as np
+
+from mjtestbed.errors import ConfigError
+from mjtestbed.models.base import PlantSpec, as_vector, substeps
+from mjtestbed.models.integrators import rk4_step
+from mjtestbed.models.rotations import (
+    body_rates_to_euler_rates,
+    euler_rates_to_body_rates,
+    euler_to_quat,
+    quat_to_euler,
+)
+
+STATE_NAMES = ("x", "y", "z", "phi", "theta", "psi", "xdot", "ydot", "zdot", "phidot", "thetadot", "psidot")
+STATE_UNITS = ("m",) * 3 + ("rad",) * 3 + ("m/s",) * 3 + ("rad/s",) * 3
+INPUT_NAMES = ("u_l", "u_phi", "u_theta", "u_psi")
+DISTURBANCE_NAMES = ("d_x", "d_y", "d_z", "d_phi", "d_theta", "d_psi")
+# Out of this envelope the run counts as diverged: |phi|, |theta| near pi/2 is where eq. (4) and the ZYX angles break.
+ENVELOPE = (1e3, 1e3, 1e3, 1.45, 1.45, 1e3, 100.0, 100.0, 100.0, 100.0, 100.0, 100.0)
+
+
+@dataclass(frozen=True)
+class QuadrotorParams:
+    """Physical parameters. Table 1 of the paper unless marked."""
+
+    mass: float = 2.0            # kg, Table 1
+    gravity: float = 9.8         # m/s^2, Table 1
+    arm: float = 0.325           # L, m, Table 1
+    inertia: tuple[float, float, float] = (0.082, 0.082, 0.149)   # Ix, Iy, Iz, kg m^2, Table 1
+    drag: tuple[float, ...] = (0.6,) * 6   # a_x, a_y, a_z, a_phi, a_theta, a_psi, N s/rad, Table 1
+    yaw_torque_per_thrust: float = 0.0201  # N m / N, assumed: Menagerie Skydio X2 gear (mujoco_notes.md 9.1)
+    timestep: float = 0.001      # physics step (MuJoCo) or RK4 substep (analytic), s; assumed
+    rotor_thrust_limits: tuple[float, float] | None = None   # N per rotor; None: unlimited, as in the paper
+
+    def __post_init__(self):
+        for name in ("mass", "gravity", "arm", "yaw_torque_per_thrust", "timestep"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ConfigError(f"plant_params.{name}: must be positive and finite, got {v}")
+        if len(self.inertia) != 3 or not all(math.isfinite(v) and v > 0 for v in self.inertia):
+            raise ConfigError(f"plant_params.inertia: three positive values (Ix, Iy, Iz) needed, got {self.inertia}")
+        if len(self.drag) != 6 or not all(math.isfinite(v) and v >= 0 for v in self.drag):
+            raise ConfigError(f"plant_params.drag: six non-negative values needed, got {self.drag}")
+        if self.rotor_thrust_limits is not None:
+            lo, hi = self.rotor_thrust_limits
+            if not lo < hi:
+                raise ConfigError(f"plant_params.rotor_thrust_limits: need min < max, got {self.rotor_thrust_limits}")
+
+
+class Mixer:
+    """Paper inputs [u_l, u_phi, u_theta, u_psi] (N) <-> rotor thrusts [f1..f4] (N), "+" configuration.
+
+    u_l = f1 + f2 + f3 + f4,  u_phi = f2 - f4,  u_theta = f3 - f1,  u_psi = (k/L)(-f1 + f2 - f3 + f4),
+    so that the roll, pitch and yaw moments are L*u_phi, L*u_theta, L*u_psi (eq. (1)).
+    """
+
+    def __init__(self, arm: float, yaw_torque_per_thrust: float):
+        c = yaw_torque_per_thrust / arm
+        self.matrix = np.array([[1.0, 1.0, 1.0, 1.0], [0.0, 1.0, 0.0, -1.0], [-1.0, 0.0, 1.0, 0.0], [-c, c, -c, c]])
+        self.inverse = np.linalg.inv(self.matrix)
+
+    def to_rotors(self, u: np.ndarray) -> np.ndarray:
+        """(4,) paper inputs -> (4,) rotor thrusts."""
+        return self.inverse @ u
+
+    def to_inputs(self, f: np.ndarray) -> np.ndarray:
+        """(4,) rotor thrusts -> (4,) paper inputs."""
+        return self.matrix @ f
+
+
+def _spec(timestep: float) -> PlantSpec:
+    return PlantSpec(STATE_NAMES, STATE_UNITS, INPUT_NAMES, ("N",) * 4, STATE_NAMES, STATE_UNITS, ENVELOPE, timestep)
+
+
+def _initial_state(x0) -> np.ndarray:
+    return np.zeros(12) if x0 is None else as_vector(x0, 12, "initial state")
+
+
+class _QuadrotorBase:
+    """What both quadrotor plants share: parameters, mixer, rotor limits, disturbance buffer."""
+
+    def __init__(self, params: QuadrotorParams):
+        self.params = params
+        self.spec = _spec(params.timestep)
+        self.mixer = Mixer(params.arm, params.yaw_torque_per_thrust)
+        self.t = 0.0
+        self._zero_d = np.zeros(6)
+
+    def _limited(self, u: np.ndarray) -> np.ndarray:
+        """Paper inputs after the rotor-thrust limits (if any); unchanged when unlimited."""
+        lim = self.params.rotor_thrust_limits
+        if lim is None:
+            return u
+        return self.mixer.to_inputs(np.clip(self.mixer.to_rotors(u), lim[0], lim[1]))
+
+    def output(self) -> np.ndarray:
+        """Full state: the paper's controller uses state feedback."""
+        return self.state()
+
+
+class QuadrotorAnalytic(_QuadrotorBase):
+    """Eq. (1) exactly as written, integrated with fixed-step RK4 (substeps of params.timestep)."""
+
+    def __init__(self, params: QuadrotorParams = QuadrotorParams()):
+        super().__init__(params)
+        self._x = np.zeros(12)
+
+    def reset(self, x0=None) -> None:
+        self._x = _initial_state(x0).copy()
+        self.t = 0.0
+
+    def derivative(self, x: np.ndarray, u: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """Right-hand side of eq. (1): (12,) state, (4,) input, (6,) disturbance -> (12,) state derivative."""
+        p = self.params
+        m, g, L = p.mass, p.gravity, p.arm
+        ix, iy, iz = p.inertia
+        ax, ay, az, aphi, ath, apsi = p.drag
+        phi, th, psi = x[3], x[4], x[5]
+        vx, vy, vz, dphi, dth, dpsi = x[6], x[7], x[8], x[9], x[10], x[11]
+        ul = u[0]
+        cf, sf, ct, st, cs, ss = math.cos(phi), math.sin(phi), math.cos(th), math.sin(th), math.cos(psi), math.sin(psi)
+        return np.array([
+            vx, vy, vz, dphi, dth, dpsi,
+            ul / m * (cf * st * cs + sf * ss) - ax / m * vx + d[0],
+            ul / m * (cf * st * ss - sf * cs) - ay / m * vy + d[1],
+            ul / m * cf * ct - g - az / m * vz + d[2],
+            L / ix * u[1] + dth * dpsi * (iy - iz) / ix - aphi * L / ix * dphi + d[3],
+            L / iy * u[2] + dphi * dpsi * (iz - ix) / iy - ath * L / iy * dth + d[4],
+            L / iz * u[3] + dphi * dth * (ix - iy) / iz - apsi * L / iz * dpsi + d[5],
+        ])
+
+    def step(self, u, dt: float, disturbance=None) -> None:
+        """Advance dt seconds with u and the disturbance held constant (zero-order hold)."""
+        u = self._limited(np.asarray(u, dtype=float))
+        d = self._zero_d if disturbance is None else disturbance
+        n = substeps(dt, self.params.timestep)
+        h = dt / n
+        f = lambda _t, x: self.derivative(x, u, d)  # noqa: E731
+        for _ in range(n):
+            self._x = rk4_step(f, self.t, self._x, h)
+        self.t += dt
+
+    def state(self) -> np.ndarray:
+        return self._x.copy()
+
+    def pose(self) -> tuple[np.ndarray, np.ndarray]:
+        return self._x[:3].copy(), euler_to_quat(self._x[3], self._x[4], self._x[5])
+
+
+def load_quadrotor_model(params: QuadrotorParams = QuadrotorParams()) -> mujoco.MjModel:
+    """Compile models/assets/quadrotor.xml and set mass, inertia, drag, arm, yaw gear and gravity from params."""
+    xml = resources.files("mjtestbed.models").joinpath("assets/quadrotor.xml").read_text()
+    model = mujoco.MjModel.from_xml_string(xml)
+    body = model.body("quadrotor").id
+    model.body_mass[body] = params.mass
+    model.body_inertia[body] = params.inertia
+    model.opt.gravity[:] = (0.0, 0.0, -params.gravity)
+    model.opt.timestep = params.timestep
+    a = np.asarray(params.drag)
+    model.dof_damping[:] = np.concatenate([a[:3], a[3:] * params.arm])  # world-frame lin., body-frame ang.
+    L = params.arm
+    for i, pos in enumerate(((L, 0, 0), (0, L, 0), (-L, 0, 0), (0, -L, 0))):
+        model.site_pos[model.site(f"rotor{i + 1}").id] = pos
+        model.actuator_gear[i, 5] = (-1.0 if i % 2 == 0 else 1.0) * params.yaw_torque_per_thrust
+    return model
+
+
+class QuadrotorMujoco(_QuadrotorBase):
+    """Full rigid body in MuJoCo: rotor thrusts through site motors, linear drag as free-joint damping.
+
+    Frames: qvel[0:3] is the world-frame velocity, so joint damping a_x, a_y, a_z gives eq. (1)'s -a_x xdot exactly;
+    qvel[3:6] is the body rate, so damping a_i L gives -a_i L [p, q, r], which equals eq. (1)'s -a_phi L phidot ... only
+    when body rates equal Euler rates (small angles). Gyroscopic terms are the full omega x I omega.
+    """
+
+    def __init__(self, params: QuadrotorParams = QuadrotorParams()):
+        super().__init__(params)
+        self.model = load_quadrotor_model(params)
+        self.data = mujoco.MjData(self.model)
+        mujoco.mj_setConst(self.model, self.data)
+        self._psi = 0.0
+        self._m_i = np.array([params.mass] * 3 + list(params.inertia))
+
+    def reset(self, x0=None) -> None:
+        x = _initial_state(x0)
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:3] = x[:3]
+        self.data.qpos[3:7] = euler_to_quat(x[3], x[4], x[5])
+        self.data.qvel[:3] = x[6:9]
+        self.data.qvel[3:6] = euler_rates_to_body_rates(x[3], x[4], x[9:12])
+        mujoco.mj_forward(self.model, self.data)
+        self._psi = float(x[5])
+        self.t = 0.0
+
+    def step(self, u, dt: float, disturbance=None) -> None:
+        """Advance dt seconds: rotor thrusts from the mixer, disturbance as world force m*d and body torque I*d."""
+        d = self.data
+        d.ctrl[:] = self.mixer.to_rotors(self._limited(np.asarray(u, dtype=float)))
+        if disturbance is None:
+            d.qfrc_applied[:] = 0.0
+        else:
+            np.multiply(self._m_i, disturbance, out=d.qfrc_applied)
+        mujoco.mj_step(self.model, d, nstep=substeps(dt, self.params.timestep))
+        self.t += dt
+
+    def state(self) -> np.ndarray:
+        """MuJoCo's quaternion and body rates converted to the paper's ZYX angles and Euler rates (psi unwrapped)."""
+        d = self.data
+        phi, theta, psi = quat_to_euler(d.qpos[3:7])
+        psi += 2.0 * math.pi * round((self._psi - psi) / (2.0 * math.pi))
+        self._psi = psi
+        rates = body_rates_to_euler_rates(phi, theta, d.qvel[3:6])
+        x = np.empty(12)
+        x[:3] = d.qpos[:3]
+        x[3:6] = phi, theta, psi
+        x[6:9] = d.qvel[:3]
+        x[9:12] = rates
+        return x
+
+    def pose(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.data.qpos[:3].copy(), self.data.qpos[3:7].copy()

@@ -1,0 +1,1 @@
+"""Observers and the approximators they share (RBF networks, fuzzy systems)."""

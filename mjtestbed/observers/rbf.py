@@ -1,0 +1,42 @@
+"""Gaussian radial-basis-function networks, vectorised over independent channels."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mjtestbed.errors import ConfigError
+
+
+class GaussianRBF:
+    """Basis S_j(Z) = exp(-||Z - c_j||^2 / b^2), j = 1..n, for `channels` independent inputs Z of dimension m.
+
+    centres: (n, m) shared by all channels; width b > 0. evaluate(Z (channels, m)) -> S (channels, n), written into
+    a preallocated buffer (the same array is returned each call).
+    """
+
+    def __init__(self, centres: np.ndarray, width: float, channels: int):
+        centres = np.asarray(centres, dtype=float)
+        if centres.ndim != 2:
+            raise ConfigError(f"rbf centres: expected shape (n, m), got {centres.shape}")
+        if not (np.isfinite(width) and width > 0):
+            raise ConfigError(f"rbf width: must be positive, got {width}")
+        self.centres = centres
+        self.inv_b2 = 1.0 / width**2
+        self._diff = np.empty((channels,) + centres.shape)
+        self._out = np.empty((channels, centres.shape[0]))
+
+    @property
+    def n(self) -> int:
+        return self.centres.shape[0]
+
+    def evaluate(self, z: np.ndarray) -> np.ndarray:
+        np.subtract(z[:, None, :], self.centres[None, :, :], out=self._diff)
+        np.square(self._diff, out=self._diff)
+        np.sum(self._diff, axis=2, out=self._out)
+        self._out *= -self.inv_b2
+        return np.exp(self._out, out=self._out)
+
+
+def diagonal_centres(n: int, dim: int, span: float) -> np.ndarray:
+    """n centres evenly spaced on the diagonal of [-span, span]^dim, shape (n, dim)."""
+    return np.repeat(np.linspace(-span, span, n)[:, None], dim, axis=1)
