@@ -47,6 +47,8 @@ class Case:
     reference(t) -> flat array (scenario layout; names in reference_names), recorded as "r".
     disturbance(t) -> array applied by the plant over the tick (names in disturbance_names), or None.
     noise_std: (ny,) standard deviation of additive Gaussian output noise, or None.
+    reference_position(r) -> (3,) world position (z-up, render frame) of a reference sample, for drawing the
+    reference path in videos; None when the reference is not a path.
     """
 
     plant: Plant
@@ -58,6 +60,7 @@ class Case:
     disturbance_names: tuple[str, ...]
     noise_std: np.ndarray | None
     analysis: Analysis
+    reference_position: Callable[[np.ndarray], np.ndarray] | None = None
 
 
 @dataclass

@@ -30,11 +30,13 @@ class Recorder:
         self.u = np.zeros((n, spec.nu))
         self.r = np.zeros((n, len(case.reference_names)))
         self.d = np.zeros((n, len(case.disturbance_names)))
+        self.pose = np.zeros((n, 7))
         self.sig = {name: np.zeros((n,) + np.shape(v)) for name, v in signals.items()}
         self._sig_items = list(self.sig.items())
 
-    def record(self, k, t, x, y, u, r, d, signals) -> None:
+    def record(self, k, t, x, y, u, r, d, signals, pose) -> None:
         self.t[k] = t
+        self.pose[k, :3], self.pose[k, 3:] = pose
         self.x[k] = x
         self.y[k] = y
         self.u[k] = u
@@ -46,9 +48,10 @@ class Recorder:
         self.k = k + 1
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """{'t', 'x', 'y', 'u', 'r', 'd', 'sig/<name>'...}, each trimmed to the recorded ticks."""
+        """{'t', 'x', 'y', 'u', 'r', 'd', 'pose', 'sig/<name>'...}, each trimmed to the recorded ticks."""
         k = self.k
-        out = {"t": self.t[:k], "x": self.x[:k], "y": self.y[:k], "u": self.u[:k], "r": self.r[:k], "d": self.d[:k]}
+        out = {"t": self.t[:k], "x": self.x[:k], "y": self.y[:k], "u": self.u[:k], "r": self.r[:k], "d": self.d[:k],
+               "pose": self.pose[:k]}
         out.update({f"sig/{name}": buf[:k] for name, buf in self.sig.items()})
         return out
 
@@ -81,12 +84,12 @@ def simulate(
     *,
     case: Case | None = None,
     progress: bool = False,
-    frame_callback: Callable[[float, object], None] | None = None,
+    frame_callback: Callable[[float, object, np.ndarray], None] | None = None,
     frame_dt: float | None = None,
 ) -> RunResult:
     """Run the scenario in closed loop and return the recorded timeseries.
 
-    frame_callback(t, plant) is called at t = 0, frame_dt, 2 frame_dt, ... (video frames, independent of dt).
+    frame_callback(t, plant, r) is called at t = 0, frame_dt, 2 frame_dt, ... (video frames, independent of dt).
     """
     case = case or build_case(scenario)
     plant, scheme = case.plant, case.scheme
@@ -125,9 +128,9 @@ def simulate(
             d = case.disturbance(t) if case.disturbance is not None else None
             if rec is None:
                 rec = Recorder(n, case, scheme.signals())
-            rec.record(k, t, x, y, u, r, d, scheme.signals())
+            rec.record(k, t, x, y, u, r, d, scheme.signals(), plant.pose())
             if frame_callback is not None and t >= next_frame - 1e-12:
-                frame_callback(t, plant)
+                frame_callback(t, plant, r)
                 next_frame += frame_dt
             why = _divergence(x, u, envelope, spec)
             if why:

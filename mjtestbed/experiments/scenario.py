@@ -78,10 +78,22 @@ def _parse_value(text: str) -> Any:
         pass
     if "," in text:
         try:
-            return [json.loads(p) for p in text.split(",")]
-        except json.JSONDecodeError:
+            return [_number(p) for p in text.split(",")]
+        except ValueError:
             pass
-    return text
+    try:
+        return _number(text)
+    except ValueError:
+        return text
+
+
+def _number(text: str) -> int | float:
+    """'3' -> 3, '0.5' -> 0.5, 'nan'/'inf' -> float (so validation can name them), else ValueError."""
+    text = text.strip()
+    try:
+        return int(text)
+    except ValueError:
+        return float(text)
 
 
 def _coerce(value: Any, hint: Any, path: str) -> Any:

@@ -114,7 +114,8 @@ def build(scn: Scenario) -> Case:
     x0[:3], x0[3:6] = setup.initial_position, setup.initial_attitude
     noise = np.concatenate([setup.noise_std, np.zeros(6)])
     return Case(plant, scheme, x0, _reference(setup), REFERENCE_NAMES, _disturbance(setup), DISTURBANCE_NAMES,
-                noise if np.any(noise > 0) else None, _analysis(scn.scheme_params))
+                noise if np.any(noise > 0) else None, _analysis(scn.scheme_params),
+                reference_position=lambda r: r[:3])
 
 
 register_vehicle(Vehicle("quadrotor", build))

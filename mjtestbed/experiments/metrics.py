@@ -1,0 +1,66 @@
+"""metrics.json: one schema for every scenario (see README, Results)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mjtestbed.experiments.runner import RunResult
+
+
+def _finite(v: float) -> float | None:
+    return float(v) if np.isfinite(v) else None
+
+
+def _window_stats(pairs: dict, mask: np.ndarray, *, squared: bool) -> tuple[dict, dict]:
+    """Per signal: RMSE (or MSE when squared) and max |error| over the masked samples; None for an empty window."""
+    main, peak = {}, {}
+    for name, (a, b) in pairs.items():
+        err = np.asarray(a)[mask] - np.asarray(b)[mask]
+        if err.size == 0:
+            main[name] = peak[name] = None
+            continue
+        ms = float(np.mean(err**2))
+        main[name] = _finite(ms if squared else np.sqrt(ms))
+        peak[name] = _finite(np.max(np.abs(err)))
+    return main, peak
+
+
+def event_stats(events: dict, t: np.ndarray) -> dict:
+    """count, ratio (events per control tick) and min_interval_s per channel."""
+    count, ratio, min_interval = {}, {}, {}
+    n = max(len(t), 1)
+    for name, flags in events.items():
+        times = t[np.asarray(flags, dtype=bool)]
+        count[name] = int(times.size)
+        ratio[name] = times.size / n
+        min_interval[name] = float(np.min(np.diff(times))) if times.size > 1 else None
+    return {"count": count, "ratio": ratio, "min_interval_s": min_interval}
+
+
+def compute_metrics(result: RunResult) -> dict:
+    """The metrics dict: scenario, plant, scheme, status, durations, tracking, estimation, events, paper, extra."""
+    scn, ts, analysis = result.scenario, result.timeseries, result.case.analysis
+    t = ts.get("t", np.zeros(0))
+    after = t >= scn.transient
+    tracking = analysis.tracking(ts) if t.size else {}
+    estimation = analysis.estimation(ts) if t.size else {}
+    rmse, _ = _window_stats(tracking, np.ones(t.size, dtype=bool), squared=False)
+    rmse_after, max_after = _window_stats(tracking, after, squared=False)
+    mse_after, _ = _window_stats(estimation, after, squared=True)
+    return {
+        "scenario": scn.name,
+        "plant": scn.plant,
+        "scheme": scn.scheme,
+        "status": result.status,
+        "reason": result.reason,
+        "duration_s": result.simulated_s,
+        "dt_s": scn.dt,
+        "wall_time_s": result.wall_time_s,
+        "real_time_factor": result.simulated_s / result.wall_time_s if result.wall_time_s > 0 else None,
+        "tracking": {"transient_s": scn.transient, "rmse": rmse, "rmse_after_transient": rmse_after,
+                     "max_abs_after_transient": max_after},
+        "estimation": {"mse_after_transient": mse_after},
+        "events": event_stats(analysis.events(ts), t) if t.size else {"count": {}, "ratio": {}, "min_interval_s": {}},
+        "paper": scn.paper,
+        "extra": analysis.extra(ts, scn) if t.size else {},
+    }

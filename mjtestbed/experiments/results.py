@@ -1,0 +1,131 @@
+"""Run directories (DESIGN.md, Results), written atomically.
+
+A run is assembled in a hidden sibling folder `.NAME.partial-PID` and renamed to NAME only when complete, so a crash
+never leaves a half-written run; an existing NAME is replaced in one rename.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import platform
+import shutil
+import subprocess
+import sys
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+
+from mjtestbed.experiments.runner import RunResult
+
+
+def _json_default(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer, np.bool_)):
+        return o.item()
+    if isinstance(o, Path):
+        return str(o)
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def write_json(path: Path, obj) -> None:
+    """Write JSON through a temporary file and an atomic rename (NaN/inf become null)."""
+    text = json.dumps(_nan_to_none(obj), indent=2, default=_json_default, allow_nan=False)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text + "\n")
+    os.replace(tmp, path)
+
+
+def _nan_to_none(o):
+    if isinstance(o, float) and not np.isfinite(o):
+        return None
+    if isinstance(o, dict):
+        return {k: _nan_to_none(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_nan_to_none(v) for v in o]
+    return o
+
+
+@contextlib.contextmanager
+def run_directory(final: Path):
+    """Yield a temporary directory; on success rename it to `final` (replacing it), on error remove it."""
+    final = Path(final).resolve()
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = final.parent / f".{final.name}.partial-{os.getpid()}"
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    tmp.mkdir()
+    try:
+        yield tmp
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    old = None
+    if final.exists():
+        old = final.parent / f".{final.name}.old-{os.getpid()}"
+        os.replace(final, old)
+    os.replace(tmp, final)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def signal_meta(result: RunResult) -> dict:
+    """Names and units of the recorded arrays (stored in timeseries.npz as 'meta')."""
+    spec, case = result.case.plant.spec, result.case
+    return {
+        "t": {"units": "s"},
+        "x": {"names": spec.state_names, "units": spec.state_units},
+        "y": {"names": spec.output_names, "units": spec.output_units},
+        "u": {"names": spec.input_names, "units": spec.input_units},
+        "r": {"names": case.reference_names},
+        "d": {"names": case.disturbance_names},
+        "pose": {"names": ("px", "py", "pz", "qw", "qx", "qy", "qz"), "units": ("m",) * 3 + ("",) * 4},
+    }
+
+
+def write_timeseries(path: Path, result: RunResult) -> None:
+    arrays = dict(result.timeseries)
+    arrays["meta"] = np.array(json.dumps(signal_meta(result), default=_json_default))
+    tmp = path.with_name(f".{path.name}.tmp.npz")
+    np.savez_compressed(tmp, **arrays)
+    os.replace(tmp, path)
+
+
+def load_timeseries(path: Path) -> tuple[dict, dict]:
+    """(arrays, meta) from a run's timeseries.npz."""
+    with np.load(path, allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files if k != "meta"}
+        meta = json.loads(str(z["meta"])) if "meta" in z.files else {}
+    return arrays, meta
+
+
+def _git_commit() -> str | None:
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=Path(__file__).parent, capture_output=True,
+                             text=True, timeout=5)
+        return out.stdout.strip() or None
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+def manifest(result: RunResult, extra: dict | None = None) -> dict:
+    versions = {}
+    for pkg in ("mjtestbed", "mujoco", "numpy", "scipy", "dm-control", "cvxpy", "imageio", "matplotlib"):
+        try:
+            versions[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            versions[pkg] = None
+    out = {
+        "scenario": result.scenario.name,
+        "seed": result.scenario.seed,
+        "versions": versions,
+        "git_commit": _git_commit(),
+        "python": sys.version.split()[0],
+        "platform": platform.platform(),
+        "command": sys.argv,
+    }
+    out.update(extra or {})
+    return out
