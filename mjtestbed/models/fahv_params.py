@@ -103,7 +103,7 @@ class FahvParams:
     # N_a = n_i C_L^a, N_de = n_i C_L^de, N_dc = n_i C_L^dc, N_0 = n_i C_L^0, N_a2 = 0 (properties below).
     # derived: n_i calibrated so the trim at V = 7846.4 ft/s, h = 85 000 ft has eta = TP Table 1
     # (fahv.calibrate_modal_loads; tests/models/test_fahv.py checks it). N_eta: assumed zero.
-    modal_load_per_CL: _T3 = (7.52406e-02, -1.23628e-02, -4.24330e-03)  # n_i, derived (calibration above)
+    modal_load_per_CL: _T3 = (2.890847e-02, -3.081389e-02, -4.330033e-02)  # n_i, derived (calibration above)
     # --- actuators (plant-side saturation) ---
     phi_limits: tuple[float, float] = (0.05, 1.2)   # —, assumed lower 0.05 (engine lit); upper 1.2: S2 clamp (RS §5)
     de_limit: float = math.radians(20.0)            # rad, assumed: +/-20 deg admissible elevator range
