@@ -67,6 +67,11 @@ class RunResult:
     simulated_s: float
 
 
+def _inside(x, u, envelope) -> bool:
+    """x inside the envelope and u finite (NaN fails both comparisons)."""
+    return bool((np.abs(x) <= envelope).all() and (np.abs(u) < np.inf).all())
+
+
 def _divergence(x, u, envelope, spec) -> str:
     """'' if x and u are finite and x lies inside the envelope, else the offending signal."""
     if not np.all(np.isfinite(u)):
@@ -132,13 +137,12 @@ def simulate(
             if frame_callback is not None and t >= next_frame - 1e-12:
                 frame_callback(t, plant, r)
                 next_frame += frame_dt
-            why = _divergence(x, u, envelope, spec)
-            if why:
-                status, reason = "diverged", f"diverged at t={t:.4f} s: {why}"
+            if not _inside(x, u, envelope):
+                status, reason = "diverged", f"diverged at t={t:.4f} s: {_divergence(x, u, envelope, spec)}"
                 break
             plant.step(u, dt, d)
             x = plant.state()
-            if not np.all(np.isfinite(x)) or not np.all(np.abs(x) <= envelope):
+            if not (np.abs(x) <= envelope).all():
                 status = "diverged"
                 reason = f"diverged at t={t + dt:.4f} s: {_divergence(x, u, envelope, spec)}"
                 break

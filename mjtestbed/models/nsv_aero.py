@@ -196,6 +196,8 @@ class FixedMachAero:
         self._static = np.ascontiguousarray(static[:, :, 0])                       # (11, 8)
         self._elev = np.ascontiguousarray(_reduce(ELEVON_FITS, mach).reshape(len(ELEVON_FITS), -1))  # (6, 64)
         self._rud = np.ascontiguousarray(_reduce(RUDDER_FITS, mach).reshape(len(RUDDER_FITS), -1))   # (5, 64)
+        self._elev_d1 = np.ascontiguousarray(self._elev.reshape(-1, NPOW, NPOW)[:, :, 1])
+        self._rud_d1 = np.ascontiguousarray(self._rud.reshape(-1, NPOW, NPOW)[:, :, 1])
         self._apow = np.ones(NPOW)
         self._dpow = np.ones((3, NPOW))
         self._outer2 = np.empty((NPOW, NPOW, 2))
@@ -217,6 +219,11 @@ class FixedMachAero:
         np.multiply(ap[:, None], dp[2][None, :], out=self._outer1)
         np.dot(self._rud, self._outer1.reshape(-1), out=self._ru)
         return self._st, self._el, self._ru
+
+    def derivative_terms(self, alpha_deg: float) -> tuple[np.ndarray, np.ndarray]:
+        """Slopes d(fit)/d(delta) at delta = 0, per deg, at alpha_deg: elevon fits (6,), rudder fits (5,)."""
+        ap = alpha_deg ** np.arange(NPOW)
+        return self._elev_d1 @ ap, self._rud_d1 @ ap
 
 
 # --- 1976 US standard atmosphere, 0-86 km (geopotential layers) -------------------------------------------------

@@ -197,6 +197,8 @@ class QuadrotorMujoco(_QuadrotorBase):
         mujoco.mj_setConst(self.model, self.data)
         self._psi = 0.0
         self._m_i = np.array([params.mass] * 3 + list(params.inertia))
+        self._x = np.zeros(12)
+        self._x_valid = False
 
     def reset(self, x0=None) -> None:
         x = _initial_state(x0)
@@ -207,6 +209,7 @@ class QuadrotorMujoco(_QuadrotorBase):
         self.data.qvel[3:6] = euler_rates_to_body_rates(x[3], x[4], x[9:12])
         mujoco.mj_forward(self.model, self.data)
         self._psi = float(x[5])
+        self._x_valid = False
         self.t = 0.0
 
     def step(self, u, dt: float, disturbance=None) -> None:
@@ -218,21 +221,24 @@ class QuadrotorMujoco(_QuadrotorBase):
         else:
             np.multiply(self._m_i, disturbance, out=d.qfrc_applied)
         mujoco.mj_step(self.model, d, nstep=substeps(dt, self.params.timestep))
+        self._x_valid = False
         self.t += dt
 
     def state(self) -> np.ndarray:
-        """MuJoCo's quaternion and body rates converted to the paper's ZYX angles and Euler rates (psi unwrapped)."""
-        d = self.data
-        phi, theta, psi = quat_to_euler(d.qpos[3:7])
-        psi += 2.0 * math.pi * round((self._psi - psi) / (2.0 * math.pi))
-        self._psi = psi
-        rates = body_rates_to_euler_rates(phi, theta, d.qvel[3:6])
-        x = np.empty(12)
-        x[:3] = d.qpos[:3]
-        x[3:6] = phi, theta, psi
-        x[6:9] = d.qvel[:3]
-        x[9:12] = rates
-        return x
+        """MuJoCo's quaternion and body rates converted to the paper's ZYX angles and Euler rates (psi unwrapped).
+        Converted once per step and cached."""
+        x = self._x
+        if not self._x_valid:
+            d = self.data
+            phi, theta, psi = quat_to_euler(d.qpos[3:7])
+            psi += 2.0 * math.pi * round((self._psi - psi) / (2.0 * math.pi))
+            self._psi = psi
+            x[:3] = d.qpos[:3]
+            x[3:6] = phi, theta, psi
+            x[6:9] = d.qvel[:3]
+            x[9:12] = body_rates_to_euler_rates(phi, theta, d.qvel[3:6])
+            self._x_valid = True
+        return x.copy()
 
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
         return self.data.qpos[:3].copy(), self.data.qpos[3:7].copy()

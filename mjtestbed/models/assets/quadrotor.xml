@@ -3,11 +3,11 @@
      Each rotor is a site motor along body z; its gear carries the yaw reaction torque k_tau = 0.0201 N m per N
      (assumed: the Skydio X2 value in MuJoCo Menagerie, reference/mujoco_notes.md 9.1), with rotors 1 and 3 (diagonally
      opposite) sharing a sign. No air density or viscosity: the paper's drag is linear and is given by the free joint's
-     per-dof damping, set from QuadrotorParams by the plant (translational dofs: world-frame a_x, a_y, a_z; rotational
+     per-dof damping (RK4: fourth order like the analytic twin), set from QuadrotorParams by the plant (translational dofs: world-frame a_x, a_y, a_z; rotational
      dofs: body-frame a_i L). Geoms are visual only (no mass, no contacts). -->
 <mujoco model="quadrotor">
   <compiler angle="radian" inertiafromgeom="false"/>
-  <option timestep="0.001" gravity="0 0 -9.8" density="0" viscosity="0" integrator="implicitfast"/>
+  <option timestep="0.001" gravity="0 0 -9.8" density="0" viscosity="0" integrator="RK4"/>
   <visual>
     <global offwidth="1280" offheight="720"/>
   </visual>

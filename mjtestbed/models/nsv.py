@@ -1,0 +1,446 @@
+"""Near-space vehicle (NSV): analytic 6-DOF attitude model on NASA's winged-cone data (reference/nsv_parameters.md).
+
+State x (paper coordinates), shape (6,): [alpha, beta, mu, p, q, r]  (rad, rad/s); output y = x (full state).
+Input u, shape (3,): [delta_a (right elevon), delta_e (left elevon), delta_r (rudder)] in rad, |delta| <= 20 deg
+(reference §6, §8 item 9); positive elevon = trailing edge up, positive rudder = trailing edge left (TM p. 6).
+Disturbance, shape (3,): external moments [d_l, d_m, d_n] in N m about the c.g. in body axes, added to the aerodynamic
+moments: they are the (l_T, m_T, n_T) slot of NP eqs. (10)-(12).
+
+Equations (NP = the NSV paper; reference §5, §5.1):
+    alpha, beta, mu kinematics: NP (7)-(9) with thrust T = 0 (unpowered, as every attitude-only code base: ZYK, CPP)
+    body rates: omega_dot = I^-1 (M - omega x I omega), written with the inertia-combination coefficients of
+    reference §5 (NP (10)-(12) without the self-rate terms I^p_pp p ..., which exist only for time-varying inertia;
+    the inertia here is constant).
+    Forces D, L, Y = qbar S C_{D,L,Y}; moments about the moment reference centre transferred to the c.g. with the
+    report's signs (reference §4.1, §8 item 4): M = M_mrc - x_cg Z, Z = -D sin(alpha) - L cos(alpha);
+    N = N_mrc + x_cg Y; rolling moment unchanged.
+Translational states are held (attitude-only model): V, h (hence rho, Mach, qbar), gamma and chi are constants of the
+flight condition; NP (1)-(6) are not integrated. pose() advances the position along the held velocity by NP (1)-(3).
+
+Perturbations for robustness scenarios (the true plant differs from the controller's nominal model):
+inertia_scale, mass_scale, density_scale, aero_scale (C_L, C_D, C_Y, C_l, C_m, C_n; ZYK pull-bias, reference §7) and
+a time-varying multiplicative factor 1 + aero_sin_amplitude sin(t + k pi/3) on the six coefficients (ZYK, §7).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from mjtestbed.errors import ConfigError
+from mjtestbed.experiments.scenario import check_finite, check_positive
+from mjtestbed.models.base import PlantSpec, as_vector, substeps
+from mjtestbed.models.integrators import rk4_step
+from mjtestbed.models import nsv_aero
+from mjtestbed.models.nsv_aero import ALPHA_RANGE_DEG, FixedMachAero, LEFT_ELEVON_SIGN, us76
+
+STATE_NAMES = ("alpha", "beta", "mu", "p", "q", "r")
+STATE_UNITS = ("rad", "rad", "rad", "rad/s", "rad/s", "rad/s")
+INPUT_NAMES = ("delta_a", "delta_e", "delta_r")
+DISTURBANCE_NAMES = ("d_l", "d_m", "d_n")
+DEG = math.pi / 180.0
+# Divergence envelope: alpha beyond the fits' 12 deg (reference §4.1); |beta| 20 deg keeps tan(beta), sec(beta)
+# tame; |mu| 90 deg; body rates 3 rad/s (far outside any attitude manoeuvre of this vehicle). Assumed.
+ENVELOPE = (12.0 * DEG, 20.0 * DEG, 90.0 * DEG, 3.0, 3.0, 3.0)
+
+_F3 = tuple[float, float, float]
+_F6 = tuple[float, float, float, float, float, float]
+
+
+@dataclass(frozen=True)
+class NSVParams:
+    """Vehicle, flight condition and perturbation. Sources: reference/nsv_parameters.md (section numbers)."""
+
+    # Mass set: empty / end-of-burn (glide) vehicle, reference §2 "recommended sets" (TM Fig. 33 = CPP values).
+    mass: float = 63503.0                       # kg, 140,000 lb (TM; K05); ZYK/CPP use 63,500
+    inertia: _F3 = (569443.39, 5694433.92, 5694433.92)   # I_xx, I_yy, I_zz kg m^2 (CPP = TM Fig. 33)
+    inertia_xz: float = 0.0                     # kg m^2, TM: products of inertia negligible
+    x_cg: float = 4.4668                        # m, mrc -> c.g., positive aft (CPP, ZYK; TM Fig. 33 at 140 klb)
+    s_ref: float = 334.73                       # m^2, 3603 ft^2 (TM Table I)
+    span: float = 18.288                        # m, 60 ft (TM Table I)
+    chord: float = 24.384                       # m, 80 ft (TM Table I)
+    # Flight condition: Mach 15, 110,000 ft (reference §3, winged-cone cruise point), US76 atmosphere.
+    altitude: float = 33528.0                   # m, 110,000 ft
+    velocity: float = 4590.3                    # m/s, 15,060 ft/s (WS, AER, PYw); M = 15.02 with US76 a
+    gamma: float = 0.0                          # rad, flight-path angle, held (reference §3: gamma = 0)
+    chi: float = 0.0                            # rad, heading, held (ZYK: chi = 0)
+    gravity: float = 9.80665                    # m/s^2 (US76 g0)
+    timestep: float = 0.01                      # s, RK4 substep (assumed; PYw uses dt = 0.01 s)
+    delta_limit_deg: float = 20.0               # deg, reference §6 recommendation (TM data range)
+    # Perturbation of the true plant against the nominal model (1 = nominal).
+    inertia_scale: _F3 = (1.0, 1.0, 1.0)
+    mass_scale: float = 1.0
+    density_scale: float = 1.0
+    aero_scale: _F6 = (1.0,) * 6                # on C_L, C_D, C_Y, C_l, C_m, C_n
+    aero_sin_amplitude: float = 0.0             # ZYK: 0.2 -> factor 1 + 0.2 sin(t + k pi/3), k = 0..5
+
+    def __post_init__(self):
+        check_positive("plant_params", mass=self.mass, x_cg=self.x_cg, s_ref=self.s_ref, span=self.span,
+                       chord=self.chord, velocity=self.velocity, gravity=self.gravity, timestep=self.timestep,
+                       delta_limit_deg=self.delta_limit_deg, mass_scale=self.mass_scale,
+                       density_scale=self.density_scale)
+        check_finite("plant_params", inertia=self.inertia, inertia_xz=self.inertia_xz, gamma=self.gamma,
+                     chi=self.chi, altitude=self.altitude, inertia_scale=self.inertia_scale,
+                     aero_scale=self.aero_scale, aero_sin_amplitude=self.aero_sin_amplitude)
+        if len(self.inertia) != 3 or min(self.inertia) <= 0:
+            raise ConfigError(f"plant_params.inertia: three positive values (I_xx, I_yy, I_zz) needed, got "
+                              f"{self.inertia}")
+        if len(self.inertia_scale) != 3 or min(self.inertia_scale) <= 0:
+            raise ConfigError(f"plant_params.inertia_scale: three positive factors needed, got {self.inertia_scale}")
+        if len(self.aero_scale) != 6 or min(self.aero_scale) <= 0:
+            raise ConfigError(f"plant_params.aero_scale: six positive factors (C_L, C_D, C_Y, C_l, C_m, C_n) "
+                              f"needed, got {self.aero_scale}")
+        if not 0 <= self.aero_sin_amplitude < 1:
+            raise ConfigError(f"plant_params.aero_sin_amplitude: allowed 0 <= value < 1, got "
+                              f"{self.aero_sin_amplitude}")
+        if self.delta_limit_deg > nsv_aero.DELTA_LIMIT_DEG:
+            raise ConfigError(f"plant_params.delta_limit_deg: the fits are valid to +/-{nsv_aero.DELTA_LIMIT_DEG}"
+                              f" deg only, got {self.delta_limit_deg}")
+        if abs(self.gamma) >= 1.2:
+            raise ConfigError(f"plant_params.gamma: |gamma| must stay below 1.2 rad, got {self.gamma}")
+        ix, iy, iz = (a * s for a, s in zip(self.inertia, self.inertia_scale))
+        if ix * iz - self.inertia_xz**2 <= 0:
+            raise ConfigError(f"plant_params.inertia_xz: I_xx I_zz - I_xz^2 must be positive, got I_xz = "
+                              f"{self.inertia_xz}")
+        if not (ix + iy > iz and iy + iz > ix and ix + iz > iy):
+            raise ConfigError(f"plant_params.inertia: violates the triangle inequality: {(ix, iy, iz)}")
+        us76(self.altitude)        # altitude range check
+        nsv_aero.check_range(self.mach, 0.0)
+
+    @property
+    def mach(self) -> float:
+        return self.velocity / us76(self.altitude)[1]
+
+    def nominal(self) -> "NSVParams":
+        """The same vehicle and flight condition without perturbation (the controller's model)."""
+        from dataclasses import replace
+
+        return replace(self, inertia_scale=(1.0, 1.0, 1.0), mass_scale=1.0, density_scale=1.0,
+                       aero_scale=(1.0,) * 6, aero_sin_amplitude=0.0)
+
+
+def inertia_coefficients(ixx: float, iyy: float, izz: float, ixz: float) -> np.ndarray:
+    """Reference §5 table: [I^p_qr, I^p_pq, g^p_l, g^p_n, I^q_pr, I^q_(r2-p2), g^q_m, I^r_pq, I^r_qr, g^r_n]
+    (Stevens-Lewis c1, c2, c3, c4, c5, c6, c7, c8, -c2, c9), shape (10,)."""
+    gam = ixx * izz - ixz**2
+    c2 = ixz * (ixx - iyy + izz) / gam
+    return np.array([
+        (iyy * izz - izz**2 - ixz**2) / gam, c2, izz / gam, ixz / gam,
+        (izz - ixx) / iyy, ixz / iyy, 1.0 / iyy,
+        (ixx**2 - ixx * iyy + ixz**2) / gam, -c2, ixx / gam,
+    ])
+
+
+def kinematic_matrix(alpha: float, beta: float) -> np.ndarray:
+    """g_s(Omega) of NP (13): d[alpha, beta, mu]/dt = f_s + g_s [p, q, r] (from NP (7)-(9)), shape (3, 3)."""
+    ca, sa, tb, cb = math.cos(alpha), math.sin(alpha), math.tan(beta), math.cos(beta)
+    return np.array([[-tb * ca, 1.0, -tb * sa], [sa, 0.0, -ca], [ca / cb, 0.0, sa / cb]])
+
+
+def kinematic_inverse(alpha: float, beta: float, rates: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """[p, q, r] with g_s [p, q, r] = rates (analytic inverse; det g_s = -1/cos(beta)), written into out (3,)."""
+    ca, sa, sb, cb = math.cos(alpha), math.sin(alpha), math.sin(beta), math.cos(beta)
+    ad, bd, md = rates[0], rates[1], rates[2]
+    out[0] = sa * bd + ca * cb * md
+    out[1] = ad + sb * md
+    out[2] = -ca * bd + sa * cb * md
+    return out
+
+
+class NSVModel:
+    """Forces, moments and the two loops' terms f_s, g_s, f_f, g_f of NP (13)-(14) for one parameter set.
+
+    Used by the plant (true parameters) and by the schemes (nominal parameters).
+    """
+
+    def __init__(self, params: NSVParams):
+        self.params = params
+        rho, a, _, _ = us76(params.altitude)
+        self.rho = rho * params.density_scale
+        self.mach = params.velocity / a
+        self.aero = FixedMachAero(self.mach)
+        self.qbar = 0.5 * self.rho * params.velocity**2
+        self.mass = params.mass * params.mass_scale
+        ix, iy, iz = (v * s for v, s in zip(params.inertia, params.inertia_scale))
+        self.inertia = np.array([[ix, 0.0, -params.inertia_xz], [0.0, iy, 0.0], [-params.inertia_xz, 0.0, iz]])
+        self.inertia_inv = np.linalg.inv(self.inertia)
+        self.ic = inertia_coefficients(ix, iy, iz, params.inertia_xz)
+        self.scale = np.asarray(params.aero_scale, dtype=float)
+        self.sin_amp = params.aero_sin_amplitude
+        self.alpha_lo, self.alpha_hi = ALPHA_RANGE_DEG
+        self.clamped = 0          # fit evaluations with alpha clamped into the validity range
+        self._qs = self.qbar * params.s_ref
+        self._cg, self._sg = math.cos(params.gamma), math.sin(params.gamma)
+        self._tg = math.tan(params.gamma)
+        self._f = np.empty(6)      # forces/moments buffer: [D, L, Y, l, m, n]
+        self._k = np.arange(6) * (math.pi / 3.0)
+        self._fac = np.ones(6)
+        self._ddeg = np.zeros(3)
+
+    # -- aerodynamics --------------------------------------------------------------------------------------------
+    def coefficients(self, alpha: float, beta: float, p: float, q: float, r: float, delta: np.ndarray,
+                     t: float = 0.0) -> tuple[float, float, float, float, float, float]:
+        """Total (C_D, C_L, C_Y, C_l, C_m about mrc, C_n about mrc) by reference §4.1, perturbation applied.
+        alpha, beta rad; rates rad/s; delta (3,) rad. alpha is clamped into the fits' range (counted in
+        self.clamped); the plant refuses deflections out of range before calling this."""
+        a_deg = alpha / DEG
+        if a_deg < self.alpha_lo:
+            a_deg = self.alpha_lo
+            self.clamped += 1
+        elif a_deg > self.alpha_hi:
+            a_deg = self.alpha_hi
+            self.clamped += 1
+        dd = self._ddeg
+        dd[0], dd[1], dd[2] = delta[0] / DEG, delta[1] / DEG, delta[2] / DEG
+        st, el, ru = self.aero.evaluate(a_deg, dd)
+        # static order: CL_alpha, CD_alpha, CY_beta, Cl_beta, Cl_p, Cl_r, Cm_alpha, Cm_q, Cn_beta, Cn_p, Cn_r
+        # elevon order: CL_delta, CD_delta, CY_da, Cl_da, Cm_delta, Cn_da ; rudder: CD, CY, Cl, Cm, Cn
+        par = self.params
+        v2 = 2.0 * par.velocity
+        ph, qh, rh = p * par.span / v2, q * par.chord / v2, r * par.span / v2
+        e = el[:, 0] + LEFT_ELEVON_SIGN * el[:, 1]
+        cl = st[0] + e[0]
+        cd = st[1] + e[1] + ru[0]
+        cy = st[2] * beta + e[2] + ru[1]
+        croll = st[3] * beta + e[3] + ru[2] + st[4] * ph + st[5] * rh
+        cm = st[6] + e[4] + ru[3] + st[7] * qh
+        cn = st[8] * beta + e[5] + ru[4] + st[9] * ph + st[10] * rh
+        sc = self.scale
+        if self.sin_amp:
+            fac = np.sin(self._k + t, out=self._fac)
+            fac *= self.sin_amp
+            fac += 1.0
+            return (cd * sc[1] * fac[1], cl * sc[0] * fac[0], cy * sc[2] * fac[2], croll * sc[3] * fac[3],
+                    cm * sc[4] * fac[4], cn * sc[5] * fac[5])
+        return cd * sc[1], cl * sc[0], cy * sc[2], croll * sc[3], cm * sc[4], cn * sc[5]
+
+    def forces_moments(self, x: np.ndarray, delta: np.ndarray, t: float = 0.0) -> np.ndarray:
+        """[D, L, Y (N), l, m, n (N m about the c.g.)] at state x (6,), deflections delta (3,) rad; shape (6,),
+        an internal buffer. Transfer mrc -> c.g. per reference §4.1 / §8 item 4."""
+        alpha, beta = x[0], x[1]
+        cd, cl, cy, croll, cm, cn = self.coefficients(alpha, beta, x[3], x[4], x[5], delta, t)
+        par, qs = self.params, self._qs
+        f = self._f
+        d, lift, y = qs * cd, qs * cl, qs * cy
+        z = -d * math.sin(alpha) - lift * math.cos(alpha)
+        f[0], f[1], f[2] = d, lift, y
+        f[3] = qs * par.span * croll
+        f[4] = qs * par.chord * cm - par.x_cg * z
+        f[5] = qs * par.span * cn + par.x_cg * y
+        return f
+
+    # -- the two loops (NP (13)-(14)) ----------------------------------------------------------------------------
+    def f_slow(self, x: np.ndarray, lift: float, side: float, out: np.ndarray) -> np.ndarray:
+        """f_s of NP (13): the force and gravity terms of NP (7)-(9) with T = 0, (3,) rad/s into out."""
+        alpha, beta, mu = x[0], x[1], x[2]
+        m, v, g = self.mass, self.params.velocity, self.params.gravity
+        cg, tg = self._cg, self._tg
+        cb, tb = math.cos(beta), math.tan(beta)
+        cm_, sm = math.cos(mu), math.sin(mu)
+        mv = m * v
+        out[0] = (-lift + m * g * cg * cm_) / (mv * cb)
+        out[1] = side * cb / mv + g * cg * sm / v
+        out[2] = (lift * tg * sm + lift * tb + side * tg * cm_ * cb - m * g * cg * cm_ * tb) / mv
+        return out
+
+    def f_fast_inertial(self, w: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Inertial coupling of reference §5 (omega x I omega terms): (3,) rad/s^2 into out."""
+        p, q, r = w[0], w[1], w[2]
+        c = self.ic
+        out[0] = c[0] * q * r + c[1] * p * q
+        out[1] = c[4] * p * r + c[5] * (r * r - p * p)
+        out[2] = c[7] * p * q + c[8] * q * r
+        return out
+
+    def moment_accel(self, mom: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """I^-1 M via the g coefficients of reference §5: (3,) N m -> (3,) rad/s^2 into out."""
+        c = self.ic
+        out[0] = c[2] * mom[0] + c[3] * mom[2]
+        out[1] = c[6] * mom[1]
+        out[2] = c[3] * mom[0] + c[9] * mom[2]
+        return out
+
+    def derivative(self, t: float, x: np.ndarray, delta: np.ndarray, dist: np.ndarray) -> np.ndarray:
+        """Right-hand side of NP (7)-(12) (T = 0, constant inertia): (6,) state derivative."""
+        fm = self.forces_moments(x, delta, t)
+        lift, side = fm[1], fm[2]
+        alpha, beta = x[0], x[1]
+        p, q, r = x[3], x[4], x[5]
+        ca, sa, cb, tb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.tan(beta)
+        m, v, g = self.mass, self.params.velocity, self.params.gravity
+        cg, tg = self._cg, self._tg
+        cmu, smu = math.cos(x[2]), math.sin(x[2])
+        mv = m * v
+        pr = p * ca + r * sa
+        c = self.ic
+        ml, mm, mn = fm[3] + dist[0], fm[4] + dist[1], fm[5] + dist[2]
+        return np.array([
+            q - tb * pr + (-lift + m * g * cg * cmu) / (mv * cb),                                    # (7)
+            p * sa - r * ca + side * cb / mv + g * cg * smu / v,                                     # (8)
+            pr / cb + (lift * tg * smu + lift * tb + side * tg * cmu * cb - m * g * cg * cmu * tb) / mv,  # (9)
+            c[0] * q * r + c[1] * p * q + c[2] * ml + c[3] * mn,                                     # (10)
+            c[4] * p * r + c[5] * (r * r - p * p) + c[6] * mm,                                       # (11)
+            c[7] * p * q + c[8] * q * r + c[3] * ml + c[9] * mn,                                     # (12)
+        ])
+
+    def control_jacobian(self, alpha: float, out: np.ndarray) -> np.ndarray:
+        """d[l, m, n]/d[delta_a, delta_e, delta_r] (N m/rad) at delta = 0, beta = 0 and rates 0, shape (3, 3) into
+        out (the SCITE allocation form, reference §5.2, with the c.g. transfer). Perturbation factors applied."""
+        a_deg = min(max(alpha / DEG, self.alpha_lo), self.alpha_hi)
+        k1 = self.aero.derivative_terms(a_deg)      # (6,) elevon-fit slopes /deg, (5,) rudder-fit slopes /deg
+        el, ru = k1
+        par, qs, sc = self.params, self._qs, self.scale
+        ca, sa = math.cos(alpha), math.sin(alpha)
+        for j, s in ((0, 1.0), (1, LEFT_ELEVON_SIGN)):       # right, left elevon
+            cl, cd, cy, croll, cm, cn = el * s
+            out[0, j] = qs * par.span * croll * sc[3]
+            out[1, j] = qs * par.chord * cm * sc[4] + par.x_cg * qs * (cd * sc[1] * sa + cl * sc[0] * ca)
+            out[2, j] = qs * par.span * cn * sc[5] + par.x_cg * qs * cy * sc[2]
+        cd, cy, croll, cm, cn = ru
+        out[0, 2] = qs * par.span * croll * sc[3]
+        out[1, 2] = qs * par.chord * cm * sc[4] + par.x_cg * qs * cd * sc[1] * sa
+        out[2, 2] = qs * par.span * cn * sc[5] + par.x_cg * qs * cy * sc[2]
+        out /= DEG
+        return out
+
+    def trim(self, *, tol: float = 1e-12) -> tuple[float, float]:
+        """Wings-level trim at the flight condition (beta = mu = p = q = r = 0, delta_a = delta_e, delta_r = 0):
+        (alpha, delta) in rad solving L = m g cos(gamma) (alpha_dot = 0 with q = 0, NP (7)) and pitching moment
+        about the c.g. = 0 (q_dot = 0, NP (11)). Newton iteration on the two residuals; ConfigError if no trim
+        exists inside the fits' alpha range and the deflection limit."""
+        x = np.zeros(6)
+        dl = np.zeros(3)
+        z = np.array([2.0 * DEG, 0.0])
+        w = self.params.mass * self.params.mass_scale * self.params.gravity * self._cg
+
+        def res(v):
+            x[0] = v[0]
+            dl[0] = dl[1] = v[1]
+            fm = self.forces_moments(x, dl)
+            return np.array([(fm[1] - w) / w, fm[4] / (self._qs * self.params.chord)])
+
+        for _ in range(50):
+            r0 = res(z)
+            if np.max(np.abs(r0)) < tol:
+                break
+            jac = np.empty((2, 2))
+            for i in range(2):
+                h = np.zeros(2)
+                h[i] = 1e-6
+                jac[:, i] = (res(z + h) - res(z - h)) / 2e-6
+            z = z - np.linalg.solve(jac, r0)
+        a_deg, d_deg = z[0] / DEG, z[1] / DEG
+        if not (np.max(np.abs(res(z))) < 1e-8 and self.alpha_lo <= a_deg <= self.alpha_hi
+                and abs(d_deg) <= self.params.delta_limit_deg):
+            raise ConfigError(f"no trim inside the fits' range at this flight condition (alpha {a_deg:.3f} deg, "
+                              f"elevons {d_deg:.3f} deg)")
+        return float(z[0]), float(z[1])
+
+
+
+
+def _spec(timestep: float) -> PlantSpec:
+    return PlantSpec(STATE_NAMES, STATE_UNITS, INPUT_NAMES, ("rad",) * 3, STATE_NAMES, STATE_UNITS, ENVELOPE,
+                     timestep)
+
+
+class NSVPlant:
+    """The analytic NSV attitude plant behind the Plant interface, fixed-step RK4 (substeps of params.timestep)."""
+
+    def __init__(self, params: NSVParams = NSVParams()):
+        self.params = params
+        self.model = NSVModel(params)
+        self.spec = _spec(params.timestep)
+        self.t = 0.0
+        self._x = np.zeros(6)
+        self._zero_d = np.zeros(3)
+        self._lim = params.delta_limit_deg * DEG
+        self._n_sub = {}
+
+    def reset(self, x0=None) -> None:
+        """x0 (6,) [alpha, beta, mu, p, q, r]; None: the wings-level trim (NSVModel.trim). ConfigError when alpha
+        is outside the fits' range or x0 is outside the envelope."""
+        if x0 is None:
+            x = np.zeros(6)
+            x[0] = self.model.trim()[0]
+        else:
+            x = as_vector(x0, 6, "initial state").copy()
+        a_deg = x[0] / DEG
+        if not ALPHA_RANGE_DEG[0] <= a_deg <= ALPHA_RANGE_DEG[1]:
+            raise ConfigError(f"initial state: alpha {a_deg:.4g} deg outside the fits' range; allowed "
+                              f"{ALPHA_RANGE_DEG[0]}..{ALPHA_RANGE_DEG[1]} deg")
+        if np.any(np.abs(x) > np.asarray(ENVELOPE)):
+            raise ConfigError(f"initial state: {x.tolist()} outside the envelope {ENVELOPE}")
+        self._x = x
+        self.t = 0.0
+        self.model.clamped = 0
+
+    def step(self, u, dt: float, disturbance=None) -> None:
+        """Advance dt s with deflections u (3,) rad and disturbance moments (3,) N m held (zero-order hold).
+        ConfigError for non-finite u or |u_i| above the deflection limit (the fits are invalid beyond it: the
+        scheme's allocation must saturate)."""
+        u = as_vector(u, 3, "input [delta_a, delta_e, delta_r]")
+        if np.any(np.abs(u) > self._lim + 1e-12):
+            raise ConfigError(f"input: deflections {np.round(u / DEG, 4).tolist()} deg exceed the limit +/-"
+                              f"{self.params.delta_limit_deg} deg")
+        d = self._zero_d if disturbance is None else as_vector(disturbance, 3, "disturbance [d_l, d_m, d_n]")
+        n = self._n_sub.get(dt)
+        if n is None:
+            n = self._n_sub[dt] = substeps(dt, self.params.timestep)
+        h = dt / n
+        f = lambda t, x: self.model.derivative(t, x, u, d)  # noqa: E731
+        t0 = self.t
+        for i in range(n):
+            self._x = rk4_step(f, t0 + i * h, self._x, h)
+        self.t = t0 + dt
+
+    def state(self) -> np.ndarray:
+        return self._x.copy()
+
+    def output(self) -> np.ndarray:
+        return self._x.copy()
+
+    def pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """z-up world pose: world axes (North, West, Up) = diag(1, -1, -1) NED; body axes (forward, left, up).
+
+        Attitude: R_ned<-body = R_ned<-wind(chi, gamma, mu) R_wind<-body(alpha, beta) with R_ned<-wind = Rz(chi)
+        Ry(gamma) Rx(mu) (velocity frame banked by mu about the velocity vector) and R_wind<-body the standard
+        stability/wind rotation ([1, 0, 0] in wind axes = [cos a cos b, sin b, sin a cos b] in body axes);
+        the rendering rotation is T R_ned<-body T, T = diag(1, -1, -1). Position: NP (1)-(3) with V, gamma, chi
+        held: distance V t along the held velocity, altitude h + V sin(gamma) t."""
+        a, b, mu = self._x[0], self._x[1], self._x[2]
+        par = self.params
+        ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
+        r_wb = np.array([[ca * cb, sb, sa * cb], [-ca * sb, cb, -sa * sb], [-sa, 0.0, ca]])
+        from mjtestbed.models.rotations import euler_to_matrix
+
+        r_nw = euler_to_matrix(mu, par.gamma, par.chi)
+        t_flip = np.diag([1.0, -1.0, -1.0])
+        r = t_flip @ r_nw @ r_wb @ t_flip
+        quat = _matrix_to_quat(r)
+        vt = par.velocity * self.t
+        pos = np.array([vt * math.cos(par.gamma) * math.cos(par.chi), -vt * math.cos(par.gamma) * math.sin(par.chi),
+                        par.altitude + vt * math.sin(par.gamma)])
+        return pos, quat
+
+
+def _matrix_to_quat(r: np.ndarray) -> np.ndarray:
+    """Rotation matrix (3, 3) -> unit quaternion [w, x, y, z] (w >= 0)."""
+    tr = r[0, 0] + r[1, 1] + r[2, 2]
+    if tr > 0:
+        s = 2.0 * math.sqrt(tr + 1.0)
+        q = [0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s]
+    elif r[0, 0] > r[1, 1] and r[0, 0] > r[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + r[0, 0] - r[1, 1] - r[2, 2])
+        q = [(r[2, 1] - r[1, 2]) / s, 0.25 * s, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s]
+    elif r[1, 1] > r[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + r[1, 1] - r[0, 0] - r[2, 2])
+        q = [(r[0, 2] - r[2, 0]) / s, (r[0, 1] + r[1, 0]) / s, 0.25 * s, (r[1, 2] + r[2, 1]) / s]
+    else:
+        s = 2.0 * math.sqrt(1.0 + r[2, 2] - r[0, 0] - r[1, 1])
+        q = [(r[1, 0] - r[0, 1]) / s, (r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s]
+    q = np.array(q)
+    q /= np.linalg.norm(q)
+    return q if q[0] >= 0 else -q

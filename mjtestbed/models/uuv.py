@@ -1,0 +1,279 @@
+"""Torpedo UUV plants (REMUS 100, Prestero 2001): a MuJoCo free body with exact added mass, and the Fossen 6-DOF twin.
+
+State (both plants, the UUV paper's coordinates, eq. (1)-(2)), shape (12,):
+    [x, y, z, phi, theta, psi, u, v, w, p, q, r]
+    NED position (m), ZYX Euler angles (rad), body-frame (FRD) linear (m/s) and angular (rad/s) velocities.
+Input, shape (3,): [X, M, N] = the non-zero entries of the paper's tau = [eta_X, 0, 0, 0, eta_M, eta_N]
+    (surge force N, pitch and yaw moments N m, FRD body frame at CB). The vehicle is underactuated.
+Output, shape (6,): [x, y, z, phi, theta, psi] (Assumption 3: velocities are not measured); with
+    UUVParams.measure_velocities the full state (12,) (used by the full-state comparison scheme only).
+Disturbance (optional), shape (6,): body-frame generalised force [X, Y, Z, K, M, N] (FRD, at CB) added to tau.
+
+Frames: the UUV model works in Fossen's NED world / FRD body frames. MuJoCo's world is z-up and its body axes FLU;
+the two differ by the 180-degree rotation T = diag(1, -1, -1) about x, applied to world and body alike. The only
+conversions are `ned_to_zup` (poses) and `_flip` (vectors), below.
+
+Dynamics (Fossen 2011, eq. (7.190)):  M nudot + C_RB(nu) nu + C_A(nu) nu + D(nu) nu + g(eta) = tau,
+M = M_RB + M_A (mjtestbed.models.uuv_params), D(nu) nu and C_A(nu) nu from mjtestbed.models.hydrodynamics.
+"""
+
+from __future__ import annotations
+
+import math
+from importlib import resources
+
+import mujoco
+import numpy as np
+
+from mjtestbed.errors import ConfigError
+from mjtestbed.models.base import PlantSpec, as_vector, substeps
+from mjtestbed.models.hydrodynamics import Restoring, TorpedoHydrodynamics, coriolis_force
+from mjtestbed.models.rotations import body_rates_to_euler_rates, euler_to_matrix, euler_to_quat, quat_to_euler
+from mjtestbed.models.uuv_params import UUVParams
+
+__all__ = ["UUVParams", "TorpedoMujoco", "TorpedoFossen", "ned_to_zup", "STATE_NAMES", "INPUT_NAMES",
+           "OUTPUT_NAMES", "DISTURBANCE_NAMES", "load_torpedo_model"]
+
+STATE_NAMES = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
+STATE_UNITS = ("m",) * 3 + ("rad",) * 3 + ("m/s",) * 3 + ("rad/s",) * 3
+INPUT_NAMES = ("X", "M", "N")
+INPUT_UNITS = ("N", "N m", "N m")
+OUTPUT_NAMES = STATE_NAMES[:6]
+DISTURBANCE_NAMES = ("X_d", "Y_d", "Z_d", "K_d", "M_d", "N_d")
+# Divergence envelope: |theta| near pi/2 is the ZYX singularity of eq. (1); the rest are far outside any sane run.
+ENVELOPE = (1e4, 1e4, 1e4, 1e3, 1.45, 1e4, 100.0, 100.0, 100.0, 100.0, 100.0, 100.0)
+_BUOYANCY_EPS_MASS = 1e-6   # kg, mass of the gravcomp child body carrying B (mujoco_notes.md §5.7)
+
+
+def _flip(v) -> np.ndarray:
+    """T v with T = diag(1, -1, -1): NED <-> z-up world vectors and FRD <-> FLU body vectors (T is its own inverse)."""
+    return np.array([v[0], -v[1], -v[2]], dtype=float)
+
+
+def ned_to_zup(position_ned, quat_ned) -> tuple[np.ndarray, np.ndarray]:
+    """Pose of the FRD body in NED -> pose of the FLU body in MuJoCo's z-up world (and back: the map is an involution).
+
+    position: T p. Orientation: R_zup = T R_ned T, i.e. conjugation by the 180-degree x rotation, which keeps w and x
+    of the quaternion and negates y and z. Quaternions w-first.
+    """
+    q = np.asarray(quat_ned, dtype=float)
+    return _flip(position_ned), np.array([q[0], q[1], -q[2], -q[3]])
+
+
+def _spec(params: UUVParams) -> PlantSpec:
+    outs = STATE_NAMES if params.measure_velocities else OUTPUT_NAMES
+    units = STATE_UNITS[: len(outs)]
+    return PlantSpec(STATE_NAMES, STATE_UNITS, INPUT_NAMES, INPUT_UNITS, outs, units, ENVELOPE, params.timestep)
+
+
+def _initial_state(x0) -> np.ndarray:
+    x = np.zeros(12) if x0 is None else as_vector(x0, 12, "initial state")
+    if abs(x[4]) >= 1.45:
+        raise ConfigError(f"initial state: |theta| must stay below 1.45 rad (ZYX singularity), got {x[4]}")
+    return x
+
+
+class _TorpedoBase:
+    def __init__(self, params: UUVParams):
+        if not isinstance(params, UUVParams):
+            raise ConfigError(f"plant_params: expected UUVParams, got {type(params).__name__}")
+        self.params = params
+        self.spec = _spec(params)
+        self.hydro = TorpedoHydrodynamics(params)
+        self.t = 0.0
+        self._tau = np.zeros(6)
+
+    def _input(self, u, disturbance) -> np.ndarray:
+        """tau (6,) FRD = [X, 0, 0, 0, M, N] + disturbance."""
+        u = np.asarray(u, dtype=float)
+        if u.shape != (3,):
+            raise ConfigError(f"input: expected [X, M, N] of shape (3,), got shape {u.shape}")
+        tau = self._tau
+        tau[:] = 0.0
+        tau[0], tau[4], tau[5] = u
+        if disturbance is not None:
+            tau += np.asarray(disturbance, dtype=float)
+        return tau
+
+    def output(self) -> np.ndarray:
+        x = self.state()
+        return x if self.params.measure_velocities else x[:6]
+
+
+class TorpedoFossen(_TorpedoBase):
+    """Analytic twin: eq. (1)-(2) in Fossen's form, integrated with fixed-step RK4 (substeps of params.timestep).
+
+    nudot = M^-1 (tau - C_RB(nu) nu - C_A(nu) nu - D(nu) nu - g(eta));  pdot = R(Theta) v;  Thetadot = T(Theta) omega.
+    """
+
+    def __init__(self, params: UUVParams = UUVParams()):
+        super().__init__(params)
+        self.M = params.mass_matrix()
+        self.Minv = np.linalg.inv(self.M)
+        self._mrb = tuple(tuple(float(v) for v in row) for row in params.rigid_body_mass_matrix())
+        self.restoring = Restoring(params)
+        self._x = np.zeros(12)
+
+    def reset(self, x0=None) -> None:
+        self._x = _initial_state(x0).copy()
+        self.t = 0.0
+
+    def derivative(self, x: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """(12,) state, (6,) tau -> (12,) state derivative."""
+        phi, th, psi = float(x[3]), float(x[4]), float(x[5])
+        u, v, w, p, q, r = (float(a) for a in x[6:12])
+        hf = self.hydro.force(u, v, w, p, q, r)
+        cf = coriolis_force(self._mrb, u, v, w, p, q, r)
+        gf = self.restoring.force(phi, th)
+        f = np.array([tau[i] + hf[i] + cf[i] + gf[i] for i in range(6)])
+        out = np.empty(12)
+        out[0:3] = euler_to_matrix(phi, th, psi) @ x[6:9]
+        out[3:6] = body_rates_to_euler_rates(phi, th, x[9:12])
+        out[6:12] = self.Minv @ f
+        return out
+
+    def step(self, u, dt: float, disturbance=None) -> None:
+        """Advance dt seconds with u (and the disturbance) held (zero-order hold)."""
+        tau = self._input(u, disturbance).copy()
+        n = substeps(dt, self.params.timestep)
+        h = dt / n
+        x = self._x
+        f = self.derivative
+        for _ in range(n):
+            k1 = f(x, tau)
+            k2 = f(x + 0.5 * h * k1, tau)
+            k3 = f(x + 0.5 * h * k2, tau)
+            k4 = f(x + h * k3, tau)
+            x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        self._x = x
+        self.t += dt
+
+    def state(self) -> np.ndarray:
+        return self._x.copy()
+
+    def pose(self) -> tuple[np.ndarray, np.ndarray]:
+        x = self._x
+        return ned_to_zup(x[:3], euler_to_quat(x[3], x[4], x[5]))
+
+
+def load_torpedo_model(params: UUVParams = UUVParams()) -> mujoco.MjModel:
+    """Compile models/assets/torpedo.xml and write mass, CG, inertia, buoyancy, gravity, timestep from params."""
+    xml = resources.files("mjtestbed.models").joinpath("assets/torpedo.xml").read_text()
+    model = mujoco.MjModel.from_xml_string(xml)
+    p = params
+    m, zg, eps = p.mass, p.z_g, _BUOYANCY_EPS_MASS
+    body, buoy = model.body("torpedo").id, model.body("buoyancy").id
+    model.body_mass[body] = m - eps
+    model.body_ipos[body] = (0.0, 0.0, -zg * m / (m - eps))   # composite CoM exactly z_g below CB (FLU: -z)
+    ixx, iyy, izz = p.inertia                                   # about CB (Prestero) -> about the CG
+    model.body_inertia[body] = (ixx - m * zg**2, iyy - m * zg**2, izz)
+    model.body_mass[buoy] = eps
+    model.body_gravcomp[buoy] = p.buoyancy / (eps * p.gravity)
+    model.opt.gravity[:] = (0.0, 0.0, -p.gravity)
+    model.opt.timestep = p.timestep
+    model.opt.integrator = {"implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+                            "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+                            "Euler": mujoco.mjtIntegrator.mjINT_EULER}[p.integrator]
+    return model
+
+
+class TorpedoMujoco(_TorpedoBase):
+    """MuJoCo free body; hydrodynamics applied in the plant's own step (no process-global callbacks).
+
+    Each physics step (mujoco_notes.md §3, §10):
+      1. mj_step1 (positions, velocities, M and its factorisation, gravity + gravcomp buoyancy);
+      2. d.M += J^T M_A J with J = diag(R^T, I) (qvel = [world linear velocity at CB, body angular velocity]),
+         i.e. blocks R A11 R^T, R A12, A21 R^T, A22 of the full added-mass matrix (FLU), then mj_factorM;
+      3. qfrc_applied = J^T (drag + lift - C_A(nu) nu + M_A[:, :3] (omega x v) + disturbance), the last added-mass
+         term being the frame correction of the world-frame translation (hydrodynamics.frame_correction);
+      4. mj_step2 (site motors for [X, M, N], integration with implicitfast).
+    Rigid-body Coriolis terms, gravity at the CG and buoyancy at CB are MuJoCo's own.
+    """
+
+    def __init__(self, params: UUVParams = UUVParams()):
+        super().__init__(params)
+        self.model = load_torpedo_model(params)
+        self.data = mujoco.MjData(self.model)
+        mujoco.mj_setConst(self.model, self.data)
+        self._body = self.model.body("torpedo").id
+        m = self.model
+        if m.nv != 6 or int(m.M_rownnz.sum()) != 21:
+            raise ConfigError("torpedo.xml: expected one free body with a full 21-entry mass matrix "
+                              "(CoM offset from the joint origin)")
+        rows, cols = np.tril_indices(6)
+        self._rows, self._cols = rows, cols
+        self._madr = np.array([m.M_rowadr[i] + list(m.M_colind[m.M_rowadr[i]:m.M_rowadr[i] + m.M_rownnz[i]]).index(j)
+                               for i, j in zip(rows, cols)])
+        T6 = np.diag([1.0, -1.0, -1.0, 1.0, -1.0, -1.0])
+        self.MA_flu = T6 @ self.hydro.MA @ T6
+        self._J = np.eye(6)
+        self._added = self.hydro.has_added_mass
+        self._dist = np.zeros(6)
+        self._has_dist = False
+        self._psi = 0.0
+
+    def reset(self, x0=None) -> None:
+        x = _initial_state(x0)
+        d = self.data
+        mujoco.mj_resetData(self.model, d)
+        pos, quat = ned_to_zup(x[:3], euler_to_quat(x[3], x[4], x[5]))
+        d.qpos[:3], d.qpos[3:7] = pos, quat
+        R_zup = euler_to_matrix(x[3], -x[4], -x[5])   # T R_ned T for ZYX angles: (phi, -theta, -psi)
+        d.qvel[:3] = R_zup @ _flip(x[6:9])
+        d.qvel[3:6] = _flip(x[9:12])
+        mujoco.mj_forward(self.model, d)
+        self._psi = float(x[5])
+        self.t = 0.0
+
+    def _physics_step(self, dist: np.ndarray) -> None:
+        m, d = self.model, self.data
+        mujoco.mj_step1(m, d)
+        R = d.xmat[self._body].reshape(3, 3)          # body (FLU) -> world (z-up)
+        vb = R.T @ d.qvel[0:3]
+        om = d.qvel[3:6]
+        u, v, w = float(vb[0]), -float(vb[1]), -float(vb[2])  # FRD
+        p, q, r = float(om[0]), -float(om[1]), -float(om[2])
+        X, Y, Z, K, M, N = self.hydro.force(u, v, w, p, q, r)
+        if self._added:
+            fc = self.hydro.frame_correction(u, v, w, p, q, r)
+            X, Y, Z, K, M, N = X + fc[0], Y + fc[1], Z + fc[2], K + fc[3], M + fc[4], N + fc[5]
+            J = self._J
+            J[0:3, 0:3] = R.T
+            madd = J.T @ self.MA_flu @ J
+            d.M[self._madr] += madd[self._rows, self._cols]
+            mujoco.mj_factorM(m, d)
+        if self._has_dist:
+            X, Y, Z, K, M, N = (X + dist[0], Y + dist[1], Z + dist[2], K + dist[3], M + dist[4], N + dist[5])
+        qf = d.qfrc_applied
+        qf[0:3] = R @ np.array((X, -Y, -Z))
+        qf[3], qf[4], qf[5] = K, -M, -N
+        mujoco.mj_step2(m, d)
+
+    def step(self, u, dt: float, disturbance=None) -> None:
+        """Advance dt seconds: [X, M, N] through the site motors, everything else through the plant's force models."""
+        u = np.asarray(u, dtype=float)
+        if u.shape != (3,):
+            raise ConfigError(f"input: expected [X, M, N] of shape (3,), got shape {u.shape}")
+        self.data.ctrl[:] = u
+        self._has_dist = disturbance is not None
+        if self._has_dist:
+            self._dist[:] = disturbance
+        for _ in range(substeps(dt, self.params.timestep)):
+            self._physics_step(self._dist)
+        self.t += dt
+
+    def state(self) -> np.ndarray:
+        d = self.data
+        qx, qy, qz = d.qpos[0:3]
+        q_ned = np.array([d.qpos[3], d.qpos[4], -d.qpos[5], -d.qpos[6]])   # ned_to_zup is an involution
+        phi, theta, psi = quat_to_euler(q_ned)
+        psi += 2.0 * math.pi * round((self._psi - psi) / (2.0 * math.pi))
+        self._psi = psi
+        R = d.xmat[self._body].reshape(3, 3)
+        vb = R.T @ d.qvel[0:3]
+        om = d.qvel[3:6]
+        return np.array([qx, -qy, -qz, phi, theta, psi, vb[0], -vb[1], -vb[2], om[0], -om[1], -om[2]])
+
+    def pose(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.data.qpos[:3].copy(), self.data.qpos[3:7].copy()
+

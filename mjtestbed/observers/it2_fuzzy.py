@@ -1,0 +1,132 @@
+"""Interval type-2 fuzzy logic systems (IT2-FLS) as linear-in-the-parameters approximators.
+
+TP Sec. 4.1, eq. (17): singleton fuzzification, product inference, centre-of-sets type reduction with the closed form
+the paper uses,
+
+    xi_l^i = f_l^i / sum_i f_l^i,   xi_r^i = f_r^i / sum_i f_r^i,   phi(x) = (xi_l(x) + xi_r(x)) / 2,
+    y = theta^T phi(x),
+
+where f_l^i (f_r^i) is the product of the lower (upper) membership grades of rule i. Membership (TP Sec. 6.1):
+upper mu(x) = exp(-(x - c)^2 / sigma_u^2), lower mu(x) = 0.9 exp(-(x - c)^2 / sigma_l^2), n_sets sets per input with
+centres evenly spanning [low, high]. Rules: the full grid, M = n_sets^p, ordered as itertools.product (last input
+fastest). Inputs are clipped to [low, high] (the approximator's compact set chi_k of eq. (19)).
+
+Because both xi_l and xi_r are non-negative and sum to one, so does phi: y is a convex combination of the
+consequents and lies between min(theta) and max(theta).
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from mjtestbed.errors import ConfigError
+
+
+class IT2FuzzySystem:
+    """Basis phi(x) of TP eq. (17) for p inputs.
+
+    lows, highs: (p,) input ranges (units of the inputs). n_sets: sets per input (TP: 5).
+    sigma_upper, sigma_lower: widths as multiples of the centre spacing (TP gives none; assumed 1.0 and 0.75 so the
+    footprint of uncertainty is non-trivial). lower_scale: height of the lower membership (TP: 0.9).
+    """
+
+    def __init__(self, lows, highs, *, n_sets: int = 5, sigma_upper: float = 1.0, sigma_lower: float = 0.75,
+                 lower_scale: float = 0.9):
+        lows = np.atleast_1d(np.asarray(lows, dtype=float))
+        highs = np.atleast_1d(np.asarray(highs, dtype=float))
+        if lows.shape != highs.shape or lows.ndim != 1 or lows.size == 0:
+            raise ConfigError(f"it2 fuzzy: lows and highs must be equal-length vectors, got {lows.shape}, "
+                              f"{highs.shape}")
+        if not (np.all(np.isfinite(lows)) and np.all(np.isfinite(highs)) and np.all(highs > lows)):
+            raise ConfigError(f"it2 fuzzy: need finite low < high for every input, got {lows}, {highs}")
+        if not (isinstance(n_sets, int) and n_sets >= 2):
+            raise ConfigError(f"it2 fuzzy: n_sets must be an integer >= 2, got {n_sets!r}")
+        for name, v in (("sigma_upper", sigma_upper), ("sigma_lower", sigma_lower)):
+            if not (np.isfinite(v) and v > 0):
+                raise ConfigError(f"it2 fuzzy: {name} must be positive, got {v}")
+        if not 0 < lower_scale <= 1:
+            raise ConfigError(f"it2 fuzzy: lower_scale must lie in (0, 1], got {lower_scale}")
+        self.p = lows.size
+        self.n_sets = n_sets
+        self.lows, self.highs = lows, highs
+        self.centres = np.linspace(lows, highs, n_sets).T            # (p, n_sets)
+        spacing = (highs - lows) / (n_sets - 1)
+        self.inv_su2 = (1.0 / (sigma_upper * spacing) ** 2)[:, None]  # (p, 1)
+        self.inv_sl2 = (1.0 / (sigma_lower * spacing) ** 2)[:, None]
+        self.lower_scale = lower_scale
+        self.M = n_sets**self.p
+        self._phi = np.empty(self.M)
+        self.xi_l = np.empty(self.M)
+        self.xi_r = np.empty(self.M)
+
+    def rule_centres(self) -> np.ndarray:
+        """(M, p): the antecedent centre of each rule, in rule order."""
+        return np.array(list(itertools.product(*self.centres)))
+
+    def memberships(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) grades, each (p, n_sets), at x (p,) (clipped to the ranges)."""
+        x = np.clip(np.asarray(x, dtype=float), self.lows, self.highs)[:, None]
+        d2 = (x - self.centres) ** 2
+        return self.lower_scale * np.exp(-d2 * self.inv_sl2), np.exp(-d2 * self.inv_su2)
+
+    def _firing(self, mu: np.ndarray) -> np.ndarray:
+        f = mu[0]
+        for j in range(1, self.p):
+            f = np.multiply.outer(f, mu[j]).ravel()
+        return f
+
+    def basis(self, x) -> np.ndarray:
+        """phi(x) (M,), TP eq. (17); also sets xi_l, xi_r. The same array is returned each call (copy to keep)."""
+        x = np.asarray(x, dtype=float)
+        if x.shape != (self.p,) or not np.all(np.isfinite(x)):
+            raise ConfigError(f"it2 fuzzy input: expected {self.p} finite values, got {x.tolist()}")
+        lo, up = self.memberships(x)
+        fl, fr = self._firing(lo), self._firing(up)
+        np.divide(fl, fl.sum(), out=self.xi_l)
+        np.divide(fr, fr.sum(), out=self.xi_r)
+        np.add(self.xi_l, self.xi_r, out=self._phi)
+        self._phi *= 0.5
+        return self._phi
+
+    def output(self, theta: np.ndarray, x) -> float:
+        """y = theta^T phi(x), TP eq. (17)."""
+        return float(np.dot(theta, self.basis(x)))
+
+
+class AdaptiveIT2:
+    """F_hat(x | theta) = scale * theta^T phi(x) (TP eq. (18)) with the sigma-modified adaptive law of
+    TP eqs. (43), (47), (51), (56):  theta' = beta e phi(x) - sigma (theta - theta_prime).
+
+    theta is kept in normalised units (F_hat / scale); scale (units of F) is this project's output normalisation
+    (TP is silent; see docs/assumptions/fahv.md). With scale = 1 it is the paper's law as written.
+    theta0: (M,) initial consequents; theta_prime: (M,) the "desired centroids" theta'_k (TP Sec. 6.1).
+    """
+
+    def __init__(self, system: IT2FuzzySystem, theta0, theta_prime, *, beta: float, sigma: float,
+                 scale: float = 1.0):
+        self.system = system
+        self.theta = np.array(theta0, dtype=float)
+        self.theta_prime = np.array(theta_prime, dtype=float)
+        if self.theta.shape != (system.M,) or self.theta_prime.shape != (system.M,):
+            raise ConfigError(f"it2 fuzzy: theta0 and theta_prime need shape ({system.M},), got "
+                              f"{self.theta.shape}, {self.theta_prime.shape}")
+        if not (beta >= 0 and sigma >= 0 and scale > 0):
+            raise ConfigError(f"it2 fuzzy: beta, sigma >= 0 and scale > 0 needed, got {beta}, {sigma}, {scale}")
+        self.beta, self.sigma, self.scale = float(beta), float(sigma), float(scale)
+        self.phi = np.zeros(system.M)
+        self._tmp = np.zeros(system.M)
+
+    def evaluate(self, x) -> float:
+        """F_hat(x) in units of F; keeps phi(x) for adapt()."""
+        self.phi[:] = self.system.basis(x)
+        return self.scale * float(np.dot(self.theta, self.phi))
+
+    def adapt(self, error: float, dt: float) -> None:
+        """One forward-Euler step of theta' = beta e phi - sigma (theta - theta_prime), phi from the last evaluate()."""
+        np.subtract(self.theta, self.theta_prime, out=self._tmp)
+        self._tmp *= -self.sigma
+        self._tmp += (self.beta * error) * self.phi
+        self._tmp *= dt
+        self.theta += self._tmp
