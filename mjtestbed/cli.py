@@ -1,14 +1,19 @@
-"""The `mjtestbed` command: list scenarios, run one (results, plots, optional video)."""
+"""The `mjtestbed` command: list scenarios, run one (results, plots, optional video), and the commands that other
+modules add (COMMAND_MODULES: each has `register(subparsers)`, which adds a subparser with `func=callable(args)`)."""
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import importlib
 import sys
 import time
 from pathlib import Path
 
 from mjtestbed.errors import ConfigError
+
+# Modules that add subcommands (each defines register(subparsers)).
+COMMAND_MODULES: tuple[str, ...] = ()
 
 
 class _Parser(argparse.ArgumentParser):
@@ -39,19 +44,27 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("list", help="scenarios with one-line descriptions and sources")
     r = sub.add_parser("run", help="run a scenario and write a run directory")
     r.add_argument("scenario")
-    r.add_argument("--plant", help="plant kind (e.g. mujoco, analytic); default: the scenario's")
-    r.add_argument("--scheme", help="observer-controller scheme; default: the scenario's")
-    r.add_argument("--duration", type=float, help="seconds")
-    r.add_argument("--seed", type=int)
-    r.add_argument("--set", dest="overrides", action="append", default=[], metavar="PATH=VALUE",
-                   help="override any scenario field, e.g. scheme_params.rho=0.02 (repeatable)")
     r.add_argument("--out", type=Path, help="run directory (default runs/SCENARIO-PLANT-TIMESTAMP)")
     r.add_argument("--video", action="store_true", help="render video.mp4 offscreen (MUJOCO_GL=egl)")
     r.add_argument("--fps", type=float, default=30.0)
     r.add_argument("--size", type=_size, default=(640, 480), help="video WIDTHxHEIGHT")
     r.add_argument("--camera", help="camera name for the video")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_run_options(r)
+    for module in COMMAND_MODULES:
+        importlib.import_module(module).register(sub)
     return p
+
+
+def add_run_options(parser: argparse.ArgumentParser) -> None:
+    """Options shared by `run` and commands that run scenarios (sweep, crosscheck): --plant, --scheme, --duration,
+    --seed, --set (see resolve_scenario)."""
+    parser.add_argument("--plant", help="plant kind (e.g. mujoco, analytic); default: the scenario's")
+    parser.add_argument("--scheme", help="observer-controller scheme; default: the scenario's")
+    parser.add_argument("--duration", type=float, help="seconds")
+    parser.add_argument("--seed", type=int)
+    parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="PATH=VALUE",
+                        help="override any scenario field, e.g. scheme_params.rho=0.02 (repeatable)")
 
 
 def resolve_scenario(args):
@@ -63,10 +76,7 @@ def resolve_scenario(args):
     for field in ("plant", "scheme", "duration", "seed"):
         value = getattr(args, field)
         if value is not None:
-            try:
-                scn = dataclasses.replace(scn, **{field: value})
-            except ConfigError:
-                raise
+            scn = dataclasses.replace(scn, **{field: value})
     return apply_overrides(scn, args.overrides)
 
 
@@ -127,6 +137,7 @@ def main(argv: list[str] | None = None) -> int:
             return cmd_list()
         if args.command == "run":
             return cmd_run(args)
+        return args.func(args)
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

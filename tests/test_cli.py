@@ -1,0 +1,72 @@
+"""The command line: listing, a run directory with every file, exit code 2 with clear messages on bad input."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from mjtestbed.cli import main
+from mjtestbed.experiments.results import load_timeseries
+
+
+def test_list_names_every_scenario(capsys):
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    assert "quadrotor" in out and "source:" in out
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["run", "nope"], "unknown scenario 'nope'"),
+    (["run", "quadrotor", "--plant", "gazebo"], "plant: 'gazebo' is not available"),
+    (["run", "quadrotor", "--set", "scheme_params.bogus=1"], "unknown field 'bogus'"),
+    (["run", "quadrotor", "--set", "scheme_params.rho=1.5"], "rho: must lie in (0, 1)"),
+    (["run", "quadrotor", "--set", "setup.initial_position=nan,1,1"], "must be finite"),
+    (["run", "quadrotor", "--duration", "-3"], "duration: must be a positive"),
+    (["run", "quadrotor", "--set", "dt"], "expected path=value"),
+])
+def test_bad_input_exits_2_with_a_clear_message(argv, needle, capsys, tmp_path):
+    assert main(argv + ["--out", str(tmp_path / "r"), "--quiet"]) == 2
+    assert needle in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
+
+
+def test_run_writes_a_complete_run_directory(tmp_path, capsys):
+    out = tmp_path / "run"
+    rc = main(["run", "quadrotor-tuned", "--plant", "analytic", "--duration", "0.5", "--out", str(out), "--quiet"])
+    assert rc == 0
+    printed = capsys.readouterr().out
+    assert "run directory" in printed and "D_theta" in printed and "0.0143" in printed
+    names = {p.name for p in out.iterdir()}
+    assert {"config.json", "metrics.json", "timeseries.npz", "manifest.json", "tracking.png", "errors.png",
+            "estimation.png", "inputs.png", "path3d.png"} <= names
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]      # no partial leftovers
+    metrics = json.loads((out / "metrics.json").read_text())
+    for key in ("scenario", "plant", "scheme", "status", "duration_s", "dt_s", "wall_time_s", "real_time_factor",
+                "tracking", "estimation", "events", "paper"):
+        assert key in metrics
+    assert set(metrics["tracking"]) == {"transient_s", "rmse", "rmse_after_transient", "max_abs_after_transient"}
+    config = json.loads((out / "config.json").read_text())
+    assert config["plant"] == "analytic" and config["duration"] == 0.5
+    arrays, meta = load_timeseries(out / "timeseries.npz")
+    assert arrays["x"].shape == (500, 12) and meta["x"]["names"][3] == "phi"
+    assert np.all(np.isfinite(arrays["sig/d_hat"]))
+
+
+def test_failure_leaves_nothing_half_written(tmp_path, monkeypatch):
+    import mjtestbed.render.plots as plots
+
+    def boom(*a, **k):
+        raise RuntimeError("plotting failed")
+
+    monkeypatch.setattr(plots, "write_plots", boom)
+    with pytest.raises(RuntimeError):
+        main(["run", "quadrotor-tuned", "--plant", "analytic", "--duration", "0.2", "--out", str(tmp_path / "r"),
+              "--quiet"])
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_console_script_runs():
+    out = subprocess.run([sys.executable, "-m", "mjtestbed.cli", "list"], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and "quadrotor-tuned" in out.stdout
