@@ -41,6 +41,8 @@ STATE_UNITS = ("rad", "rad", "rad", "rad/s", "rad/s", "rad/s")
 INPUT_NAMES = ("delta_a", "delta_e", "delta_r")
 DISTURBANCE_NAMES = ("d_l", "d_m", "d_n")
 DEG = math.pi / 180.0
+FT = 0.3048                      # m per ft
+SLUG_FT2 = 14.59390294 * FT**2   # kg m^2 per slug ft^2
 # Divergence envelope: alpha beyond the fits' 12 deg (reference §4.1); |beta| 20 deg keeps tan(beta), sec(beta)
 # tame; |mu| 90 deg; body rates 3 rad/s (far outside any attitude manoeuvre of this vehicle). Assumed.
 ENVELOPE = (12.0 * DEG, 20.0 * DEG, 90.0 * DEG, 3.0, 3.0, 3.0)
@@ -53,11 +55,14 @@ _F6 = tuple[float, float, float, float, float, float]
 class NSVParams:
     """Vehicle, flight condition and perturbation. Sources: reference/nsv_parameters.md (section numbers)."""
 
-    # Mass set: empty / end-of-burn (glide) vehicle, reference §2 "recommended sets" (TM Fig. 33 = CPP values).
-    mass: float = 63503.0                       # kg, 140,000 lb (TM; K05); ZYK/CPP use 63,500
-    inertia: _F3 = (569443.39, 5694433.92, 5694433.92)   # I_xx, I_yy, I_zz kg m^2 (CPP = TM Fig. 33)
+    # Mass set: gross (300,000 lb) vehicle, reference §2 "recommended sets": TM Fig. 33 plot readings (+/-5 %).
+    # Chosen over the empty set because the Mach-15 / 110 kft point is the gross-weight cruise point (WS, AER, PYw)
+    # and because with the empty set's c.g. (4.47 m aft of the mrc) the elevons trim only alpha in [-1, 2.5] deg
+    # (docs/assumptions/nsv.md, A3).
+    mass: float = 136078.0                      # kg, 300,000 lb (TM; K05; BW mass_full)
+    inertia: _F3 = (0.97e6 * SLUG_FT2, 9.9e6 * SLUG_FT2, 9.9e6 * SLUG_FT2)  # I_xx, I_yy = I_zz, TM Fig. 33
     inertia_xz: float = 0.0                     # kg m^2, TM: products of inertia negligible
-    x_cg: float = 4.4668                        # m, mrc -> c.g., positive aft (CPP, ZYK; TM Fig. 33 at 140 klb)
+    x_cg: float = 9.45 * FT                     # m, mrc -> c.g., positive aft (TM Fig. 33 at 300 klb; BW 2.9 m)
     s_ref: float = 334.73                       # m^2, 3603 ft^2 (TM Table I)
     span: float = 18.288                        # m, 60 ft (TM Table I)
     chord: float = 24.384                       # m, 80 ft (TM Table I)

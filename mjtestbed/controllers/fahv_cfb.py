@@ -1,0 +1,298 @@
+"""FAHV observer-based command-filtered backstepping (TP Sec. 5), two estimators of the unknown dynamics:
+
+* ``it2-observer-cfb`` (TP's scheme): F_V, F_gamma, F_alpha, F_q approximated by adaptive IT2 fuzzy systems
+  (TP eq. (18), adaptive laws (43), (47), (51), (56)), reduced-order fuzzy observer (27)-(28).
+* ``luenberger-cfb`` (this project's baseline, not TP's comparison [42]): the same observer and backstepping with the
+  nominal control-oriented model f_V, f_gamma, f_alpha = -f_gamma, f_q of TP Sec. 3 in place of the fuzzy systems
+  (no adaptation).
+
+Per control tick (period dt, inputs held): y = [V ft/s, h ft, q rad/s]; ref = [V_d, V_d', h_d, h_d', h_d'']
+(ft/s, ft/s^2, ft, ft/s, ft/s^2); returns u = [phi, delta_e rad] saturated to the actuator limits.
+
+    gamma_d = asin((-k_h e_h - k_I int e_h + h_d') / V)                                            (41)
+    alpha_d0 = [-k_g e_g - F_g - l_g nu + gamma_d' - eb_g tanh(eb_g ebar_g / kappa)] / g_g           (42)
+    q_d0 = [-k_a e_a - F_a + g_g alpha_hat - l_a nu + alpha_d' - eb_a tanh(eb_a ebar_a / kappa) - g_g e_g] / g_a  (46)
+    delta_e = [-k_q e_q - F_q + q_d' - eb_q tanh(eb_q ebar_q / kappa) - g_a e_a] / g_q                (50)
+    phi = [-k_V e_V - F_V + V_d' - eb_V tanh(eb_V e_V / kappa)] / g_V                                 (55)
+    xi_g' = -k_g xi_g + g_g xi_a + g_g (alpha_d - alpha_d0)                                           (44)
+    xi_a' = -k_a xi_a - g_g xi_g + g_a xi_q + g_a (q_d - q_d0)                                        (48)
+    xi_q' = -k_q xi_q - g_a xi_a                                                                      (52)
+
+with nu = hdot/V - gamma_hat, e_g = gamma_hat - gamma_d, e_a = alpha_hat - alpha_d, e_q = q - q_d, e_V = V - V_d,
+ebar_k = e_k - xi_k. (alpha_d, alpha_d') and (q_d, q_d') come from second-order command filters.
+Internal states are advanced by forward Euler over dt (command filters exactly, ZOH).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from mjtestbed.controllers.lmi import PAPER_L
+from mjtestbed.errors import ConfigError
+from mjtestbed.experiments.scenario import check_finite, check_positive
+from mjtestbed.models.fahv import trim
+from mjtestbed.models.fahv_params import TABLE1_RIGID, FahvParams
+from mjtestbed.observers.fahv_observer import HdotFilter, ReducedOrderObserver, SecondOrderFilter
+from mjtestbed.observers.it2_fuzzy import AdaptiveIT2, IT2FuzzySystem
+
+ESTIMATORS = ("it2", "nominal")
+
+
+@dataclass(frozen=True)
+class FahvCfbGains:
+    """Gains: TP Sec. 6.1 unless marked. Units: 1/s for k_*, rad for angles, ft/s for V."""
+
+    k_h: float = 2.5                 # TP Sec. 6.1
+    k_V: float = 2.5                 # TP Sec. 6.1
+    k_I: float = 0.1                 # TP Sec. 6.1
+    k_alpha: float = 1.0             # TP Sec. 6.1
+    k_gamma: float = 4.0             # TP Sec. 6.1
+    k_q: float = 40.0                # TP Sec. 6.1
+    kappa: float = 1.0               # TP Sec. 6.1
+    sigma: float = 1.5               # sigma_k, all k, TP Sec. 6.1
+    beta: float = 0.5                # beta_k, all k, TP Sec. 6.1
+    L: tuple[float, float] = PAPER_L  # observer gain, TP eq. (63) (the LMI's own solution: controllers/lmi.py)
+    # eta_bar_k of (42), (46), (50), (55): bounds of the minimum approximation errors; TP gives none. assumed.
+    eta_bar: tuple[float, float, float, float] = (1.0, 0.01, 0.01, 0.1)   # (V ft/s^2, gamma, alpha rad/s, q rad/s^2)
+    # command filters (omega rad/s, zeta): TP gives none. assumed: faster than the loop they feed.
+    filter_alpha: tuple[float, float] = (20.0, 0.9)
+    filter_q: tuple[float, float] = (40.0, 0.9)
+    # altitude differentiator for hdot in (27)-(28): TP is silent. assumed.
+    hdot_filter: tuple[float, float] = (10.0, 0.7)
+    # IT2 fuzzy inputs (TP Sec. 6.1: x_V = [V, alpha_hat, gamma_hat], x_k = [V, alpha_hat]); ranges assumed
+    V_range: tuple[float, float] = (7500.0, 9000.0)          # ft/s
+    alpha_range: tuple[float, float] = (-0.0873, 0.1745)     # rad (-5 .. 10 deg)
+    gamma_range: tuple[float, float] = (-0.0524, 0.0524)     # rad (+/- 3 deg)
+    n_sets: int = 5                  # TP Sec. 6.1
+    sigma_upper: float = 1.0         # upper Gaussian width / centre spacing, assumed
+    sigma_lower: float = 0.75        # lower Gaussian width / centre spacing, assumed (height 0.9: TP Sec. 6.1)
+    output_scaling: bool = True      # F_hat = s_k theta^T phi with s_k = max |theta'_k| (assumed); False: s_k = 1
+    theta_init_range: float = 1.0    # theta_k(0) ~ U[-r, r] (TP Sec. 6.1: r = 1), normalised units
+    gamma_hat0: float = 0.0          # rad, observer initial state (TP Table 1 gamma)
+    alpha_hat0: float = 0.021        # rad, TP Table 1 alpha
+    gamma_d_max: float = 0.1         # rad: |sin gamma_d| <= sin(gamma_d_max) keeps (41) defined (assumed)
+
+    def __post_init__(self):
+        check_positive("scheme_params", k_h=self.k_h, k_V=self.k_V, k_alpha=self.k_alpha, k_gamma=self.k_gamma,
+                       k_q=self.k_q, kappa=self.kappa, gamma_d_max=self.gamma_d_max, sigma_upper=self.sigma_upper,
+                       sigma_lower=self.sigma_lower)
+        if not (self.k_I >= 0 and self.sigma >= 0 and self.beta >= 0 and self.theta_init_range >= 0):
+            raise ConfigError("scheme_params.k_I, sigma, beta, theta_init_range: must be non-negative")
+        check_finite("scheme_params", L=self.L, eta_bar=self.eta_bar, filter_alpha=self.filter_alpha,
+                     filter_q=self.filter_q, hdot_filter=self.hdot_filter, V_range=self.V_range,
+                     alpha_range=self.alpha_range, gamma_range=self.gamma_range, gamma_hat0=self.gamma_hat0,
+                     alpha_hat0=self.alpha_hat0)
+        for name in ("filter_alpha", "filter_q", "hdot_filter"):
+            w, z = getattr(self, name)
+            if not (w > 0 and z > 0):
+                raise ConfigError(f"scheme_params.{name}: (omega, zeta) must both be positive, got {(w, z)}")
+        for name in ("V_range", "alpha_range", "gamma_range"):
+            lo, hi = getattr(self, name)
+            if not lo < hi:
+                raise ConfigError(f"scheme_params.{name}: need low < high, got {(lo, hi)}")
+        if any(e < 0 for e in self.eta_bar):
+            raise ConfigError(f"scheme_params.eta_bar: must be non-negative, got {self.eta_bar}")
+        if not (isinstance(self.n_sets, int) and self.n_sets >= 2):
+            raise ConfigError(f"scheme_params.n_sets: integer >= 2 needed, got {self.n_sets!r}")
+
+
+class NominalModel:
+    """Control-oriented model of TP Sec. 3, eqs. (12)-(16), from a nominal FahvParams (eta terms dropped,
+    Assumptions 1-2). All methods take floats; units ft, s, rad."""
+
+    def __init__(self, p: FahvParams):
+        self.p = p
+        self.kec = p.kec
+        self.h_lo, self.h_hi = p.h_min, p.h_max
+
+    def qS(self, V, h):
+        p = self.p
+        h = min(max(h, self.h_lo), self.h_hi)
+        return 0.5 * p.rho0 * math.exp(-(h - p.h0) / p.hs) * V * V * p.S
+
+    def gains(self, V, h):
+        """(g_V, g_gamma, g_q) of TP Sec. 3 (1/s^... : ft/s^2 per unit phi, 1/s, rad/s^2 per rad)."""
+        p = self.p
+        qS = self.qS(V, h)
+        return (qS * p.CT_phi / p.mass, qS * p.CL_alpha / (p.mass * V),
+                qS * p.cbar * (p.CM_de + self.kec * p.CM_dc) / p.Iyy)
+
+    def f(self, V, h, gamma, alpha, phi, de):
+        """(f_V, f_gamma, f_alpha, f_q) of TP Sec. 3. f_V's phi part written with the sign that makes (12) equal
+        (1) (TP's printed '- C_T,phi(alpha) phi + C_T^phi phi' is garbled; docs/assumptions/fahv.md)."""
+        p = self.p
+        qS = self.qS(V, h)
+        dc = self.kec * de
+        a2 = alpha * alpha
+        a3 = a2 * alpha
+        CTphi_a = p.CT_phi_alpha3 * a3 + p.CT_phi_alpha2 * a2 + p.CT_phi_alpha * alpha + p.CT_phi
+        CT_a = p.CT_3 * a3 + p.CT_2 * a2 + p.CT_1 * alpha + p.CT_0
+        CD = (p.CD_alpha2 * a2 + p.CD_alpha * alpha + p.CD_de2 * de * de + p.CD_de * de + p.CD_dc2 * dc * dc
+              + p.CD_dc * dc + p.CD_0)
+        fV = qS / p.mass * (CT_a + (CTphi_a - p.CT_phi) * phi - CD) - p.g * gamma
+        fg = qS / (p.mass * V) * (p.CL_de * de + p.CL_dc * dc + p.CL_0) - p.g / V
+        fq = qS / p.Iyy * (p.zT * (CTphi_a * phi + CT_a) + p.cbar * (p.CM_alpha2 * a2 + p.CM_alpha * alpha + p.CM_0))
+        return fV, fg, -fg, fq
+
+
+class FahvCfbScheme:
+    """TP Sec. 5 observer + command-filtered backstepping; estimator 'it2' (TP) or 'nominal' (baseline)."""
+
+    def __init__(self, gains: FahvCfbGains, dt: float, *, estimator: str = "it2",
+                 model_params: FahvParams = FahvParams(), rng: np.random.Generator | None = None):
+        if estimator not in ESTIMATORS:
+            raise ConfigError(f"estimator: {estimator!r}; allowed: {', '.join(ESTIMATORS)}")
+        self.g = gains
+        self.dt = float(dt)
+        self.estimator = estimator
+        self.model = NominalModel(model_params)
+        self.observer = ReducedOrderObserver(gains.L, gains.gamma_hat0, gains.alpha_hat0)
+        self.f_alpha = SecondOrderFilter(*gains.filter_alpha, dt)
+        self.f_q = SecondOrderFilter(*gains.filter_q, dt)
+        self.hdot = HdotFilter(*gains.hdot_filter, dt)
+        p = model_params
+        self.phi_lo, self.phi_hi = p.phi_limits
+        self.de_max = p.de_limit
+        # nominal inputs at the paper's flight condition: where the fuzzy priors theta' are evaluated
+        self.trim = trim(TABLE1_RIGID[0], TABLE1_RIGID[1], model_params)
+        self.approx: list[AdaptiveIT2] = []
+        if estimator == "it2":
+            self._build_fuzzy(rng if rng is not None else np.random.default_rng(0))
+        self._sig = {
+            "x_hat": np.zeros(2),        # [gamma_hat, alpha_hat] rad
+            "errors": np.zeros(5),       # [e_V ft/s, e_h ft, e_gamma, e_alpha rad, e_q rad/s]
+            "errors_bar": np.zeros(3),   # [ebar_gamma, ebar_alpha, ebar_q]
+            "xi": np.zeros(3),           # compensating signals [xi_gamma, xi_alpha, xi_q]
+            "virtual": np.zeros(3),      # [gamma_d, alpha_d, q_d]
+            "F_hat": np.zeros(4),        # [F_V ft/s^2, F_gamma, F_alpha rad/s, F_q rad/s^2]
+            "theta_norm": np.zeros(4),   # ||theta_k|| (normalised units), k = V, gamma, alpha, q
+            "u_cmd": np.zeros(2),        # [phi, delta_e] before saturation
+            "hdot_hat": np.zeros(1),     # ft/s
+            "g": np.zeros(3),            # [g_V, g_gamma, g_q]
+        }
+        self._u = np.zeros(2)
+        self.reset(0.0, np.array([TABLE1_RIGID[0], TABLE1_RIGID[1], 0.0]))
+
+    def _build_fuzzy(self, rng: np.random.Generator) -> None:
+        g = self.g
+        V2 = (g.V_range, g.alpha_range)
+        specs = [("V", (g.V_range, g.alpha_range, g.gamma_range), 0), ("gamma", V2, 1), ("alpha", V2, 2),
+                 ("q", V2, 3)]
+        tr = self.trim
+        self.approx = []
+        self._theta0 = []
+        for name, ranges, k in specs:
+            lows, highs = zip(*ranges)
+            sys_ = IT2FuzzySystem(lows, highs, n_sets=g.n_sets, sigma_upper=g.sigma_upper,
+                                  sigma_lower=g.sigma_lower)
+            prior = np.array([self.model.f(c[0], tr.h, c[2] if len(c) > 2 else 0.0, c[1], tr.phi, tr.delta_e)[k]
+                              for c in sys_.rule_centres()])
+            scale = float(np.max(np.abs(prior))) if g.output_scaling else 1.0
+            theta0 = rng.uniform(-g.theta_init_range, g.theta_init_range, sys_.M)
+            self._theta0.append(theta0.copy())
+            self.approx.append(AdaptiveIT2(sys_, theta0, prior / scale, beta=g.beta, sigma=g.sigma, scale=scale))
+
+    # --- Scheme protocol ---
+    def reset(self, t0: float, y0: np.ndarray) -> None:
+        V, h = float(y0[0]), float(y0[1])
+        self.observer.reset()
+        self.f_alpha.reset(self.g.alpha_hat0)
+        self.f_q.reset(0.0)
+        self.hdot.reset(h, 0.0)
+        self.xi_g = self.xi_a = self.xi_q = 0.0
+        self.int_eh = 0.0
+        self._u[:] = (self.trim.phi, self.trim.delta_e)
+        for a, th0 in zip(self.approx, getattr(self, "_theta0", [])):
+            a.theta[:] = th0
+        for v in self._sig.values():
+            v[:] = 0.0
+
+    def signals(self):
+        return self._sig
+
+    def step(self, t: float, y: np.ndarray, ref: np.ndarray) -> np.ndarray:
+        g, dt, obs = self.g, self.dt, self.observer
+        V, h, q = float(y[0]), float(y[1]), float(y[2])
+        Vd, Vd_dot, hd, hd_dot, hd_ddot = (float(r) for r in ref[:5])
+        gV, gg, gq = self.model.gains(V, h)
+        ga = 1.0
+        gh, ah = obs.gamma_hat, obs.alpha_hat
+        hdot = self.hdot.x2
+        nu = obs.innovation(hdot, V)
+        # unknown dynamics: IT2 fuzzy (TP) or nominal model (baseline)
+        if self.estimator == "it2":
+            aV, ag, aa, aq = self.approx
+            xk = (V, ah)
+            FV = aV.evaluate((V, ah, gh))
+            Fg = ag.evaluate(xk)
+            Fa = aa.evaluate(xk)
+            Fq = aq.evaluate(xk)
+        else:
+            FV, Fg, Fa, Fq = self.model.f(V, h, gh, ah, self._u[0], self._u[1])
+        # (41) altitude -> gamma_d and its derivative (analytic, with hdot ~ V sin(gamma_hat), Vdot ~ V_d')
+        e_h = h - hd
+        smax = math.sin(g.gamma_d_max)
+        s = (-g.k_h * e_h - g.k_I * self.int_eh + hd_dot) / V
+        if abs(s) < smax:
+            gam_d = math.asin(s)
+            s_dot = (-g.k_h * (V * math.sin(gh) - hd_dot) - g.k_I * e_h + hd_ddot) / V - s * Vd_dot / V
+            gam_d_dot = s_dot / math.cos(gam_d)
+        else:
+            gam_d = math.copysign(g.gamma_d_max, s)
+            gam_d_dot = 0.0
+        kap = g.kappa
+        ebV, ebg, eba, ebq = g.eta_bar
+        # Step 1 (42)
+        e_g = gh - gam_d
+        eb_g = e_g - self.xi_g
+        a_d0 = (-g.k_gamma * e_g - Fg - obs.l_gamma * nu + gam_d_dot - ebg * math.tanh(ebg * eb_g / kap)) / gg
+        a_d, a_d_dot = self.f_alpha.x1, self.f_alpha.x2
+        # Step 2 (46)
+        e_a = ah - a_d
+        eb_a = e_a - self.xi_a
+        q_d0 = (-g.k_alpha * e_a - Fa + gg * ah - obs.l_alpha * nu + a_d_dot - eba * math.tanh(eba * eb_a / kap)
+                - gg * e_g) / ga
+        q_d, q_d_dot = self.f_q.x1, self.f_q.x2
+        # Step 3 (50)
+        e_q = q - q_d
+        eb_q = e_q - self.xi_q
+        de_cmd = (-g.k_q * e_q - Fq + q_d_dot - ebq * math.tanh(ebq * eb_q / kap) - ga * e_a) / gq
+        # velocity (55)
+        e_V = V - Vd
+        phi_cmd = (-g.k_V * e_V - FV + Vd_dot - ebV * math.tanh(ebV * e_V / kap)) / gV
+        phi = min(max(phi_cmd, self.phi_lo), self.phi_hi)
+        de = min(max(de_cmd, -self.de_max), self.de_max)
+        self._u[0], self._u[1] = phi, de
+
+        sig = self._sig
+        sig["x_hat"][:] = (gh, ah)
+        sig["errors"][:] = (e_V, e_h, e_g, e_a, e_q)
+        sig["errors_bar"][:] = (eb_g, eb_a, eb_q)
+        sig["xi"][:] = (self.xi_g, self.xi_a, self.xi_q)
+        sig["virtual"][:] = (gam_d, a_d, q_d)
+        sig["F_hat"][:] = (FV, Fg, Fa, Fq)
+        if self.approx:
+            sig["theta_norm"][:] = [float(np.linalg.norm(a.theta)) for a in self.approx]
+        sig["u_cmd"][:] = (phi_cmd, de_cmd)
+        sig["hdot_hat"][0] = hdot
+        sig["g"][:] = (gV, gg, gq)
+
+        # advance internal states over the tick
+        obs.step(dt, Fg, Fa, gg, ga, q, nu)
+        xg, xa, xq = self.xi_g, self.xi_a, self.xi_q
+        self.xi_g = xg + dt * (-g.k_gamma * xg + gg * xa + gg * (a_d - a_d0))         # (44)
+        self.xi_a = xa + dt * (-g.k_alpha * xa - gg * xg + ga * xq + ga * (q_d - q_d0))  # (48)
+        self.xi_q = xq + dt * (-g.k_q * xq - ga * xa)                                # (52)
+        if self.approx:
+            aV.adapt(e_V, dt)        # (56)
+            ag.adapt(eb_g, dt)       # (43)
+            aa.adapt(eb_a, dt)       # (47)
+            aq.adapt(eb_q, dt)       # (51)
+        self.int_eh += dt * e_h
+        self.f_alpha.update(a_d0)
+        self.f_q.update(q_d0)
+        self.hdot.update(h)
+        return self._u.copy()
