@@ -27,6 +27,9 @@ from mjtestbed.observers.nndo import SerialParallelNNDO
 from mjtestbed.observers.rbf import GaussianRBF, diagonal_centres
 
 CHANNELS = ("phi", "theta", "psi", "z", "x", "y")
+# Positions of the channels' X_i1 and X_i2 in the plant state [x, y, z, phi, theta, psi, xdot, ..., psidot].
+_ANGLE_POSITION_INDEX = np.array([3, 4, 5, 2, 0, 1])
+_RATE_VELOCITY_INDEX = _ANGLE_POSITION_INDEX + 6
 _SIX = tuple[float, float, float, float, float, float]
 
 
@@ -100,6 +103,14 @@ class ActorCriticNNDOETC:
         self.mg = g.mass * g.gravity
         arr = lambda v: np.asarray(v, dtype=float)  # noqa: E731
         self.kappa1, self.kappa2, self.sigma, self.upsilon = arr(g.kappa1), arr(g.kappa2), arr(g.sigma), arr(g.upsilon)
+        # Constants of the per-tick arithmetic.
+        self.kappa2_half = self.kappa2 + 0.5
+        self.minus_inv_G = -1.0 / self.G
+        self.G_over_tau = self.G / g.tau
+        self.dt_over_sigma = dt / self.sigma
+        self.dt_over_upsilon = dt / self.upsilon
+        self.lam_decay = (1.0 - dt * g.eta3 / self.upsilon)[:, None]
+        self._x1, self._x2 = np.zeros(6), np.zeros(6)
         self.rbf = GaussianRBF(diagonal_centres(g.rbf_nodes, 3, g.rbf_span), g.rbf_width, 6)
         self.nndo = SerialParallelNNDO(g.p1, g.p2, g.c)
         self.nn = ActorCritic(6, g.rbf_nodes, g.gamma_a, g.gamma_c, (g.eta1,) * 6, (g.eta2,) * 6)
@@ -153,8 +164,8 @@ class ActorCriticNNDOETC:
     def step(self, t: float, y: np.ndarray, ref: np.ndarray) -> np.ndarray:
         g, G, sig = self.gains, self.G, self._sig
         self._references(y, ref)
-        x1 = y[[3, 4, 5, 2, 0, 1]]
-        x2 = y[[9, 10, 11, 8, 6, 7]]
+        x1 = np.take(y, _ANGLE_POSITION_INDEX, out=self._x1)
+        x2 = np.take(y, _RATE_VELOCITY_INDEX, out=self._x2)
         e1 = np.subtract(x1, self.r, out=sig["e1"])
         v1 = self.rdot - self.kappa1 * e1                         # (25)
         if not self._started:
@@ -171,19 +182,25 @@ class ActorCriticNNDOETC:
         om = self.omega
         om[:, 0] = np.sqrt(np.einsum("ij,ij->i", self.nn.w_c, self.nn.w_c))
         om[:, 1] = np.sqrt(np.einsum("ij,ij->i", self.nn.w_a, self.nn.w_a))
-        robust = e2 * np.einsum("ij,ij->i", self.lam, om)
-        v2 = -(self.kappa2 * e2 + 0.5 * e2 + fa + d_hat + robust) / G      # (35)
-        e2g = e2 * G
-        u_bar = sig["u_bar"]
-        u_bar[:] = -(1 + g.rho) * (v2 * np.tanh(e2g * v2 / g.tau) + g.gamma1 * np.tanh(e2g * g.gamma1 / g.tau))  # (37)
+        v2 = self.kappa2_half * e2                                 # (35): (kappa2 + 1/2) E2
+        v2 += fa
+        v2 += d_hat
+        v2 += e2 * np.einsum("ij,ij->i", self.lam, om)            # E2 Lambda_hat^T omega
+        v2 *= self.minus_inv_G
+        e2g_tau = e2 * self.G_over_tau
+        u_bar = sig["u_bar"]                                       # (37)
+        np.multiply(v2, np.tanh(e2g_tau * v2), out=u_bar)
+        u_bar += g.gamma1 * np.tanh(e2g_tau * g.gamma1)
+        u_bar *= -(1 + g.rho)
         U = self.trigger.update(u_bar)                             # (38)-(39)
         # Advance the controller's states by dt (forward Euler).
         dt = self.dt
         g_u = G * U
         self.nndo.integrate(dt, e2, varsigma, v1 - self.rdot, g_u, fa)
         self.nn.integrate(dt, s, self.nndo.z2, e2)
-        self.lam += dt * ((e2 * e2)[:, None] * om - g.eta3 * self.lam) / self.upsilon[:, None]   # (36)
-        self.vc += dt * (v1 - self.vc) / self.sigma                                              # (9)
+        self.lam *= self.lam_decay                                                                # (36)
+        self.lam += (self.dt_over_upsilon * e2 * e2)[:, None] * om
+        self.vc += self.dt_over_sigma * (v1 - self.vc)                                            # (9)
         self.r_att_filtered += dt * (sig["r_att"] - self.r_att_filtered) / g.ref_derivative_tau
         self._started = True
         sig["norm_w_a"][:] = om[:, 1]

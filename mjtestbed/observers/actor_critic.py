@@ -41,8 +41,9 @@ class ActorCritic:
         """Advance both weight sets by dt (uses the actor output from the last `actor` call)."""
         e2sq = e2 * e2
         np.einsum("ij,ij->i", self.w_c, s, out=self.critic)
-        zeta_hat = z2 + e2sq * self.critic
-        d_wa = self.gamma_a * ((zeta_hat + e2)[:, None] * s - self.eta1 * self.w_a)
-        d_wc = -self.gamma_c * ((e2sq * self.fa)[:, None] * s + self.eta2 * self.w_c)
-        self.w_a += dt * d_wa
-        self.w_c += dt * d_wc
+        zeta_hat = z2 + e2sq * self.critic                            # (22)
+        g_a, g_c = dt * self.gamma_a, dt * self.gamma_c
+        self.w_a *= 1.0 - g_a * self.eta1                              # (23): leakage
+        self.w_a += (g_a[:, 0] * (zeta_hat + e2))[:, None] * s         # (23): learning
+        self.w_c *= 1.0 - g_c * self.eta2                              # (24): leakage
+        self.w_c -= (g_c[:, 0] * e2sq * self.fa)[:, None] * s          # (24): learning

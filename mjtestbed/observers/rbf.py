@@ -22,7 +22,9 @@ class GaussianRBF:
             raise ConfigError(f"rbf width: must be positive, got {width}")
         self.centres = centres
         self.inv_b2 = 1.0 / width**2
-        self._diff = np.empty((channels,) + centres.shape)
+        # ||Z - c_j||^2 / b^2 = ||Z||^2 / b^2 - Z . (2 c_j / b^2) + ||c_j||^2 / b^2, evaluated as one matrix product.
+        self._two_c_over_b2 = (2.0 * self.inv_b2) * centres.T
+        self._c2_over_b2 = self.inv_b2 * np.sum(centres**2, axis=1)
         self._out = np.empty((channels, centres.shape[0]))
 
     @property
@@ -30,11 +32,10 @@ class GaussianRBF:
         return self.centres.shape[0]
 
     def evaluate(self, z: np.ndarray) -> np.ndarray:
-        np.subtract(z[:, None, :], self.centres[None, :, :], out=self._diff)
-        np.square(self._diff, out=self._diff)
-        np.sum(self._diff, axis=2, out=self._out)
-        self._out *= -self.inv_b2
-        return np.exp(self._out, out=self._out)
+        out = np.matmul(z, self._two_c_over_b2, out=self._out)
+        out -= (self.inv_b2 * np.einsum("ij,ij->i", z, z))[:, None]
+        out -= self._c2_over_b2
+        return np.exp(out, out=out)
 
 
 def diagonal_centres(n: int, dim: int, span: float) -> np.ndarray:
