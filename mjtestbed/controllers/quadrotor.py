@@ -180,12 +180,12 @@ class ActorCriticNNDOETC:
         s = self.rbf.evaluate(z)
         fa = self.nn.actor(s)                                      # (16)
         om = self.omega
-        om[:, 0] = np.sqrt(np.einsum("ij,ij->i", self.nn.w_c, self.nn.w_c))
-        om[:, 1] = np.sqrt(np.einsum("ij,ij->i", self.nn.w_a, self.nn.w_a))
+        om[:, 0] = np.sqrt(np.vecdot(self.nn.w_c, self.nn.w_c))
+        om[:, 1] = np.sqrt(np.vecdot(self.nn.w_a, self.nn.w_a))
         v2 = self.kappa2_half * e2                                 # (35): (kappa2 + 1/2) E2
         v2 += fa
         v2 += d_hat
-        v2 += e2 * np.einsum("ij,ij->i", self.lam, om)            # E2 Lambda_hat^T omega
+        v2 += e2 * np.vecdot(self.lam, om)            # E2 Lambda_hat^T omega
         v2 *= self.minus_inv_G
         e2g_tau = e2 * self.G_over_tau
         u_bar = sig["u_bar"]                                       # (37)
@@ -205,7 +205,7 @@ class ActorCriticNNDOETC:
         self._started = True
         sig["norm_w_a"][:] = om[:, 1]
         sig["norm_w_c"][:] = om[:, 0]
-        sig["norm_lambda"][:] = np.sqrt(np.einsum("ij,ij->i", self.lam, self.lam))
+        sig["norm_lambda"][:] = np.sqrt(np.vecdot(self.lam, self.lam))
         up = self.u_plant
         if g.lift == "inverse":
             up[0] = (U[3] + self.mg) / (math.cos(y[3]) * math.cos(y[4]))

@@ -34,13 +34,13 @@ class ActorCritic:
 
     def actor(self, s: np.ndarray) -> np.ndarray:
         """Actor output W_a^T S, shape (channels,)."""
-        np.einsum("ij,ij->i", self.w_a, s, out=self.fa)
+        np.vecdot(self.w_a, s, out=self.fa)
         return self.fa
 
     def integrate(self, dt: float, s: np.ndarray, z2: np.ndarray, e2: np.ndarray) -> None:
         """Advance both weight sets by dt (uses the actor output from the last `actor` call)."""
         e2sq = e2 * e2
-        np.einsum("ij,ij->i", self.w_c, s, out=self.critic)
+        np.vecdot(self.w_c, s, out=self.critic)
         zeta_hat = z2 + e2sq * self.critic                            # (22)
         g_a, g_c = dt * self.gamma_a, dt * self.gamma_c
         self.w_a *= 1.0 - g_a * self.eta1                              # (23): leakage

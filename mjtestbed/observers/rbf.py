@@ -33,7 +33,7 @@ class GaussianRBF:
 
     def evaluate(self, z: np.ndarray) -> np.ndarray:
         out = np.matmul(z, self._two_c_over_b2, out=self._out)
-        out -= (self.inv_b2 * np.einsum("ij,ij->i", z, z))[:, None]
+        out -= (self.inv_b2 * np.vecdot(z, z))[:, None]
         out -= self._c2_over_b2
         return np.exp(out, out=out)
 

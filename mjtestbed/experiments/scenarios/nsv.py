@@ -1,0 +1,398 @@
+"""NSV scenarios `nsv-nominal`, `nsv-perturbed` (+ tuned variants): attitude tracking at Mach 15 / 110 kft.
+
+The NSV paper has no simulation section (reference/nsv_parameters.md §9), so the scenarios are built from the
+code-level scenarios of reference §7 and labelled as such; every number cites its source or says "assumed".
+Reference layout (9,): filtered commands [alpha_c, beta_c, mu_c] (rad), their derivatives (rad/s), raw commands (rad).
+Commands are piecewise linear (knots in deg) passed through a first-order filter of time constant tau (ZYK: ~0.4 s),
+evaluated in closed form so that reference(t) is a pure function of time.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from mjtestbed.controllers.nsv_tsm import SCHEMES, NSVGains, NSVTerminalSliding
+from mjtestbed.errors import ConfigError
+from mjtestbed.experiments.registry import Analysis, Case, Vehicle, register_scenario, register_vehicle
+from mjtestbed.experiments.scenario import Scenario, check_finite, check_positive
+from mjtestbed.models.nsv import DEG, DISTURBANCE_NAMES, NSVModel, NSVParams, NSVPlant, kinematic_matrix
+from mjtestbed.observers.fuzzy_ado import lemma1_time
+
+REFERENCE_NAMES = ("alpha_c", "beta_c", "mu_c", "alpha_c_dot", "beta_c_dot", "mu_c_dot", "alpha_cmd", "beta_cmd",
+                   "mu_cmd")
+ANGLES = ("alpha", "beta", "mu")
+RATES = ("p", "q", "r")
+AXES = ("l", "m", "n")
+_F3 = tuple[float, float, float]
+_TF = tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class NSVSetup:
+    """Commands, initial state, disturbance moments and the metric neighbourhoods."""
+
+    # alpha command knots: hold ~trim (2.59 deg for the default vehicle), ramp at ZYK's 2 deg/s up 1 deg, hold,
+    # ramp down 1.5 deg, hold (ZYK LoadCommand.m shape; amplitudes assumed to stay inside the elevons' trim range)
+    alpha_t: _TF = (0.0, 2.0, 2.5, 12.0, 12.75)
+    alpha_deg: _TF = (2.6, 2.6, 3.6, 3.6, 2.1)
+    beta_t: _TF = (0.0,)
+    beta_deg: _TF = (0.0,)                       # beta_c = 0 (ZYK, CPP, coordinated flight)
+    # bank manoeuvre: ramp at ZYK's 2 deg/s to 10 deg, hold, back to 0 (ZYK ramps mu to -14 deg, then +6 deg)
+    mu_t: _TF = (0.0, 15.0, 20.0, 24.0, 29.0)
+    mu_deg: _TF = (0.0, 0.0, 10.0, 10.0, 0.0)
+    filter_tau: float = 0.4                      # s, first-order command filter (ZYK)
+    # initial attitude (deg): alpha0 = 2 (ZYK, CPP), beta0 = 1 (CPP), mu0 = 2 (CPP); rates 0 (ZYK, CPP)
+    initial_angles_deg: _F3 = (2.0, 1.0, 2.0)
+    initial_rates: _F3 = (0.0, 0.0, 0.0)
+    # external disturbance moments d(t) = amp sin(freq t + k pi/3) + bias H(t - bias_time), k = 0, 1, 2 (N m).
+    # Form after ZYK's sin(t + k pi/3); amplitudes assumed (no NSV paper numbers exist, reference §9): ~10 % of
+    # each axis' moment authority at the trim point.
+    disturbance_amplitude: _F3 = (2e5, 3e5, 2e5)
+    disturbance_frequency: float = 1.0           # rad/s (ZYK)
+    disturbance_bias: _F3 = (1e5, 3e5, 2e5)
+    disturbance_bias_time: float = 5.0           # s
+    # metric neighbourhoods for "sliding variable reached" (assumed): |Pi_i| <= pi_tol, |S_i| <= s_tol
+    pi_tol: float = 1e-3                         # rad
+    s_tol: float = 1e-2                          # rad/s
+    noise_std: _F3 | None = None                 # (angle rad, rate rad/s, unused) sensor noise; None: noise-free
+
+    def __post_init__(self):
+        for ch in ANGLES:
+            t, v = getattr(self, f"{ch}_t"), getattr(self, f"{ch}_deg")
+            check_finite("setup", **{f"{ch}_t": t, f"{ch}_deg": v})
+            if len(t) != len(v) or len(t) < 1:
+                raise ConfigError(f"setup.{ch}_t/{ch}_deg: need equally many knots (>= 1), got {len(t)}, {len(v)}")
+            if any(b <= a for a, b in zip(t, t[1:])) or t[0] < 0:
+                raise ConfigError(f"setup.{ch}_t: knot times must be >= 0 and strictly increasing, got {t}")
+        if not all(-1.0 <= a <= 12.0 for a in self.alpha_deg):
+            raise ConfigError(f"setup.alpha_deg: commands must stay in the fits' range -1..12 deg, got "
+                              f"{self.alpha_deg}")
+        check_positive("setup", filter_tau=self.filter_tau, pi_tol=self.pi_tol, s_tol=self.s_tol,
+                       disturbance_frequency=self.disturbance_frequency)
+        check_finite("setup", initial_angles_deg=self.initial_angles_deg, initial_rates=self.initial_rates,
+                     disturbance_amplitude=self.disturbance_amplitude, disturbance_bias=self.disturbance_bias,
+                     disturbance_bias_time=self.disturbance_bias_time)
+        if not -1.0 <= self.initial_angles_deg[0] <= 12.0:
+            raise ConfigError(f"setup.initial_angles_deg: alpha0 must lie in -1..12 deg, got "
+                              f"{self.initial_angles_deg[0]}")
+        if self.noise_std is not None and min(self.noise_std) < 0:
+            raise ConfigError(f"setup.noise_std: must be non-negative, got {self.noise_std}")
+
+
+class FilteredCommand:
+    """Piecewise-linear command (knots t_k, values v_k, held outside) through 1/(tau s + 1), in closed form.
+
+    With r(t) = v_0 + sum_k s_k (t - t_k)_+ (s_k: slope changes), the filter started at rest on v_0 gives
+    y = v_0 + sum_k s_k (t' - tau (1 - e^(-t'/tau))), y_dot = sum_k s_k (1 - e^(-t'/tau)), t' = (t - t_k)_+.
+    """
+
+    def __init__(self, times, values, tau: float):
+        t = np.asarray(times, dtype=float)
+        v = np.asarray(values, dtype=float)
+        slopes = np.diff(v) / np.diff(t) if len(t) > 1 else np.zeros(0)
+        seg = np.concatenate([[0.0], slopes, [0.0]])
+        self.t_k = t
+        self.ds = np.diff(seg)                 # slope change at each knot
+        self.v0 = float(v[0])
+        self.tau = tau
+        self.times, self.values = t, v
+
+    def raw(self, t: float) -> float:
+        return float(np.interp(t, self.times, self.values))
+
+    def __call__(self, t: float) -> tuple[float, float]:
+        tp = np.maximum(t - self.t_k, 0.0)
+        e = np.exp(-tp / self.tau)
+        y = self.v0 + float(self.ds @ (tp - self.tau * (1.0 - e)))
+        yd = float(self.ds @ (1.0 - e))
+        return y, yd
+
+
+def _reference(setup: NSVSetup):
+    cmds = [FilteredCommand(getattr(setup, f"{c}_t"), np.asarray(getattr(setup, f"{c}_deg")) * DEG,
+                            setup.filter_tau) for c in ANGLES]
+    out = np.zeros(9)
+
+    def reference(t: float) -> np.ndarray:
+        for i, c in enumerate(cmds):
+            out[i], out[3 + i] = c(t)
+            out[6 + i] = c.raw(t)
+        return out
+
+    return reference
+
+
+def _disturbance(setup: NSVSetup):
+    amp = np.asarray(setup.disturbance_amplitude, dtype=float)
+    bias = np.asarray(setup.disturbance_bias, dtype=float)
+    phase = np.arange(3) * (math.pi / 3.0)
+    w, tb = setup.disturbance_frequency, setup.disturbance_bias_time
+    buf = np.zeros(3)
+
+    def disturbance(t: float) -> np.ndarray:
+        np.sin(w * t + phase, out=buf)
+        np.multiply(buf, amp, out=buf)
+        if t >= tb:
+            np.add(buf, bias, out=buf)
+        return buf
+
+    return disturbance
+
+
+# --- analysis ---------------------------------------------------------------------------------------------------
+def true_lumped(ts: dict, scn: Scenario) -> tuple[np.ndarray, np.ndarray]:
+    """Ground truth of the lumped disturbances the two observers estimate, per tick (n, 3) each:
+    slow: Omega_dot_true - f_s,nom - g_s omega, fast: omega_dot_true - f_f,nom - I_nom^-1 M_applied, with the true
+    derivative from the plant's model (true parameters) at the recorded state, input and disturbance, and the
+    nominal terms from the nominal model at the applied input."""
+    true_m = NSVModel(scn.plant_params)
+    nom = NSVModel(scn.plant_params.nominal())
+    x, u, d, t = ts["x"], ts["u"], ts["d"], ts["t"]
+    n = len(t)
+    slow, fast = np.zeros((n, 3)), np.zeros((n, 3))
+    fs, ff, tmp = np.zeros(3), np.zeros(3), np.zeros(3)
+    zero = np.zeros(3)
+    m_app = ts["sig/M_applied"]
+    for k in range(n):
+        xd = true_m.derivative(t[k], x[k], u[k], d[k])
+        fm = nom.forces_moments(x[k], u[k])
+        nom.f_slow(x[k], fm[1], fm[2], fs)
+        slow[k] = xd[:3] - fs - kinematic_matrix(x[k, 0], x[k, 1]) @ x[k, 3:]
+        m0 = nom.forces_moments(x[k], zero)[3:6]
+        nom.f_fast_inertial(x[k, 3:], ff)
+        ff += nom.moment_accel(m0, tmp)
+        fast[k] = xd[3:] - ff - nom.moment_accel(m_app[k], tmp)
+    return slow, fast
+
+
+def _reach_time(t: np.ndarray, v: np.ndarray, tol: float) -> float | None:
+    """First time |v| <= tol (None if never)."""
+    idx = np.flatnonzero(np.abs(v) <= tol)
+    return float(t[idx[0]]) if idx.size else None
+
+
+def _analysis(scn: Scenario) -> Analysis:
+    setup: NSVSetup = scn.setup
+    gains: NSVGains = scn.scheme_params
+    cache: dict = {}
+
+    def lumped(ts):
+        key = id(ts["x"])
+        if cache.get("key") != key:
+            cache["key"], cache["val"] = key, true_lumped(ts, scn)
+        return cache["val"]
+
+    def tracking(ts):
+        x, r = ts["x"], ts["r"]
+        return {ch: (x[:, i], r[:, i]) for i, ch in enumerate(ANGLES)}
+
+    def estimation(ts):
+        slow, fast = lumped(ts)
+        out = {f"Delta_s_{ch}": (ts["sig/d_hat_s"][:, i], slow[:, i]) for i, ch in enumerate(ANGLES)}
+        out.update({f"Delta_f_{ch}": (ts["sig/d_hat_f"][:, i], fast[:, i]) for i, ch in enumerate(RATES)})
+        # Moment form: I_nom d_f (N m) against the external disturbance moment alone (equal to the lumped term only
+        # for the nominal plant and up to the allocation's linearisation).
+        out.update({f"moment_{ax}": (ts["sig/M_hat"][:, i], ts["d"][:, i]) for i, ax in enumerate(AXES)})
+        return out
+
+    def events(ts):
+        return {}
+
+    def extra(ts, scn_):
+        t = ts["t"]
+        pi, s_f = ts["sig/Pi"], ts["sig/S"]
+        u, sat = ts["u"], ts["sig/saturated"]
+        dt = scn_.dt
+        t_r = [lemma1_time(abs(float(pi[0, i])), gains.zeta1, gains.zeta2, gains.tau1, gains.delta1)
+               for i in range(3)]
+        t_r_fast = [lemma1_time(abs(float(s_f[0, i])), gains.j1, gains.j2, gains.tau1, gains.delta1)
+                    for i in range(3)]
+        slow, fast = lumped(ts)
+        after = t >= scn_.transient
+        est_rmse = {}
+        for i, ch in enumerate(RATES):
+            e = ts["sig/d_hat_f"][after, i] - fast[after, i]
+            est_rmse[f"Delta_f_{ch}"] = float(np.sqrt(np.mean(e**2))) if e.size else None
+        for i, ch in enumerate(ANGLES):
+            e = ts["sig/d_hat_s"][after, i] - slow[after, i]
+            est_rmse[f"Delta_s_{ch}"] = float(np.sqrt(np.mean(e**2))) if e.size else None
+        err = ts["x"][:, :3] - ts["r"][:, :3]
+        return {
+            "sliding": {
+                "Pi0": pi[0].tolist(), "t_r_bound_slow_s": t_r,
+                "t_reach_slow_s": [_reach_time(t, pi[:, i], setup.pi_tol) for i in range(3)],
+                "max_abs_Pi_after_transient": np.max(np.abs(pi[after]), axis=0).tolist() if after.any() else None,
+                "S0": s_f[0].tolist(), "t_r_bound_fast_s": t_r_fast,
+                "t_reach_fast_s": [_reach_time(t, s_f[:, i], setup.s_tol) for i in range(3)],
+                "max_abs_S_after_transient": np.max(np.abs(s_f[after]), axis=0).tolist() if after.any() else None,
+                "pi_tol_rad": setup.pi_tol, "s_tol_rad_s": setup.s_tol,
+            },
+            "tracking_deg": {
+                "rmse_after_transient": (np.sqrt(np.mean(err[after] ** 2, axis=0)) / DEG).tolist()
+                if after.any() else None,
+                "max_abs_after_transient": (np.max(np.abs(err[after]), axis=0) / DEG).tolist()
+                if after.any() else None,
+            },
+            "estimation_rmse_after_transient": est_rmse,
+            "surfaces": {
+                "names": ["delta_a", "delta_e", "delta_r"],
+                "rms_deg": (np.sqrt(np.mean(u**2, axis=0)) / DEG).tolist(),
+                "max_abs_deg": (np.max(np.abs(u), axis=0) / DEG).tolist(),
+                "mean_abs_rate_deg_s": (np.mean(np.abs(np.diff(u, axis=0)), axis=0) / dt / DEG).tolist()
+                if len(u) > 1 else None,
+                "time_in_saturation_s": (np.sum(sat, axis=0) * dt).tolist(),
+                "fraction_in_saturation": np.mean(sat, axis=0).tolist(),
+            },
+            "fit_alpha_clamped": bool(np.any(ts["x"][:, 0] < -1.0 * DEG) or np.any(ts["x"][:, 0] > 12.0 * DEG)),
+        }
+
+    def plots(ts, scn_, out_dir):
+        return nsv_plots(ts, scn_, out_dir, lumped(ts))
+
+    return Analysis(tracking, estimation, events, extra=extra, plots=plots)
+
+
+def nsv_plots(ts: dict, scn: Scenario, out_dir, lumped) -> list:
+    """PNG figures: commands and responses, errors, estimates against true disturbances, surface deflections,
+    sliding variables. Returns the paths written."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    t, x, r, u = ts["t"], ts["x"], ts["r"], ts["u"]
+    paths = []
+    tag = f"{scn.name} / {scn.scheme}"
+
+    def save(fig, name):
+        p = out_dir / name
+        fig.tight_layout()
+        fig.savefig(p, dpi=110)
+        plt.close(fig)
+        paths.append(str(p))
+
+    fig, axs = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    for i, ch in enumerate(ANGLES):
+        axs[i].plot(t, r[:, 6 + i] / DEG, "k:", lw=1, label="raw command")
+        axs[i].plot(t, r[:, i] / DEG, "k--", lw=1, label="filtered command")
+        axs[i].plot(t, x[:, i] / DEG, "C0", lw=1.2, label="response")
+        axs[i].set_ylabel(f"{ch} [deg]")
+    axs[0].legend(fontsize=8)
+    axs[0].set_title(f"commands and responses: {tag}")
+    axs[-1].set_xlabel("t [s]")
+    save(fig, "nsv_attitude.png")
+
+    fig, axs = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for i, ch in enumerate(ANGLES):
+        axs[0].plot(t, (x[:, i] - r[:, i]) / DEG, label=ch)
+    axs[0].set_ylabel("attitude error [deg]")
+    axs[0].legend(fontsize=8)
+    wd = ts["sig/omega_d"]
+    for i, ch in enumerate(RATES):
+        axs[1].plot(t, (x[:, 3 + i] - wd[:, i]) / DEG, label=ch)
+    axs[1].set_ylabel("rate error [deg/s]")
+    axs[1].legend(fontsize=8)
+    axs[0].set_title(f"tracking errors: {tag}")
+    axs[-1].set_xlabel("t [s]")
+    save(fig, "nsv_errors.png")
+
+    slow, fast = lumped
+    fig, axs = plt.subplots(3, 2, figsize=(11, 7), sharex=True)
+    for i in range(3):
+        axs[i, 0].plot(t, slow[:, i], "k", lw=1, label="true")
+        axs[i, 0].plot(t, ts["sig/d_hat_s"][:, i], "C1--", lw=1, label="estimate")
+        axs[i, 0].set_ylabel(f"Delta_s {ANGLES[i]} [rad/s]")
+        axs[i, 1].plot(t, fast[:, i], "k", lw=1, label="true lumped")
+        axs[i, 1].plot(t, ts["sig/d_hat_f"][:, i], "C1--", lw=1, label="estimate")
+        axs[i, 1].plot(t, ts["d"][:, i] * (1.0 / NSVModel(scn.plant_params.nominal()).inertia[i, i]), "C2:", lw=1,
+                       label="external only (d/I)")
+        axs[i, 1].set_ylabel(f"Delta_f {RATES[i]} [rad/s^2]")
+    axs[0, 0].legend(fontsize=8)
+    axs[0, 1].legend(fontsize=8)
+    axs[0, 0].set_title("slow-loop disturbance")
+    axs[0, 1].set_title("fast-loop disturbance")
+    fig.suptitle(f"estimates against truth: {tag}", fontsize=10)
+    save(fig, "nsv_estimates.png")
+
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for i, n in enumerate(("delta_a (right elevon)", "delta_e (left elevon)", "delta_r (rudder)")):
+        ax.plot(t, u[:, i] / DEG, label=n)
+    lim = scn.scheme_params.delta_limit_deg
+    ax.axhline(lim, color="k", lw=0.6, ls=":")
+    ax.axhline(-lim, color="k", lw=0.6, ls=":")
+    ax.set_ylabel("deflection [deg]")
+    ax.set_xlabel("t [s]")
+    ax.legend(fontsize=8)
+    ax.set_title(f"control surfaces: {tag}")
+    save(fig, "nsv_surfaces.png")
+
+    fig, axs = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for i in range(3):
+        axs[0].semilogy(t, np.abs(ts["sig/Pi"][:, i]) + 1e-12, label=f"|Pi_{ANGLES[i]}|")
+        axs[1].semilogy(t, np.abs(ts["sig/S"][:, i]) + 1e-12, label=f"|S_{RATES[i]}|")
+    axs[0].axhline(scn.setup.pi_tol, color="k", ls=":", lw=0.8)
+    axs[1].axhline(scn.setup.s_tol, color="k", ls=":", lw=0.8)
+    axs[0].legend(fontsize=8)
+    axs[1].legend(fontsize=8)
+    axs[0].set_title(f"sliding variables: {tag}")
+    axs[-1].set_xlabel("t [s]")
+    save(fig, "nsv_sliding.png")
+    return paths
+
+
+# --- vehicle binding --------------------------------------------------------------------------------------------
+def build(scn: Scenario) -> Case:
+    setup: NSVSetup = scn.setup
+    plant = NSVPlant(scn.plant_params)
+    scheme = NSVTerminalSliding(scn.scheme_params, scn.dt, scn.plant_params,
+                                compensate=(scn.scheme == "fuzzy-ado-tsm"))
+    x0 = np.concatenate([np.asarray(setup.initial_angles_deg) * DEG, setup.initial_rates])
+    noise = None
+    if setup.noise_std is not None and any(setup.noise_std[:2]):
+        noise = np.array([setup.noise_std[0]] * 3 + [setup.noise_std[1]] * 3)
+    return Case(plant, scheme, x0, _reference(setup), REFERENCE_NAMES, _disturbance(setup), DISTURBANCE_NAMES,
+                noise, _analysis(scn))
+
+
+register_vehicle(Vehicle("nsv", build))
+
+_SOURCE = ("Built from reference/nsv_parameters.md (the NSV paper has no simulation section): vehicle TM-102610 gross "
+           "set, K05 hypersonic fits, Mach 15 / 110 kft (WS/AER/PYw), US76; command shapes, filter tau = 0.4 s, "
+           "ramp rate 2 deg/s and disturbance form sin(t + k pi/3) from ZYK; initial attitude from CPP/ZYK; "
+           "dt = 0.01 s (PYw); amplitudes and gains assumed (docs/assumptions/nsv.md)")
+
+
+@register_scenario("nsv-nominal")
+def nsv_nominal() -> Scenario:
+    return Scenario(
+        name="nsv-nominal", vehicle="nsv",
+        description="Alpha step-ramps and a 10 deg bank at Mach 15 / 110 kft, nominal plant, external disturbance "
+                    "moments; fuzzy ADO + terminal sliding mode",
+        source=_SOURCE, plants=("analytic",), schemes=SCHEMES, plant="analytic", scheme="fuzzy-ado-tsm",
+        duration=30.0, dt=0.01, transient=5.0, seed=0,
+        plant_params=NSVParams(), scheme_params=NSVGains(), setup=NSVSetup(),
+        paper={"note": "the paper reports no numerical results"},
+    )
+
+
+# Perturbed corner (ZYK pull-bias H_L = 0.3 on m, J, C_L, C_D, C_Y, C_l, C_m, C_n; density left nominal, assumed)
+# plus ZYK's time-varying multiplicative disturbance 0.2 sin(t + k pi/3) on the six coefficients.
+PERTURBED = dict(inertia_scale=(1.3, 1.3, 1.3), mass_scale=1.3, aero_scale=(0.7, 1.3, 1.3, 0.7, 1.3, 0.7),
+                 aero_sin_amplitude=0.2)
+
+
+@register_scenario("nsv-perturbed")
+def nsv_perturbed() -> Scenario:
+    base = nsv_nominal()
+    return replace(
+        base, name="nsv-perturbed",
+        description="As nsv-nominal with +/-30 % perturbation of mass, inertia and the six aerodynamic coefficients "
+                    "and a 20 % time-varying coefficient disturbance (ZYK)",
+        plant_params=replace(base.plant_params, **PERTURBED),
+    )

@@ -1,0 +1,127 @@
+"""NN adaptive velocity observer of the UUV paper (Mathematics 2021, 9, 1144), Sec. 3.1, eqs. (3)-(7).
+
+Coordinates: chi_1 = [x, y, z, phi, theta, psi] (measured), chi_2 = [u, v, w, p, q, r] (not measured), and the scaled
+velocity  chi2_ = Omega chi_2  (3) with the scaling signal  Omega' = -(L2 + ||R||^2/4) Omega + L3,  R = diag(R1, R2).
+The observer (6):
+    chi1_hat' = Omega^-1 R chi2_hat + L1 chi1_tilde
+    chi2_hat' = -(L2 + ||R||^2/4) chi2_hat + R^T Phi_hat^T Theta(x_hat) + Omega^-1 R^T chi1_tilde + varpi
+                + Omega M^-1 eta,                                   chi1_tilde = chi_1 - chi1_hat
+with the adaptation (7), per network j = 1..6 (Theta_j: the basis of network j, n nodes; chi1_tilde_j its j-th entry):
+    Phi_hat_j = delta (Omega Theta_j(x_hat) chi1_tilde_j + Gamma_j)
+    Gamma_j'  = -Omega Theta_j' chi1_tilde_j - Omega' Theta_j chi1_tilde_j + Omega L1 Theta_j chi1_tilde_j - sigma Phi_hat_j
+which realises Phi_hat_j' = delta (Theta_j (R chi2_tilde)_j - sigma Phi_hat_j) without the unmeasured chi2_tilde
+(the printed (7) writes the outer product Theta_j chi1_tilde^T; docs/assumptions/uuv.md). Theta_j' is the exact time
+derivative of the Gaussian basis along x_hat' (the observer's own right-hand side).
+
+Shapes: the observer's states are packed in one flat vector z = [chi1_hat (6), chi2_hat (6), Omega (1), Gamma (6 n)]
+so that the scheme can integrate them with RK4 together with its own states. Units: m, rad; chi2_hat in
+Omega * (m/s, rad/s).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mjtestbed.errors import ConfigError
+
+
+def euler_rate_matrix(phi: float, theta: float) -> np.ndarray:
+    """R2(zeta) of eq. (1): body rates -> ZYX Euler-angle rates, (3, 3)."""
+    sf, cf, ct, tt = math.sin(phi), math.cos(phi), math.cos(theta), math.tan(theta)
+    return np.array([[1.0, tt * sf, tt * cf], [0.0, cf, -sf], [0.0, sf / ct, cf / ct]])
+
+
+class NNVelocityObserver:
+    """Eqs. (3)-(7). M: the controller's (6, 6) mass-matrix estimate; the basis is shared by the six networks.
+
+    centres (n, 12) and width b act on the scaled input s = input_scale * x_hat, x_hat = [chi1_hat, chi2_hat] (12,):
+    Theta_l = exp(-||s - c_l||^2 / b^2).
+    """
+
+    N_FIXED = 13     # chi1_hat, chi2_hat, Omega
+
+    def __init__(self, *, L1: float, L2: float, L3: float, delta: float, sigma: float, M: np.ndarray,
+                 centres: np.ndarray, width: float, input_scale: np.ndarray):
+        for name, v in (("L1", L1), ("L2", L2), ("L3", L3), ("delta", delta), ("width", width)):
+            if not (math.isfinite(v) and v > 0):
+                raise ConfigError(f"scheme_params.{name}: must be positive and finite, got {v}")
+        if not 0 < sigma < 2:
+            raise ConfigError(f"scheme_params.sigma: must lie in (0, 2) (sigma-modification, after (7)), got {sigma}")
+        M = np.asarray(M, dtype=float)
+        if M.shape != (6, 6) or not np.all(np.linalg.eigvalsh(0.5 * (M + M.T)) > 0):
+            raise ConfigError("observer: the mass-matrix estimate must be a positive definite (6, 6) matrix")
+        self.L1, self.L2, self.L3, self.delta, self.sigma = L1, L2, L3, delta, sigma
+        self.M, self.Minv = M, np.linalg.inv(M)
+        self.centres = np.asarray(centres, dtype=float)
+        if self.centres.ndim != 2 or self.centres.shape[1] != 12:
+            raise ConfigError(f"observer: RBF centres must have shape (n, 12), got {self.centres.shape}")
+        self.n = self.centres.shape[0]
+        self.inv_b2 = 1.0 / width**2
+        self.scale = np.asarray(input_scale, dtype=float)
+        if self.scale.shape != (12,):
+            raise ConfigError(f"scheme_params.rbf_input_scale: 12 values needed, got {self.scale.shape}")
+        self.size = self.N_FIXED + 6 * self.n
+        # per-evaluation outputs (views refreshed by rhs)
+        self.theta = np.zeros(self.n)
+        self.phi_hat = np.zeros((6, self.n))
+        self.nn_out = np.zeros(6)
+        self.varrho = np.zeros(6)
+        self.R = np.eye(6)
+
+    # --- packing -------------------------------------------------------------------------------------------------
+    def initial_state(self, chi1_hat0: np.ndarray, omega0: float) -> np.ndarray:
+        """z(0): chi1_hat(0), chi2_hat(0) = 0, Omega(0) = omega0 > 0, Gamma(0) = 0 (so Phi_hat(0) = delta Omega Theta
+        chi1_tilde(0), the value (7) gives with Gamma(0) = 0)."""
+        if not (math.isfinite(omega0) and omega0 > 0):
+            raise ConfigError(f"scheme_params.omega0: Omega(0) must be positive (Sec. 3.1), got {omega0}")
+        z = np.zeros(self.size)
+        z[0:6] = chi1_hat0
+        z[12] = omega0
+        return z
+
+    def set_rotation(self, zeta: np.ndarray, R1: np.ndarray) -> float:
+        """R = diag(R1, R2) at the measured angles; returns ||R||^2 (Frobenius, docs/assumptions/uuv.md)."""
+        R = self.R
+        R[0:3, 0:3] = R1
+        R[3:6, 3:6] = euler_rate_matrix(float(zeta[0]), float(zeta[1]))
+        self.r2 = float(np.sum(R * R))
+        return self.r2
+
+    def basis(self, xhat: np.ndarray) -> np.ndarray:
+        d = self.scale * xhat - self.centres
+        self._d = d
+        np.exp(-self.inv_b2 * np.einsum("ij,ij->i", d, d), out=self.theta)
+        return self.theta
+
+    def rhs(self, z: np.ndarray, chi1: np.ndarray, eta6: np.ndarray, varpi: np.ndarray, out: np.ndarray) -> None:
+        """Write dz/dt of (6), (7) and Omega into out[:size]; also sets self.varrho = the input-free part of
+        chi2_hat' (the varrho of (24)), self.nn_out = Phi_hat^T Theta, self.phi_hat. R from set_rotation (held)."""
+        R, Rt = self.R, self.R.T
+        c1h, c2h, om = z[0:6], z[6:12], z[12]
+        gam = z[13:].reshape(6, self.n)
+        tilde = chi1 - c1h
+        th = self.basis(z[0:12])
+        outer = np.multiply.outer(tilde, th)                       # (6, n): Theta_j chi1_tilde_j
+        phi_hat = self.phi_hat
+        np.multiply(self.delta, om * outer + gam, out=phi_hat)      # (7)
+        nn = np.dot(phi_hat, th, out=self.nn_out)                   # Phi_hat_j^T Theta_j
+        lam = self.L2 + 0.25 * self.r2
+        d1 = out[0:6]
+        d1[:] = R @ c2h / om + self.L1 * tilde                      # (6), first line
+        vr = self.varrho
+        vr[:] = -lam * c2h + Rt @ nn + Rt @ tilde / om + varpi      # (6) without the input term
+        out[6:12] = vr + om * (self.Minv @ eta6)
+        dom = -lam * om + self.L3
+        out[12] = dom
+        # Theta' along x_hat' (exact derivative of the Gaussians)
+        sdot = self.scale * out[0:12]
+        thdot = th * (-2.0 * self.inv_b2) * (self._d @ sdot)
+        dgam = out[13:].reshape(6, self.n)
+        dgam[:] = -om * np.multiply.outer(tilde, thdot) - dom * outer + om * self.L1 * outer - self.sigma * phi_hat
+
+
+def diagonal_centres_12(n: int, span: float) -> np.ndarray:
+    """n centres evenly spaced on the diagonal of [-span, span]^12 (scaled input space), shape (n, 12)."""
+    return np.repeat(np.linspace(-span, span, n)[:, None], 12, axis=1)
