@@ -114,6 +114,15 @@ def _summary(metrics: dict) -> str:
         lines += ["", f"{'events':<10}{'count':>8}{'ratio':>10}{'min interval s':>16}"]
         for k in ev["count"]:
             lines.append(f"{k:<10}{ev['count'][k]:>8}{_fmt(ev['ratio'][k]):>10}{_fmt(ev['min_interval_s'][k]):>16}")
+    extra = metrics.get("extra") or {}
+    if extra:
+        lines += ["", "vehicle-specific (metrics.json: extra)"]
+        for k, v in extra.items():
+            if isinstance(v, dict):
+                flat = ", ".join(f"{kk}={_fmt(vv)}" for kk, vv in v.items() if not isinstance(vv, (dict, list)))
+                lines.append(f"  {k}: {flat}" if flat else f"  {k}: (see metrics.json)")
+            elif not isinstance(v, list):
+                lines.append(f"  {k}: {_fmt(v)}")
     return "\n".join(lines)
 
 
