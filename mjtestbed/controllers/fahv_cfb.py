@@ -19,7 +19,8 @@ Per control tick (period dt, inputs held): y = [V ft/s, h ft, q rad/s]; ref = [V
     xi_q' = -k_q xi_q - g_a xi_a                                                                      (52)
 
 with nu = hdot/V - gamma_hat, e_g = gamma_hat - gamma_d, e_a = alpha_hat - alpha_d, e_q = q - q_d, e_V = V - V_d,
-ebar_k = e_k - xi_k. (alpha_d, alpha_d') and (q_d, q_d') come from second-order command filters.
+ebar_k = e_k - xi_k. (alpha_d, alpha_d') and (q_d, q_d') come from second-order command filters whose inputs are magnitude-limited
+(alpha_d0 to alpha_d_limits, q_d0 to +/-q_d_max; the compensating signals see the unlimited alpha_d0, q_d0).
 Internal states are advanced by forward Euler over dt (command filters exactly, ZOH).
 """
 
@@ -61,7 +62,11 @@ class FahvCfbGains:
     filter_alpha: tuple[float, float] = (20.0, 0.9)
     filter_q: tuple[float, float] = (40.0, 0.9)
     # altitude differentiator for hdot in (27)-(28): TP is silent. assumed.
-    hdot_filter: tuple[float, float] = (10.0, 0.7)
+    hdot_filter: tuple[float, float] = (200.0, 0.7)
+    # magnitude limits of the command-filter inputs (Farrell-type magnitude-limited command filter; the
+    # compensating signals (44), (48) absorb the difference). assumed: admissible alpha range, +/-q_d_max.
+    alpha_d_limits: tuple[float, float] = (-0.0873, 0.1745)   # rad (-5 .. 10 deg)
+    q_d_max: float = 0.5             # rad/s
     # IT2 fuzzy inputs (TP Sec. 6.1: x_V = [V, alpha_hat, gamma_hat], x_k = [V, alpha_hat]); ranges assumed
     V_range: tuple[float, float] = (7500.0, 9000.0)          # ft/s
     alpha_range: tuple[float, float] = (-0.0873, 0.1745)     # rad (-5 .. 10 deg)
@@ -89,7 +94,8 @@ class FahvCfbGains:
             w, z = getattr(self, name)
             if not (w > 0 and z > 0):
                 raise ConfigError(f"scheme_params.{name}: (omega, zeta) must both be positive, got {(w, z)}")
-        for name in ("V_range", "alpha_range", "gamma_range"):
+        check_positive("scheme_params", q_d_max=self.q_d_max)
+        for name in ("V_range", "alpha_range", "gamma_range", "alpha_d_limits"):
             lo, hi = getattr(self, name)
             if not lo < hi:
                 raise ConfigError(f"scheme_params.{name}: need low < high, got {(lo, hi)}")
@@ -205,6 +211,7 @@ class FahvCfbScheme:
         self.xi_g = self.xi_a = self.xi_q = 0.0
         self.int_eh = 0.0
         self._u[:] = (self.trim.phi, self.trim.delta_e)
+        self._first = True      # command filters start at their first input (no initial derivative kick)
         for a, th0 in zip(self.approx, getattr(self, "_theta0", [])):
             a.theta[:] = th0
         for v in self._sig.values():
@@ -249,12 +256,18 @@ class FahvCfbScheme:
         e_g = gh - gam_d
         eb_g = e_g - self.xi_g
         a_d0 = (-g.k_gamma * e_g - Fg - obs.l_gamma * nu + gam_d_dot - ebg * math.tanh(ebg * eb_g / kap)) / gg
+        lo, hi = g.alpha_d_limits
+        if self._first:
+            self.f_alpha.reset(min(max(a_d0, lo), hi))
         a_d, a_d_dot = self.f_alpha.x1, self.f_alpha.x2
         # Step 2 (46)
         e_a = ah - a_d
         eb_a = e_a - self.xi_a
         q_d0 = (-g.k_alpha * e_a - Fa + gg * ah - obs.l_alpha * nu + a_d_dot - eba * math.tanh(eba * eb_a / kap)
                 - gg * e_g) / ga
+        if self._first:
+            self.f_q.reset(min(max(q_d0, -g.q_d_max), g.q_d_max))
+            self._first = False
         q_d, q_d_dot = self.f_q.x1, self.f_q.x2
         # Step 3 (50)
         e_q = q - q_d
@@ -292,7 +305,7 @@ class FahvCfbScheme:
             aa.adapt(eb_a, dt)       # (47)
             aq.adapt(eb_q, dt)       # (51)
         self.int_eh += dt * e_h
-        self.f_alpha.update(a_d0)
-        self.f_q.update(q_d0)
+        self.f_alpha.update(min(max(a_d0, lo), hi))
+        self.f_q.update(min(max(q_d0, -g.q_d_max), g.q_d_max))
         self.hdot.update(h)
         return self._u.copy()

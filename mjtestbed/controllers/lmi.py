@@ -94,6 +94,9 @@ def design_observer_gain(g_bounds=G_GAMMA_BOUNDS, *, eps: float = 1e-6, trace_bo
     Pv, Rv = np.asarray(P.value), np.asarray(R.value)
     L = np.linalg.solve(Pv, Rv).ravel()
     eig = tuple(inequality_34(L, Pv, vertex(g)) for g in (hi, lo))
+    if not (np.min(np.linalg.eigvalsh(Pv)) > 0 and max(eig) < 0):
+        raise ConfigError(f"lmi: solver {solver} returned a point that fails the check (P eig "
+                          f"{np.linalg.eigvalsh(Pv)}, (34) eig {eig})")
     return ObserverGain(L, Pv, Rv.ravel(), str(prob.status), solver, eig)
 
 
@@ -117,4 +120,6 @@ def certificate_for_gain(L, g_bounds=G_GAMMA_BOUNDS, *, eps: float = 1e-6, trace
         return None
     Pv = np.asarray(P.value)
     eig = tuple(inequality_34(L, Pv, vertex(g)) for g in (g_bounds[1], g_bounds[0]))
+    if not (np.min(np.linalg.eigvalsh(Pv)) > 0 and max(eig) < 0):
+        return None       # the solver's point does not verify (e.g. SCS 'optimal' on an infeasible problem)
     return ObserverGain(L.ravel(), Pv, (Pv @ L).ravel(), str(prob.status), solver, eig)

@@ -78,7 +78,7 @@ class FahvParams:
     CM_alpha: float = 2.1335         # RS §4 (statically unstable)
     CM_0: float = 0.18979            # RS §4 / §11 (sign +)
     CM_de: float = -1.2897           # RS §4 (Parker's c_e)
-    CM_dc: float = 0.5               # assumed: canard ahead of the c.g. (nose-up for positive deflection)
+    CM_dc: float = 1.2897            # assumed: canard ahead of the c.g., moment arm as the elevator's (|C_M^dc| = |C_M^de|)
     CM_eta: _T3 = (-0.010, 0.005, 0.002)  # assumed: small (~5 % change of the static margin through eta_1)
     # --- thrust, TP eq. (9): T = qbar S [C_T,phi(alpha) phi + C_T(alpha) + C_T^eta eta] ---
     # derived: C_T^* = beta_i / (QBAR_REF S) from Parker's dimensional beta_i (RS §5, last column); at
@@ -103,7 +103,7 @@ class FahvParams:
     # N_a = n_i C_L^a, N_de = n_i C_L^de, N_dc = n_i C_L^dc, N_0 = n_i C_L^0, N_a2 = 0 (properties below).
     # derived: n_i calibrated so the trim at V = 7846.4 ft/s, h = 85 000 ft has eta = TP Table 1
     # (fahv.calibrate_modal_loads; tests/models/test_fahv.py checks it). N_eta: assumed zero.
-    modal_load_per_CL: _T3 = (2.890847e-02, -3.081389e-02, -4.330033e-02)  # n_i, derived (calibration above)
+    modal_load_per_CL: _T3 = (2.863204e-02, -3.051924e-02, -4.288629e-02)  # n_i, derived (calibration above)
     # --- actuators (plant-side saturation) ---
     phi_limits: tuple[float, float] = (0.05, 1.2)   # —, assumed lower 0.05 (engine lit); upper 1.2: S2 clamp (RS §5)
     de_limit: float = math.radians(20.0)            # rad, assumed: +/-20 deg admissible elevator range

@@ -3,7 +3,7 @@ paper's scheme `it2-observer-cfb` or this project's baseline `luenberger-cfb`.
 
 Units: ft, s, slug, lbf, rad (the FAHV model's); reference r = [V_d ft/s, V_d' ft/s^2, h_d ft, h_d' ft/s,
 h_d'' ft/s^2]: 500 ft/s and 1000 ft steps at t = 0 through critically damped second-order filters (TP Sec. 6 gives no
-filter constants: assumed omega_V = 0.1 rad/s, omega_h = 0.2 rad/s).
+filter constants: assumed omega_V = omega_h = 0.1 rad/s).
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ class FahvSetup:
     V_step: float = 500.0            # ft/s, TP Sec. 6
     h_step: float = 1000.0           # ft, TP Sec. 6
     omega_V: float = 0.1             # rad/s, reference filter (critically damped), assumed
-    omega_h: float = 0.2             # rad/s, assumed
+    omega_h: float = 0.1             # rad/s, assumed
     start: str = "table1"            # "table1": TP Table 1 state; "trim": the model's trim at Table 1's V, h
     uncertainty: float = 0.0         # Delta_i ~ U[-u, u] on every aerodynamic coefficient (TP Sec. 6.2: 0.3)
     noise_variance: tuple[float, float, float] = (0.0, 0.0, 0.0)   # on [V ft^2/s^2, h ft^2, q rad^2/s^2]
@@ -272,6 +272,37 @@ def fahv_uncertain() -> Scenario:
 def fahv_noisy() -> Scenario:
     return _base("fahv-noisy", "TP Case II: uncertain plus Gaussian noise, variances [25, 100, 1e-4] on [V, h, q]",
                  FahvSetup(uncertainty=0.3, noise_variance=(25.0, 100.0, 1e-4)))
+
+
+# --- tuned variants (this project's, not the paper's): the paper's gains depart on this plant (docs) ---
+TUNED_GAINS = dict(k_alpha=5.0, k_gamma=1.0, q_d_max=0.2, theta_init_range=0.0)
+
+
+def _tuned(base: Scenario) -> Scenario:
+    tr = trim(TABLE1_RIGID[0], TABLE1_RIGID[1], base.plant_params)
+    return dataclasses.replace(
+        base, name=base.name + "-tuned",
+        description=base.description + " [tuned by mjtestbed: k_alpha=5, k_gamma=1, q_d_max=0.2 rad/s, "
+                    "theta(0)=theta', start at the model's trim]",
+        source=base.source + "; tuned variant (not TP's gains)",
+        scheme_params=dataclasses.replace(base.scheme_params, alpha_hat0=float(round(tr.alpha, 4)), **TUNED_GAINS),
+        setup=dataclasses.replace(base.setup, start="trim"),
+    )
+
+
+@register_scenario("fahv-nominal-tuned")
+def fahv_nominal_tuned() -> Scenario:
+    return _tuned(fahv_nominal())
+
+
+@register_scenario("fahv-uncertain-tuned")
+def fahv_uncertain_tuned() -> Scenario:
+    return _tuned(fahv_uncertain())
+
+
+@register_scenario("fahv-noisy-tuned")
+def fahv_noisy_tuned() -> Scenario:
+    return _tuned(fahv_noisy())
 
 
 __all__ = ["FahvSetup", "filtered_step", "uncertainty_deltas", "AERO_FIELDS", "dataclasses"]
