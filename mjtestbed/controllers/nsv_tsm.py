@@ -54,9 +54,9 @@ class NSVGains:
     tau1: int = 3
     delta1: int = 5
     # slow observer (23)-(25), (30)-(31)
-    sigma: float = 2.0            # 1/s
-    a1: float = 2e-8              # rad^2/s
-    a2: float = 2e-8
+    sigma: float = 1.0            # 1/s
+    a1: float = 4e-8              # rad^2/s: linear-region gain pi0^2/a1 = 25 1/s
+    a2: float = 4e-8
     gamma1: float = 1.0
     gamma2: float = 1.0
     h1: float = 1.0
@@ -69,18 +69,18 @@ class NSVGains:
     j1: float = 10.0              # 1/s
     j2: float = 0.2
     # fast observer (38)-(43)
-    alpha: float = 5.0            # 1/s
-    beta: float = 0.5
-    tau: int = 3
-    delta: int = 5
-    r1: float = 1e-6              # (rad/s)(rad/s^2)
-    r2: float = 1e-6
+    alpha: float = 1.0            # 1/s
+    beta: float = 0.1
+    tau: int = 7                  # tau/delta = 7/9 (3/5 chatters at dt = 0.01 s, docs/assumptions)
+    delta: int = 9
+    r1: float = 9e-3              # (rad/s^2)^2 / (rad/s): linear-region gain lambda0^2/r1 = 10 1/s
+    r2: float = 2e-3
     w1: float = 1.0
     w2: float = 1.0
     k1: float = 1.0
     k2: float = 1.0
-    lambda0: float = 0.05         # rad/s^2
-    rho0: float = 0.05            # rad/s^2
+    lambda0: float = 0.3          # rad/s^2, above the largest expected lumped fast disturbance
+    rho0: float = 0.1             # rad/s^2
     theta_rate: float = 0.0       # 0: fuzzy weights constant, as the paper writes; > 0: mjtestbed gradient extension
     theta_leak: float = 0.1
     # fuzzy bases (22): 3 Gaussian sets per input on [-span, span]
@@ -90,6 +90,7 @@ class NSVGains:
     # command filter for omega_d (assumed)
     tau_cf: float = 0.03          # s
     delta_limit_deg: float = 20.0  # allocation saturation (reference §6)
+    anti_windup: bool = False     # mjtestbed extension: freeze both surface integrals while a surface saturates
 
     def __post_init__(self):
         check_positive("scheme_params", c1=self.c1, c2=self.c2, zeta1=self.zeta1, zeta2=self.zeta2,
@@ -228,8 +229,9 @@ class NSVTerminalSliding:
         known_f = np.add(f_f, m.moment_accel(m_app, self._tmp[1]), out=sig["known_f"])
         self.slow_obs.integrate(dt, known_s)
         self.fast_obs.integrate(dt, known_f)
-        self._int_s += dt * (g.c1 * om_e + g.c2 * pw_e)
-        self._int_f += dt * (g.b1 * w_e + g.b2 * pw_we)
+        if not (g.anti_windup and sig["saturated"].any()):
+            self._int_s += dt * (g.c1 * om_e + g.c2 * pw_e)
+            self._int_f += dt * (g.b1 * w_e + g.b2 * pw_we)
         omega_d += dt * wd_dot
         self._delta[:] = u
         return u.copy()

@@ -396,3 +396,17 @@ def nsv_perturbed() -> Scenario:
                     "and a 20 % time-varying coefficient disturbance (ZYK)",
         plant_params=replace(base.plant_params, **PERTURBED),
     )
+
+
+@register_scenario("nsv-perturbed-tuned")
+def nsv_perturbed_tuned() -> Scenario:
+    """Tuned variant (mjtestbed's, not the paper's): as nsv-perturbed with conditional integration (both surface
+    integrals frozen while any surface saturates). With the paper's laws as written the integral surfaces (28) and
+    its fast-loop twin wind up during the rudder saturation of the first 2 s and the run diverges (both schemes)."""
+    base = nsv_perturbed()
+    return replace(
+        base, name="nsv-perturbed-tuned",
+        description=base.description + "; tuned: anti-windup (conditional integration) of the surface integrals",
+        source=base.source + "; tuned by mjtestbed: scheme_params.anti_windup = true",
+        scheme_params=replace(base.scheme_params, anti_windup=True),
+    )
