@@ -13,7 +13,10 @@ from pathlib import Path
 from mjtestbed.errors import ConfigError
 
 # Modules that add subcommands (each defines register(subparsers)).
-COMMAND_MODULES: tuple[str, ...] = ()
+COMMAND_MODULES: tuple[str, ...] = (
+    "mjtestbed.experiments.sweep",
+    "mjtestbed.render.replay",
+)
 
 
 class _Parser(argparse.ArgumentParser):
