@@ -20,6 +20,55 @@ def frame_text(scenario_name: str, t: float, position: np.ndarray, ref_position:
     return text
 
 
+class _InputTap:
+    """The scheme, passing through; keeps the input of the last step so that a video frame can show the control
+    surfaces with the very input the recorder stores for that tick."""
+
+    def __init__(self, scheme):
+        self._scheme = scheme
+        self.u = None
+
+    def reset(self, t0, y0):
+        return self._scheme.reset(t0, y0)
+
+    def step(self, t, y, ref):
+        self.u = self._scheme.step(t, y, ref)
+        return self.u
+
+    def signals(self):
+        return self._scheme.signals()
+
+    def __getattr__(self, name):
+        return getattr(self._scheme, name)
+
+
+def _video(scenario: Scenario, case, path: Path, fps: float, size: tuple[int, int], camera: str | None,
+           extra_manifest: dict):
+    """In-loop rendering: a frame every 1/fps s of simulated time, drawn from the values recorded at that tick
+    (pose, r, u, x, signals) through render.video.VideoSession, as `mjtestbed render` does from timeseries.npz."""
+    from mjtestbed.render.video import VideoSession
+    from mjtestbed.render.views import RunInfo, Sample
+
+    spec = case.plant.spec
+    info = RunInfo(scenario.to_dict(), {"x": spec.state_names, "y": spec.output_names, "u": spec.input_names,
+                                        "r": case.reference_names, "d": case.disturbance_names})
+    session = VideoSession(info, width=size[0], height=size[1], camera=camera, path=path, fps=fps)
+    tap = _InputTap(case.scheme)
+    case.scheme = tap
+    extra_manifest["gl"] = session.gl
+
+    def callback(t, plant, r):
+        pos, quat = plant.pose()
+        session.add(Sample(t, np.concatenate([pos, quat]), r, tap.u, plant.state(), tap.signals()))
+
+    def closer():
+        case.scheme = tap._scheme
+        session.close()
+        extra_manifest["video"] = session.summary()
+
+    return callback, closer
+
+
 def run_to_directory(scenario: Scenario, out_dir: Path, *, video: bool = False, fps: float = 30.0,
                      size: tuple[int, int] = (640, 480), camera: str | None = None,
                      progress: bool = False) -> tuple[RunResult, dict, Path]:
@@ -32,23 +81,7 @@ def run_to_directory(scenario: Scenario, out_dir: Path, *, video: bool = False, 
         extra_manifest = {}
         callback, closer = None, None
         if video:
-            from mjtestbed.render.scenes import vehicle_scene
-            from mjtestbed.render.video import PoseRenderer, VideoWriter, gl_info
-
-            renderer = PoseRenderer(vehicle_scene(scenario.vehicle), width=size[0], height=size[1], camera=camera)
-            writer = VideoWriter(tmp / "video.mp4", fps)
-            extra_manifest["gl"] = gl_info()
-            extra_manifest["video"] = {"fps": fps, "size": list(size), "camera": renderer.camera}
-
-            def callback(t, plant, r):
-                pos, quat = plant.pose()
-                ref = case.reference_position(r) if case.reference_position else None
-                writer.write(renderer.frame(np.concatenate([pos, quat]), ref, frame_text(scenario.name, t, pos, ref)))
-
-            def closer():
-                writer.close()
-                renderer.close()
-                extra_manifest["video"]["frames"] = writer.count
+            callback, closer = _video(scenario, case, tmp / "video.mp4", fps, size, camera, extra_manifest)
 
         try:
             result = simulate(scenario, case=case, progress=progress, frame_callback=callback, frame_dt=1.0 / fps)

@@ -1,55 +1,193 @@
-"""Render scenes: a vehicle's MJCF attached into an arena with dm_control's mjcf (the vehicle files stay free of
-scenery). The vehicle's own root joint is replaced by a free joint on the attachment frame, so a scene's
-qpos[0:7] is the vehicle pose (position, quaternion w-first) and nothing is simulated: poses come from a plant or
-from a saved run."""
+"""Render scenes: a vehicle's MJCF (or puppet) attached into an arena with dm_control's mjcf, so the vehicle files
+stay free of scenery.
+
+The vehicle's own root joint is dropped and a free joint 'pose' is put on the attachment frame, so the vehicle pose is
+qpos[adr:adr+7] (position, quaternion w-first). Two more translucent copies, 'estimate' (the observer's estimated pose)
+and 'command' (a commanded attitude), float on free joints 'estimate_pose' and 'command_pose'; their geoms are in geom
+groups 3 and 4, switched on per frame only when the view gives that pose. Control-surface hinges keep their names under
+the copy's prefix ('fahv/elevator_left', 'estimate/elevator_left', ...). Nothing is simulated: poses come from a plant
+in the loop or from a saved run, and the renderer calls mj_kinematics + mj_camlight only.
+
+Arenas: 'ground' (grid floor, sky), 'sea' (sand floor, water tint by fog, water surface seen from below), 'sky'
+(gradient sky and a coarse grid deck far below the flight path as a motion cue; it is not terrain).
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from importlib import resources
 
 import mujoco
+import numpy as np
 from dm_control import mjcf
 
 from mjtestbed.errors import ConfigError
+from mjtestbed.render.views import VIEWS, VehicleView, get_view
 
-# vehicle -> (asset file, name of the vehicle's root joint to drop)
-VEHICLE_ASSETS = {
-    "quadrotor": ("quadrotor.xml", "root"),
-}
+GHOST_SHRINK = 0.96
+GHOSTS = {"estimate": (3, (0.2, 0.85, 1.0, 0.35)), "command": (4, (1.0, 1.0, 1.0, 0.22))}
+
+# vehicle -> (asset file, name of the vehicle's root joint to drop); kept for callers of the first version
+VEHICLE_ASSETS = {name: (v.asset[1].split("/")[-1], v.root_joint) for name, v in VIEWS.items()}
 
 
-def _arena(extent: float) -> mjcf.RootElement:
+def look_at(pos, target) -> tuple[float, ...]:
+    """xyaxes of a camera at pos looking at target with world z up."""
+    f = np.subtract(target, pos).astype(float)
+    f /= np.linalg.norm(f)
+    right = np.cross(f, (0.0, 0.0, 1.0))
+    right /= np.linalg.norm(right)
+    up = np.cross(right, f)
+    return tuple(float(v) for v in np.r_[right, up])
+
+
+def _arena(view: VehicleView, floor_z: float) -> mjcf.RootElement:
     arena = mjcf.RootElement(model="arena")
+    ext = view.extent
+    arena.statistic.extent = ext
+    arena.statistic.center = (0.0, 0.0, 0.0)
+    arena.visual.map.znear = 0.002 if view.arena != "sky" else 0.0005
+    arena.visual.map.zfar = 60.0 if view.arena != "sky" else 200.0
     arena.visual.headlight.ambient = (0.35, 0.35, 0.35)
     arena.visual.headlight.diffuse = (0.5, 0.5, 0.5)
-    arena.asset.add("texture", name="sky", type="skybox", builtin="gradient", rgb1=(0.55, 0.7, 0.9),
-                    rgb2=(0.1, 0.15, 0.25), width=256, height=256)
-    grid = arena.asset.add("texture", name="grid", type="2d", builtin="checker", rgb1=(0.22, 0.25, 0.28),
-                           rgb2=(0.3, 0.33, 0.36), width=256, height=256, mark="edge", markrgb=(0.6, 0.6, 0.6))
-    arena.asset.add("material", name="floor", texture=grid, texrepeat=(extent, extent), reflectance=0.0)
-    arena.worldbody.add("geom", name="floor", type="plane", size=(extent, extent, 0.1), material="floor",
-                        contype=0, conaffinity=0)
-    arena.worldbody.add("light", pos=(0, 0, 12), dir=(0, 0, -1), diffuse=(0.6, 0.6, 0.6), directional=True)
-    arena.worldbody.add("camera", name="fixed", pos=(-7.0, -7.0, 6.0), xyaxes=(1, -1, 0, 0.4, 0.4, 1))
+    arena.visual.quality.shadowsize = 0          # no shadow pass: halves the cost of a software-rendered frame
+    cell = view.deck_cell
+    if view.arena == "ground":
+        arena.asset.add("texture", name="sky", type="skybox", builtin="gradient", rgb1=(0.55, 0.7, 0.9),
+                        rgb2=(0.1, 0.15, 0.25), width=256, height=256)
+        tex = arena.asset.add("texture", name="grid", type="2d", builtin="checker", rgb1=(0.22, 0.25, 0.28),
+                              rgb2=(0.3, 0.33, 0.36), width=256, height=256, mark="edge", markrgb=(0.6, 0.6, 0.6))
+        arena.asset.add("material", name="floor", texture=tex, texrepeat=(1.0 / cell, 1.0 / cell), texuniform=True)
+        arena.worldbody.add("geom", name="floor", type="plane", size=(ext, ext, 0.1), pos=(0, 0, floor_z),
+                            material="floor", contype=0, conaffinity=0)
+    elif view.arena == "sea":
+        arena.visual.rgba.fog = (0.05, 0.27, 0.36, 1.0)
+        arena.visual.rgba.haze = (0.05, 0.27, 0.36, 1.0)
+        arena.visual.map.fogstart = 0.5
+        arena.visual.map.fogend = 3.5
+        arena.asset.add("texture", name="sky", type="skybox", builtin="gradient", rgb1=(0.1, 0.45, 0.55),
+                        rgb2=(0.01, 0.06, 0.1), width=256, height=256)
+        tex = arena.asset.add("texture", name="sand", type="2d", builtin="checker", rgb1=(0.55, 0.5, 0.36),
+                              rgb2=(0.5, 0.46, 0.33), width=256, height=256, mark="edge", markrgb=(0.4, 0.37, 0.27))
+        arena.asset.add("material", name="floor", texture=tex, texrepeat=(1.0 / cell, 1.0 / cell), texuniform=True)
+        arena.worldbody.add("geom", name="floor", type="plane", size=(0, 0, 1.0),
+                            pos=(0, 0, floor_z), material="floor", contype=0, conaffinity=0)
+        arena.worldbody.add("geom", name="surface", type="plane", size=(4 * ext, 4 * ext, 0.1), pos=(0, 0, 0),
+                            zaxis=(0, 0, -1), rgba=(0.5, 0.8, 0.9, 0.25), contype=0, conaffinity=0)
+    elif view.arena == "sky":
+        arena.visual.rgba.fog = (0.62, 0.72, 0.85, 1.0)
+        arena.visual.rgba.haze = (0.75, 0.82, 0.92, 1.0)
+        arena.visual.map.fogstart = 6.0
+        arena.visual.map.fogend = 60.0
+        arena.asset.add("texture", name="sky", type="skybox", builtin="gradient", rgb1=(0.62, 0.72, 0.85),
+                        rgb2=(0.02, 0.05, 0.18), width=256, height=256)
+        tex = arena.asset.add("texture", name="deck", type="2d", builtin="checker", rgb1=(0.35, 0.42, 0.35),
+                              rgb2=(0.42, 0.48, 0.4), width=256, height=256, mark="edge", markrgb=(0.7, 0.75, 0.7))
+        arena.asset.add("material", name="floor", texture=tex, texrepeat=(1.0 / cell, 1.0 / cell), texuniform=True)
+        arena.worldbody.add("geom", name="floor", type="plane", size=(0, 0, 1.0), pos=(0, 0, floor_z),
+                            material="floor", contype=0, conaffinity=0)
+    else:
+        raise ConfigError(f"render: unknown arena {view.arena!r}; allowed: ground, sea, sky")
+    arena.worldbody.add("light", pos=(0, 0, 10 * ext), dir=(0.3, 0.2, -1), diffuse=(0.6, 0.6, 0.6),
+                        directional=True, castshadow=False)
+    pos, target = view.fixed_camera
+    arena.worldbody.add("camera", name="fixed", pos=pos, xyaxes=look_at(pos, target), fovy=45)
     return arena
 
 
-def vehicle_scene(vehicle: str, *, extent: float = 12.0) -> mujoco.MjModel:
-    """Compiled arena + vehicle. Cameras: 'fixed' (arena) and the vehicle's own, prefixed '<vehicle>/'."""
-    if vehicle not in VEHICLE_ASSETS:
-        raise ConfigError(f"render: no scene for vehicle {vehicle!r}; available: {', '.join(VEHICLE_ASSETS)}")
-    asset, root_joint = VEHICLE_ASSETS[vehicle]
-    path = resources.files("mjtestbed.models").joinpath(f"assets/{asset}")
-    model = mjcf.from_path(str(path))
-    model.model = vehicle
-    joint = model.find("joint", root_joint)
+def _load_vehicle(view: VehicleView, prefix: str) -> mjcf.RootElement:
+    package, path = view.asset
+    model = mjcf.from_path(str(resources.files(package).joinpath(path)))
+    model.model = prefix
+    joint = model.find("joint", view.root_joint)
     if joint is not None:
         joint.remove()
     for act in list(model.actuator.all_children()):
         act.remove()
-    arena = _arena(extent)
-    frame = arena.worldbody.attach(model)
+    return model
+
+
+def _make_ghost(view: VehicleView, name: str) -> mjcf.RootElement:
+    group, rgba = GHOSTS[name]
+    model = _load_vehicle(view, name)
+    for cam in model.find_all("camera"):
+        cam.remove()
+    for light in model.find_all("light"):
+        light.remove()
+    # a little smaller than the vehicle: where the estimate is right the ghost hides inside the body (no z-fighting)
+    k = GHOST_SHRINK
+    for body in model.find_all("body"):
+        if body.pos is not None:
+            body.pos = np.asarray(body.pos) * k
+    for mesh in model.find_all("mesh"):
+        mesh.scale = np.asarray(mesh.scale if mesh.scale is not None else (1.0, 1.0, 1.0)) * k
+    for geom in model.find_all("geom"):
+        for attr in ("pos", "size", "fromto"):
+            v = getattr(geom, attr)
+            if v is not None:
+                setattr(geom, attr, np.asarray(v) * k)
+        geom.material = None
+        geom.rgba = rgba
+        geom.group = group
+    return model
+
+
+@dataclass
+class Scene:
+    """A compiled render scene and where its parts live in qpos."""
+
+    vehicle: str
+    view: VehicleView
+    model: mujoco.MjModel
+    pose_adr: int
+    ghost_adr: dict[str, int]
+    surface_adr: np.ndarray                  # (n_copies, n_surfaces) qpos addresses of the hinges
+    vehicle_geoms: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    cameras: tuple[str, ...] = ()
+
+    def camera_name(self, camera: str | None) -> str:
+        """The scene camera for a name: full ('fahv/chase'), short ('chase' -> the vehicle's) or the view default."""
+        if camera is None:
+            camera = self.view.camera
+        if camera in self.cameras:
+            return camera
+        full = f"{self.vehicle}/{camera}"
+        if full in self.cameras:
+            return full
+        raise ConfigError(f"--camera: unknown camera {camera!r}; available: {', '.join(self.cameras)}")
+
+
+def build_scene(vehicle: str, *, ghosts: bool = True, info=None) -> Scene:
+    """Arena + vehicle (+ ghost copies) compiled. Cameras: 'fixed' (arena) and the vehicle's own, prefixed
+    '<vehicle>/'. info (views.RunInfo): the run, for views whose floor depends on it."""
+    view = get_view(vehicle)
+    arena = _arena(view, view.floor_height(info))
+    frame = arena.worldbody.attach(_load_vehicle(view, vehicle))
     frame.add("freejoint", name="pose")
-    scene = mujoco.MjModel.from_xml_string(arena.to_xml_string(), assets=arena.get_assets())
-    scene.vis.global_.offwidth, scene.vis.global_.offheight = 1920, 1088   # largest video size allowed
-    return scene
+    copies = [vehicle]
+    if ghosts:
+        for name in GHOSTS:
+            gframe = arena.worldbody.attach(_make_ghost(view, name))
+            gframe.add("freejoint", name=f"{name}_pose")
+            copies.append(name)
+    model = mujoco.MjModel.from_xml_string(arena.to_xml_string(), assets=arena.get_assets())
+    model.vis.global_.offwidth, model.vis.global_.offheight = 1920, 1088   # largest video size allowed
+    names = {model.joint(i).name.rstrip("/"): i for i in range(model.njnt)}
+
+    def frame_joint(copy: str, name: str) -> int:      # mjcf names a frame's joint '<copy>/<name>/'
+        return names.get(f"{copy}/{name}", names.get(name))
+
+    pose_jnt = frame_joint(vehicle, "pose")
+    pose_adr = int(model.jnt_qposadr[pose_jnt])
+    ghost_adr = {name: int(model.jnt_qposadr[frame_joint(name, f"{name}_pose")]) for name in copies[1:]}
+    surface_adr = np.array([[int(model.joint(f"{c}/{s}").qposadr[0]) for s in view.surfaces] for c in copies],
+                           dtype=int).reshape(len(copies), len(view.surfaces))
+    root = model.body_rootid[model.jnt_bodyid[pose_jnt]]
+    geoms = np.flatnonzero(model.body_rootid[model.geom_bodyid] == root)
+    cams = tuple(model.camera(i).name for i in range(model.ncam))
+    return Scene(vehicle, view, model, pose_adr, ghost_adr, surface_adr, geoms, cams)
+
+
+def vehicle_scene(vehicle: str) -> mujoco.MjModel:
+    """Compiled arena + vehicle (first version's API): build_scene(vehicle).model."""
+    return build_scene(vehicle).model

@@ -1,0 +1,144 @@
+"""Re-render a saved run from its timeseries.npz, for any plant, without simulating again.
+
+`mjtestbed render RUN_DIR [--camera NAME] [--size WxH] [--fps N] [--out FILE]`: frames are taken at the ticks the
+loop would have taken (video.frame_ticks) and drawn from the recorded values of those ticks through the same
+VideoSession, so for the same camera, size and frame rate the frames equal those of `mjtestbed run --video`.
+Defaults: the run's own video settings when it has a video, else 30 fps, 640x480 and the vehicle's default camera.
+The output (default RUN_DIR/video-<camera>.mp4) is written to a temporary name and renamed; beside it a JSON file
+records the GL vendor/renderer, frame count and render time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+from mjtestbed.errors import ConfigError
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 640x480, got {text!r}") from None
+    return w, h
+
+
+def load_run(run_dir: Path):
+    """(timeseries dict, RunInfo, manifest dict) of a run directory; ConfigError when it is not one."""
+    from mjtestbed.experiments.results import load_timeseries
+    from mjtestbed.render.views import RunInfo
+
+    run_dir = Path(run_dir)
+    for name in ("config.json", "timeseries.npz"):
+        if not (run_dir / name).is_file():
+            raise ConfigError(f"RUN_DIR: {run_dir} has no {name}; pass a directory written by `mjtestbed run`")
+    config = json.loads((run_dir / "config.json").read_text())
+    ts, meta = load_timeseries(run_dir / "timeseries.npz")
+    if "pose" not in ts or len(ts.get("t", ())) == 0:
+        raise ConfigError(f"RUN_DIR: {run_dir}/timeseries.npz has no recorded poses")
+    names = {k: tuple(v.get("names") or ()) for k, v in meta.items() if isinstance(v, dict)}
+    mf = run_dir / "manifest.json"
+    manifest = json.loads(mf.read_text()) if mf.is_file() else {}
+    return ts, RunInfo(config, names), manifest
+
+
+def render_frames(ts: dict, info, *, width: int = 640, height: int = 480, camera: str | None = None,
+                  fps: float = 30.0, path: Path | None = None, progress: bool = False, limit: int | None = None):
+    """Render a recorded timeseries; returns (frames list or None when written to path, VideoSession summary).
+
+    With path=None the frames are returned (tests); otherwise they go to the MP4 and are not kept."""
+    from mjtestbed.render.video import VideoSession, frame_ticks, sample_at
+
+    ticks = frame_ticks(ts["t"], 1.0 / fps)
+    if limit is not None:
+        ticks = ticks[:limit]
+    session = VideoSession(info, width=width, height=height, camera=camera, path=path, fps=fps)
+    frames = [] if path is None else None
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(ticks), desc=f"render {info.scenario}", unit="frame", leave=False)
+    try:
+        for k in ticks:
+            img = session.add(sample_at(ts, k))
+            if frames is not None:
+                frames.append(img)
+            if bar is not None:
+                bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+        session.close()
+    summary = session.summary()
+    summary["gl"] = session.gl
+    return frames, summary
+
+
+def render_run(run_dir: Path, *, camera: str | None = None, size: tuple[int, int] | None = None,
+               fps: float | None = None, out: Path | None = None, progress: bool = True) -> tuple[Path, dict]:
+    """Render RUN_DIR to an MP4; returns (path, summary with GL info, frames, timing)."""
+    from mjtestbed.render.video import check_size
+
+    ts, info, manifest = load_run(run_dir)
+    video = manifest.get("video") or {}
+    fps = float(fps if fps is not None else video.get("fps", 30.0))
+    width, height = size if size is not None else tuple(video.get("size", (640, 480)))
+    check_size(width, height)
+    if camera is None:
+        camera = video.get("camera")
+    out = Path(out) if out is not None else None
+    from mjtestbed.render.scenes import build_scene
+
+    cam_name = build_scene(info.vehicle, ghosts=False).camera_name(camera)
+    if out is None:
+        out = Path(run_dir) / f"video-{cam_name.replace('/', '-')}-{width}x{height}.mp4"
+    if out.suffix.lower() != ".mp4":
+        raise ConfigError(f"--out: expected a .mp4 file, got {out}")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.stem}.partial-{os.getpid()}.mp4")
+    try:
+        _, summary = render_frames(ts, info, width=width, height=height, camera=cam_name, fps=fps, path=tmp,
+                                   progress=progress)
+        os.replace(tmp, out)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    summary["run_dir"] = str(run_dir)
+    summary["video"] = out.name
+    side = out.with_suffix(".json")
+    side_tmp = side.with_name(f".{side.name}.tmp")
+    side_tmp.write_text(json.dumps(summary, indent=2) + "\n")
+    os.replace(side_tmp, side)
+    return out, summary
+
+
+def cmd_render(args) -> int:
+    t0 = time.perf_counter()
+    out, summary = render_run(args.run_dir, camera=args.camera, size=args.size, fps=args.fps, out=args.out,
+                              progress=not args.quiet)
+    gl = summary.get("gl", {})
+    if gl.get("software"):
+        print(f"note: {gl.get('renderer')}: {gl.get('note')}", file=sys.stderr)
+    print(f"{summary['frames']} frames ({summary['size'][0]}x{summary['size'][1]}, {summary['fps']:g} fps, camera "
+          f"{summary['camera']}) in {time.perf_counter() - t0:.1f} s ({summary['s_per_frame']} s/frame, "
+          f"GL: {gl.get('renderer', gl.get('error'))})")
+    print(f"video: {out}")
+    return 0
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("render", help="re-render a saved run directory to MP4 (no simulation)")
+    p.add_argument("run_dir", type=Path, metavar="RUN_DIR")
+    p.add_argument("--camera", help="camera name (e.g. fixed, track, chase, side; default: the run's or the "
+                                    "vehicle's)")
+    p.add_argument("--size", type=_size, help="WIDTHxHEIGHT, multiples of 16 (default: the run's video or 640x480)")
+    p.add_argument("--fps", type=float, help="frames per second of simulated time (default: the run's or 30)")
+    p.add_argument("--out", type=Path, help="output .mp4 (default RUN_DIR/video-CAMERA-WxH.mp4)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_render)
