@@ -27,6 +27,14 @@ import numpy as np
 from mjtestbed.errors import ConfigError
 
 
+def rotation_matrix(phi: float, theta: float, psi: float) -> np.ndarray:
+    """R1(zeta) of eq. (1): body (FRD) -> NED rotation, ZYX Euler angles, (3, 3)."""
+    cf, sf, ct, st, cs, ss = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
+    return np.array([[ct * cs, st * cs * sf - ss * cf, st * cs * cf + ss * sf],
+                     [ct * ss, st * ss * sf + cs * cf, st * ss * cf - cs * sf],
+                     [-st, ct * sf, ct * cf]])
+
+
 def euler_rate_matrix(phi: float, theta: float) -> np.ndarray:
     """R2(zeta) of eq. (1): body rates -> ZYX Euler-angle rates, (3, 3)."""
     sf, cf, ct, tt = math.sin(phi), math.cos(phi), math.cos(theta), math.tan(theta)
