@@ -76,9 +76,13 @@ class FahvCfbGains:
     sigma_lower: float = 0.75        # lower Gaussian width / centre spacing, assumed (height 0.9: TP Sec. 6.1)
     output_scaling: bool = True      # F_hat = s_k theta^T phi with s_k = max |theta'_k| (assumed); False: s_k = 1
     theta_init_range: float = 1.0    # theta_k(0) ~ U[-r, r] (TP Sec. 6.1: r = 1), normalised units
+    theta_init_relative: bool = False  # True: theta_k(0) = theta'_k + U[-r, r] (tuned variants), False: TP
     gamma_hat0: float = 0.0          # rad, observer initial state (TP Table 1 gamma)
     alpha_hat0: float = 0.021        # rad, TP Table 1 alpha
     gamma_d_max: float = 0.1         # rad: |sin gamma_d| <= sin(gamma_d_max) keeps (41) defined (assumed)
+    # first-order low-pass (rad/s) of the measured [V, h, q] before the control laws (TP is silent on noise
+    # handling; None: measurements used as they come, as TP writes the laws). The hdot filter takes the raw h.
+    sensor_filter: tuple[float, float, float] | None = None
 
     def __post_init__(self):
         check_positive("scheme_params", k_h=self.k_h, k_V=self.k_V, k_alpha=self.k_alpha, k_gamma=self.k_gamma,
@@ -99,6 +103,8 @@ class FahvCfbGains:
             lo, hi = getattr(self, name)
             if not lo < hi:
                 raise ConfigError(f"scheme_params.{name}: need low < high, got {(lo, hi)}")
+        if self.sensor_filter is not None:
+            check_positive("scheme_params", sensor_filter=min(self.sensor_filter))
         if any(e < 0 for e in self.eta_bar):
             raise ConfigError(f"scheme_params.eta_bar: must be non-negative, got {self.eta_bar}")
         if not (isinstance(self.n_sets, int) and self.n_sets >= 2):
@@ -180,24 +186,28 @@ class FahvCfbScheme:
             "g": np.zeros(3),            # [g_V, g_gamma, g_q]
         }
         self._u = np.zeros(2)
+        sf = gains.sensor_filter
+        self._lp = None if sf is None else [math.exp(-w * self.dt) for w in sf]
+        self._yf = [0.0, 0.0, 0.0]
         self.reset(0.0, np.array([TABLE1_RIGID[0], TABLE1_RIGID[1], 0.0]))
 
     def _build_fuzzy(self, rng: np.random.Generator) -> None:
+        """F_V on x_V = [V, alpha_hat, gamma_hat]; F_gamma, F_alpha, F_q on x_k = [V, alpha_hat] (TP Sec. 6.1).
+        The three 2-input systems have the same inputs and sets, so they share one basis phi(x_k)."""
         g = self.g
-        V2 = (g.V_range, g.alpha_range)
-        specs = [("V", (g.V_range, g.alpha_range, g.gamma_range), 0), ("gamma", V2, 1), ("alpha", V2, 2),
-                 ("q", V2, 3)]
+        kw = dict(n_sets=g.n_sets, sigma_upper=g.sigma_upper, sigma_lower=g.sigma_lower)
+        sys3 = IT2FuzzySystem(*zip(g.V_range, g.alpha_range, g.gamma_range), **kw)
+        sys2 = IT2FuzzySystem(*zip(g.V_range, g.alpha_range), **kw)
+        self.sys3, self.sys2 = sys3, sys2
         tr = self.trim
         self.approx = []
         self._theta0 = []
-        for name, ranges, k in specs:
-            lows, highs = zip(*ranges)
-            sys_ = IT2FuzzySystem(lows, highs, n_sets=g.n_sets, sigma_upper=g.sigma_upper,
-                                  sigma_lower=g.sigma_lower)
+        for k, sys_ in ((0, sys3), (1, sys2), (2, sys2), (3, sys2)):
             prior = np.array([self.model.f(c[0], tr.h, c[2] if len(c) > 2 else 0.0, c[1], tr.phi, tr.delta_e)[k]
                               for c in sys_.rule_centres()])
             scale = float(np.max(np.abs(prior))) if g.output_scaling else 1.0
-            theta0 = rng.uniform(-g.theta_init_range, g.theta_init_range, sys_.M)
+            theta0 = prior / scale + rng.uniform(-g.theta_init_range, g.theta_init_range, sys_.M) \
+                if g.theta_init_relative else rng.uniform(-g.theta_init_range, g.theta_init_range, sys_.M)
             self._theta0.append(theta0.copy())
             self.approx.append(AdaptiveIT2(sys_, theta0, prior / scale, beta=g.beta, sigma=g.sigma, scale=scale))
 
@@ -212,6 +222,7 @@ class FahvCfbScheme:
         self.int_eh = 0.0
         self._u[:] = (self.trim.phi, self.trim.delta_e)
         self._first = True      # command filters start at their first input (no initial derivative kick)
+        self._yf = [float(v) for v in y0[:3]]
         for a, th0 in zip(self.approx, getattr(self, "_theta0", [])):
             a.theta[:] = th0
         for v in self._sig.values():
@@ -223,6 +234,12 @@ class FahvCfbScheme:
     def step(self, t: float, y: np.ndarray, ref: np.ndarray) -> np.ndarray:
         g, dt, obs = self.g, self.dt, self.observer
         V, h, q = float(y[0]), float(y[1]), float(y[2])
+        h_raw = h
+        if self._lp is not None:
+            yf, lp = self._yf, self._lp
+            for i, v in enumerate((V, h, q)):
+                yf[i] = lp[i] * yf[i] + (1.0 - lp[i]) * v
+            V, h, q = yf
         Vd, Vd_dot, hd, hd_dot, hd_ddot = (float(r) for r in ref[:5])
         gV, gg, gq = self.model.gains(V, h)
         ga = 1.0
@@ -232,11 +249,11 @@ class FahvCfbScheme:
         # unknown dynamics: IT2 fuzzy (TP) or nominal model (baseline)
         if self.estimator == "it2":
             aV, ag, aa, aq = self.approx
-            xk = (V, ah)
-            FV = aV.evaluate((V, ah, gh))
-            Fg = ag.evaluate(xk)
-            Fa = aa.evaluate(xk)
-            Fq = aq.evaluate(xk)
+            phi2 = self.sys2.basis_unchecked((V, ah))
+            FV = aV.evaluate_basis(self.sys3.basis_unchecked((V, ah, gh)))
+            Fg = ag.evaluate_basis(phi2)
+            Fa = aa.evaluate_basis(phi2)
+            Fq = aq.evaluate_basis(phi2)
         else:
             FV, Fg, Fa, Fq = self.model.f(V, h, gh, ah, self._u[0], self._u[1])
         # (41) altitude -> gamma_d and its derivative (analytic, with hdot ~ V sin(gamma_hat), Vdot ~ V_d')
@@ -288,7 +305,9 @@ class FahvCfbScheme:
         sig["virtual"][:] = (gam_d, a_d, q_d)
         sig["F_hat"][:] = (FV, Fg, Fa, Fq)
         if self.approx:
-            sig["theta_norm"][:] = [float(np.linalg.norm(a.theta)) for a in self.approx]
+            tn = sig["theta_norm"]
+            for i, a in enumerate(self.approx):
+                tn[i] = math.sqrt(float(np.dot(a.theta, a.theta)))
         sig["u_cmd"][:] = (phi_cmd, de_cmd)
         sig["hdot_hat"][0] = hdot
         sig["g"][:] = (gV, gg, gq)
@@ -307,5 +326,5 @@ class FahvCfbScheme:
         self.int_eh += dt * e_h
         self.f_alpha.update(min(max(a_d0, lo), hi))
         self.f_q.update(min(max(q_d0, -g.q_d_max), g.q_d_max))
-        self.hdot.update(h)
+        self.hdot.update(h_raw)
         return self._u.copy()

@@ -60,6 +60,10 @@ class IT2FuzzySystem:
         self._phi = np.empty(self.M)
         self.xi_l = np.empty(self.M)
         self.xi_r = np.empty(self.M)
+        self._lows_l, self._highs_l = lows.tolist(), highs.tolist()
+        self._d2 = np.empty((self.p, n_sets))
+        self._inv_stack = np.stack([np.repeat(self.inv_sl2, n_sets, 1), np.repeat(self.inv_su2, n_sets, 1)])
+        self._e = np.empty((2, self.p, n_sets))
 
     def rule_centres(self) -> np.ndarray:
         """(M, p): the antecedent centre of each rule, in rule order."""
@@ -88,6 +92,25 @@ class IT2FuzzySystem:
         np.divide(fr, fr.sum(), out=self.xi_r)
         np.add(self.xi_l, self.xi_r, out=self._phi)
         self._phi *= 0.5
+        return self._phi
+
+    def basis_unchecked(self, x) -> np.ndarray:
+        """basis(x) without input validation (hot loops; x: p finite floats). Same array as basis()."""
+        lows, highs = self._lows_l, self._highs_l
+        xs = [lo if v < lo else (hi if v > hi else v) for v, lo, hi in zip(x, lows, highs)]
+        d2 = np.subtract(np.array(xs)[:, None], self.centres, out=self._d2)
+        np.square(d2, out=d2)
+        np.multiply(d2, self._inv_stack, out=self._e)      # (2, p, n): lower, upper exponents
+        np.negative(self._e, out=self._e)
+        np.exp(self._e, out=self._e)
+        lo_m, up_m = self._e[0], self._e[1]
+        fl, fr = self._firing(lo_m), self._firing(up_m)
+        sl, sr = fl.sum(), fr.sum()      # lower_scale^p cancels in the normalisation
+        np.multiply(fl, 0.5 / sl, out=self.xi_l)
+        np.multiply(fr, 0.5 / sr, out=self.xi_r)
+        np.add(self.xi_l, self.xi_r, out=self._phi)
+        self.xi_l *= 2.0
+        self.xi_r *= 2.0
         return self._phi
 
     def output(self, theta: np.ndarray, x) -> float:
@@ -122,6 +145,11 @@ class AdaptiveIT2:
         """F_hat(x) in units of F; keeps phi(x) for adapt()."""
         self.phi[:] = self.system.basis(x)
         return self.scale * float(np.dot(self.theta, self.phi))
+
+    def evaluate_basis(self, phi: np.ndarray) -> float:
+        """F_hat for a basis phi already computed (systems sharing their inputs share phi); keeps phi."""
+        self.phi[:] = phi
+        return self.scale * float(np.dot(self.theta, phi))
 
     def adapt(self, error: float, dt: float) -> None:
         """One forward-Euler step of theta' = beta e phi - sigma (theta - theta_prime), phi from the last evaluate()."""

@@ -123,6 +123,8 @@ def test_scheme_configuration_is_validated():
         FahvCfbGains(filter_alpha=(0.0, 0.9))
     with pytest.raises(ConfigError, match="V_range"):
         FahvCfbGains(V_range=(9000.0, 7000.0))
+    with pytest.raises(ConfigError, match="sensor_filter"):
+        FahvCfbGains(sensor_filter=(1.0, 0.0, 1.0))
     with pytest.raises(ConfigError, match="estimator"):
         FahvCfbScheme(FahvCfbGains(), 0.01, estimator="magic")
 

@@ -86,3 +86,15 @@ def test_bad_configuration_and_inputs_are_refused():
         s.basis([0.0])
     with pytest.raises(ConfigError):
         AdaptiveIT2(s, np.zeros(3), np.zeros(25), beta=1, sigma=1)
+
+
+def test_unchecked_fast_path_equals_the_validated_basis():
+    s = IT2FuzzySystem([7500.0, -0.09, -0.05], [9000.0, 0.17, 0.05])
+    r = np.random.default_rng(3)
+    for _ in range(50):
+        x = r.uniform([7000, -0.2, -0.1], [9500, 0.3, 0.1])
+        a = s.basis(x).copy()
+        xl, xr = s.xi_l.copy(), s.xi_r.copy()
+        b = s.basis_unchecked(tuple(x))
+        assert np.allclose(a, b, rtol=1e-12, atol=1e-15)
+        assert np.allclose(xl, s.xi_l, rtol=1e-12, atol=1e-15) and np.allclose(xr, s.xi_r, rtol=1e-12, atol=1e-15)

@@ -275,15 +275,15 @@ def fahv_noisy() -> Scenario:
 
 
 # --- tuned variants (this project's, not the paper's): the paper's gains depart on this plant (docs) ---
-TUNED_GAINS = dict(k_alpha=5.0, k_gamma=1.0, q_d_max=0.2, theta_init_range=0.0)
+TUNED_GAINS = dict(k_gamma=1.0, theta_init_relative=True)
 
 
 def _tuned(base: Scenario) -> Scenario:
     tr = trim(TABLE1_RIGID[0], TABLE1_RIGID[1], base.plant_params)
     return dataclasses.replace(
         base, name=base.name + "-tuned",
-        description=base.description + " [tuned by mjtestbed: k_alpha=5, k_gamma=1, q_d_max=0.2 rad/s, "
-                    "theta(0)=theta', start at the model's trim]",
+        description=base.description + " [tuned by mjtestbed: k_gamma=1 (TP: 4), "
+                    "theta(0) = theta' + U[-1, 1], start at the model's trim]",
         source=base.source + "; tuned variant (not TP's gains)",
         scheme_params=dataclasses.replace(base.scheme_params, alpha_hat0=float(round(tr.alpha, 4)), **TUNED_GAINS),
         setup=dataclasses.replace(base.setup, start="trim"),

@@ -1,0 +1,58 @@
+"""FAHV speed: real-time factor of every FAHV case (scenario x scheme) and its wall time against the bare plant
+integration (the same RK4 substeps with the inputs held at trim), measured in the same run. One core, no GPU.
+
+    python benchmarks/bench_fahv.py [--duration 100] [--paper]
+
+--paper also times the paper-gain scenarios (they depart early, so their factor covers the simulated part only).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import time
+
+from mjtestbed.experiments.registry import get_scenario
+from mjtestbed.experiments.runner import simulate
+from mjtestbed.models.fahv import FahvPlant, trim
+from mjtestbed.models.fahv_params import FahvParams
+
+
+def bare_plant(duration: float, dt: float) -> float:
+    """Wall time of the plant alone over `duration` s (ticks of dt, inputs at trim)."""
+    p = FahvParams()
+    tr = trim(7846.4, 85000.0, p)
+    plant = FahvPlant(p)
+    plant.reset(tr.x)
+    n = int(round(duration / dt))
+    t0 = time.perf_counter()
+    for _ in range(n):
+        plant.step(tr.u, dt)
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--duration", type=float, default=100.0)
+    ap.add_argument("--paper", action="store_true")
+    args = ap.parse_args()
+    names = ["fahv-nominal-tuned", "fahv-uncertain-tuned", "fahv-noisy-tuned"]
+    if args.paper:
+        names += ["fahv-nominal", "fahv-uncertain", "fahv-noisy"]
+    dt = get_scenario(names[0]).dt
+    bare = bare_plant(args.duration, dt)
+    print(f"bare plant (RK4, {FahvParams().timestep * 1e3:.0f} ms substeps) over {args.duration:.0f} s: "
+          f"{bare:.3f} s ({args.duration / bare:.0f}x real time)")
+    print(f"{'scenario':<24}{'scheme':<20}{'status':<10}{'sim s':>7}{'wall s':>9}{'RTF':>9}{'loop/bare':>11}")
+    for name in names:
+        for scheme in ("it2-observer-cfb", "luenberger-cfb"):
+            scn = dataclasses.replace(get_scenario(name), scheme=scheme, duration=args.duration)
+            res = simulate(scn)
+            rtf = res.simulated_s / res.wall_time_s if res.wall_time_s > 0 else float("inf")
+            ratio = res.wall_time_s / (bare * res.simulated_s / args.duration) if res.simulated_s > 0 else 0.0
+            print(f"{name:<24}{scheme:<20}{res.status:<10}{res.simulated_s:>7.1f}{res.wall_time_s:>9.3f}"
+                  f"{rtf:>9.1f}{ratio:>11.1f}")
+
+
+if __name__ == "__main__":
+    main()
