@@ -213,19 +213,21 @@ class NSVModel:
             self.clamped += 1
         dd = self._ddeg
         dd[0], dd[1], dd[2] = delta[0] / DEG, delta[1] / DEG, delta[2] / DEG
-        st, el, ru = self.aero.evaluate(a_deg, dd)
+        v = self.aero.evaluate_flat(a_deg, dd)
         # static order: CL_alpha, CD_alpha, CY_beta, Cl_beta, Cl_p, Cl_r, Cm_alpha, Cm_q, Cn_beta, Cn_p, Cn_r
         # elevon order: CL_delta, CD_delta, CY_da, Cl_da, Cm_delta, Cn_da ; rudder: CD, CY, Cl, Cm, Cn
+        # left elevon enters C_Y, C_l, C_n with a minus sign (LEFT_ELEVON_SIGN)
+        (s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, l0, d0, y0, r0, m0, n0, l1, d1, y1, r1, m1, n1,
+         ru0, ru1, ru2, ru3, ru4) = v.tolist()
         par = self.params
         v2 = 2.0 * par.velocity
         ph, qh, rh = p * par.span / v2, q * par.chord / v2, r * par.span / v2
-        e = el[:, 0] + LEFT_ELEVON_SIGN * el[:, 1]
-        cl = st[0] + e[0]
-        cd = st[1] + e[1] + ru[0]
-        cy = st[2] * beta + e[2] + ru[1]
-        croll = st[3] * beta + e[3] + ru[2] + st[4] * ph + st[5] * rh
-        cm = st[6] + e[4] + ru[3] + st[7] * qh
-        cn = st[8] * beta + e[5] + ru[4] + st[9] * ph + st[10] * rh
+        cl = s0 + l0 + l1
+        cd = s1 + d0 + d1 + ru0
+        cy = s2 * beta + y0 - y1 + ru1
+        croll = s3 * beta + r0 - r1 + ru2 + s4 * ph + s5 * rh
+        cm = s6 + m0 + m1 + ru3 + s7 * qh
+        cn = s8 * beta + n0 - n1 + ru4 + s9 * ph + s10 * rh
         sc = self.scale
         if self.sin_amp:
             fac = np.sin(self._k + t, out=self._fac)

@@ -183,8 +183,9 @@ class FixedMachAero:
     """All fits at one Mach number, evaluated fast (the plant holds V and h, so M is constant).
 
     evaluate(alpha_deg, delta_deg (3,)) -> (static (11,) in ALPHA_FITS order, elevon (6, 2) in ELEVON_FITS order
-    for [right, left] elevon (left NOT yet sign-flipped), rudder (5,) in RUDDER_FITS order). Returned arrays are
-    internal buffers (overwritten by the next call). No range check (the plant checks its inputs).
+    for [right, left] elevon (left NOT yet sign-flipped), rudder (5,) in RUDDER_FITS order); evaluate_flat gives the
+    same numbers as one (28,) vector from a single matrix-vector product. No range check (the plant checks its
+    inputs).
     """
 
     def __init__(self, mach: float):
@@ -198,27 +199,30 @@ class FixedMachAero:
         self._rud = np.ascontiguousarray(_reduce(RUDDER_FITS, mach).reshape(len(RUDDER_FITS), -1))   # (5, 64)
         self._elev_d1 = np.ascontiguousarray(self._elev.reshape(-1, NPOW, NPOW)[:, :, 1])
         self._rud_d1 = np.ascontiguousarray(self._rud.reshape(-1, NPOW, NPOW)[:, :, 1])
-        self._apow = np.ones(NPOW)
-        self._dpow = np.ones((3, NPOW))
-        self._outer2 = np.empty((NPOW, NPOW, 2))
-        self._outer1 = np.empty((NPOW, NPOW))
-        self._st = np.empty(len(ALPHA_FITS))
-        self._el = np.empty((len(ELEVON_FITS), 2))
-        self._ru = np.empty(len(RUDDER_FITS))
+        # One (28, 8 * 3 * 8) matrix maps outer(alpha powers, deflection powers of the 3 surfaces) to every fit:
+        # rows = 11 alpha fits, 6 elevon fits at the right elevon, the same 6 at the left elevon, 5 rudder fits.
+        ns, ne, nr = len(ALPHA_FITS), len(ELEVON_FITS), len(RUDDER_FITS)
+        self._ns, self._ne, self._nr = ns, ne, nr
+        big = np.zeros((ns + 2 * ne + nr, NPOW, 3, NPOW))
+        big[:ns, :, 0, 0] = self._static
+        k_el = _reduce(ELEVON_FITS, mach)
+        big[ns:ns + ne, :, 0, :] = k_el
+        big[ns + ne:ns + 2 * ne, :, 1, :] = k_el
+        big[ns + 2 * ne:, :, 2, :] = _reduce(RUDDER_FITS, mach)
+        self._big = np.ascontiguousarray(big.reshape(big.shape[0], -1))
+        self._exps = np.arange(NPOW, dtype=float)
+
+    def evaluate_flat(self, alpha_deg: float, delta_deg: np.ndarray) -> np.ndarray:
+        """All fits at once, shape (28,): [11 alpha fits, 6 elevon fits (right), 6 (left, not sign-flipped),
+        5 rudder fits]."""
+        ap = np.power(alpha_deg, self._exps)
+        dp = np.power(delta_deg[:, None], self._exps)
+        return self._big @ np.multiply.outer(ap, dp).ravel()
 
     def evaluate(self, alpha_deg: float, delta_deg: np.ndarray):
-        ap, dp = self._apow, self._dpow
-        for i in range(1, NPOW):
-            ap[i] = ap[i - 1] * alpha_deg
-        dp[:, 1] = delta_deg
-        for i in range(2, NPOW):
-            np.multiply(dp[:, i - 1], delta_deg, out=dp[:, i])
-        np.dot(self._static, ap, out=self._st)
-        np.multiply(ap[:, None, None], dp[None, :2, :].transpose(0, 2, 1), out=self._outer2)
-        np.dot(self._elev, self._outer2.reshape(NPOW * NPOW, 2), out=self._el)
-        np.multiply(ap[:, None], dp[2][None, :], out=self._outer1)
-        np.dot(self._rud, self._outer1.reshape(-1), out=self._ru)
-        return self._st, self._el, self._ru
+        v = self.evaluate_flat(alpha_deg, np.asarray(delta_deg, dtype=float))
+        ns, ne = self._ns, self._ne
+        return v[:ns], np.stack([v[ns:ns + ne], v[ns + ne:ns + 2 * ne]], axis=1), v[ns + 2 * ne:]
 
     def derivative_terms(self, alpha_deg: float) -> tuple[np.ndarray, np.ndarray]:
         """Slopes d(fit)/d(delta) at delta = 0, per deg, at alpha_deg: elevon fits (6,), rudder fits (5,)."""

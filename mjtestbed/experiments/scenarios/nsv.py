@@ -113,14 +113,23 @@ class FilteredCommand:
 
 
 def _reference(setup: NSVSetup):
+    """reference(t) -> (9,) for the three channels at once (knots padded with zero slope changes)."""
     cmds = [FilteredCommand(getattr(setup, f"{c}_t"), np.asarray(getattr(setup, f"{c}_deg")) * DEG,
                             setup.filter_tau) for c in ANGLES]
+    k = max(len(c.t_k) for c in cmds)
+    tk, ds = np.zeros((3, k)), np.zeros((3, k))
+    for i, c in enumerate(cmds):
+        tk[i, :len(c.t_k)], ds[i, :len(c.ds)] = c.t_k, c.ds
+    v0 = np.array([c.v0 for c in cmds])
+    tau = setup.filter_tau
     out = np.zeros(9)
 
     def reference(t: float) -> np.ndarray:
-        for i, c in enumerate(cmds):
-            out[i], out[3 + i] = c(t)
-            out[6 + i] = c.raw(t)
+        tp = np.maximum(t - tk, 0.0)
+        one_minus_e = 1.0 - np.exp(-tp / tau)
+        out[0:3] = v0 + np.sum(ds * (tp - tau * one_minus_e), axis=1)
+        out[3:6] = np.sum(ds * one_minus_e, axis=1)
+        out[6:9] = v0 + np.sum(ds * tp, axis=1)
         return out
 
     return reference
