@@ -186,6 +186,7 @@ class UUVPPCETC:
         self.z[: self.obs.size] = self.obs.initial_state(chi1_hat0, omega0)
         self.eta[:] = 0.0
         self.eta6[:] = 0.0
+        self.obs.set_input(self.eta6)
         self.t0 = t0
         self._started = False
 
@@ -202,7 +203,7 @@ class UUVPPCETC:
             varrho = dom * self.nu_meas
             c2h = om * self.nu_meas
         else:
-            obs.rhs(z[:n], chi1, self.eta6, self.varpi, out[:n])
+            obs.rhs(z[:n], chi1, self.varpi, out[:n])
             varrho = obs.varrho
             c2h = z[6:12]
         tau = z[n:n + 3]
@@ -248,7 +249,9 @@ class UUVPPCETC:
         KO, QO = K / om, Q / om
         lat = np.array([0.0, c2h[1], c2h[2]])
         b = -self.kappa1 * Y1 - QO @ lat + R1.T @ (H * (bd_dot + rho_dot / rho * gamma))
-        varsigma = np.linalg.solve(KO, b)                                                         # (22)
+        # (22): K_Om varsigma = b in closed form (K is lower-triangular up to the mu_1 pair; det = Q11 mu1^2 / Om^3)
+        su = om * b[0] / Q[0, 0]
+        varsigma = np.array([su, (om * b[2] - Q[2, 0] * su) / g.mu1, (Q[1, 0] * su - om * b[1]) / g.mu1])
         # --- first-order filter (20): exact solution for varsigma linear between ticks (first-order hold) ---
         a = g.alpha
         if not self._started:
@@ -281,14 +284,16 @@ class UUVPPCETC:
         eta_check = (-self.k21 * s - Mv[idx] + MU[idx] - KO.T @ Y1 - g.A1 * Y2[idx]
                      - g.A2 * np.tanh(s / g.vartheta)) / om                                       # (27)
         # --- triggering law (26), checked once per tick; the first tick transmits ---
-        E = om * np.linalg.norm(eta_check - self.eta)
-        thr = g.A1 * float(np.linalg.norm(s)) + g.A2
+        de = eta_check - self.eta
+        E = om * math.sqrt(float(de @ de))
+        thr = g.A1 * math.sqrt(float(s @ s)) + g.A2
         fire = (not self._started) or E >= thr
         ev = sig["events"]
         ev[:] = fire
         if fire:
             self.eta[:] = eta_check
             self.eta6[0], self.eta6[4], self.eta6[5] = eta_check
+            obs.set_input(self.eta6)
         # --- signals ---
         sig["chi1_hat"][:] = z[0:6]
         sig["chi2_hat"][:] = c2h
@@ -308,17 +313,19 @@ class UUVPPCETC:
         sig["trigger_E"][0] = E
         sig["trigger_threshold"][0] = thr
         # --- advance the scheme's states to t + dt (RK4, measurement and eta held) ---
-        self._integrate(chi1)
+        self._integrate(chi1, fire)
         self._started = True
         return self.eta.copy()
 
-    def _integrate(self, chi1: np.ndarray) -> None:
+    def _integrate(self, chi1: np.ndarray, fired: bool) -> None:
+        """RK4 over the tick; k1 from step() is reused unless the transmitted input just changed."""
         m = self.gains.substeps
         h = self.dt / m
         k1, k2, k3, k4 = self._k
         z = self.z
-        for _ in range(m):
-            self._stage(z, k1, chi1)
+        for i in range(m):
+            if i > 0 or fired:
+                self._stage(z, k1, chi1)
             self._stage(z + 0.5 * h * k1, k2, chi1)
             self._stage(z + 0.5 * h * k2, k3, chi1)
             self._stage(z + h * k3, k4, chi1)

@@ -71,6 +71,10 @@ class NNVelocityObserver:
         if self.scale.shape != (12,):
             raise ConfigError(f"scheme_params.rbf_input_scale: 12 values needed, got {self.scale.shape}")
         self.size = self.N_FIXED + 6 * self.n
+        diag = np.all(self.centres == self.centres[:, :1], axis=1).all()
+        self._diag = self.centres[:, 0].copy() if diag else None
+        self._c2 = None if self._diag is None else 12.0 * self._diag**2
+        self.minv_eta = np.zeros(6)
         # per-evaluation outputs (views refreshed by rhs)
         self.theta = np.zeros(self.n)
         self.phi_hat = np.zeros((6, self.n))
@@ -98,36 +102,57 @@ class NNVelocityObserver:
         return self.r2
 
     def basis(self, xhat: np.ndarray) -> np.ndarray:
-        d = self.scale * xhat - self.centres
-        self._d = d
-        np.exp(-self.inv_b2 * np.einsum("ij,ij->i", d, d), out=self.theta)
+        """Theta(x_hat), (n,) (the same buffer each call); keeps what Theta' needs."""
+        sv = self.scale * xhat
+        self._s = sv
+        if self._diag is not None:                   # centres on the diagonal: ||s - c||^2 = S2 - 2 c S1 + 12 c^2
+            c = self._diag
+            s1, s2 = float(sv.sum()), float(sv @ sv)
+            np.exp(-self.inv_b2 * (s2 - 2.0 * s1 * c + self._c2), out=self.theta)
+        else:
+            d = sv - self.centres
+            self._d = d
+            np.exp(-self.inv_b2 * np.einsum("ij,ij->i", d, d), out=self.theta)
         return self.theta
 
-    def rhs(self, z: np.ndarray, chi1: np.ndarray, eta6: np.ndarray, varpi: np.ndarray, out: np.ndarray) -> None:
+    def basis_rate(self, xhat_dot: np.ndarray) -> np.ndarray:
+        """Theta' = Theta * (-2/b^2) (s - c_l) . s' along x_hat' (call after basis), (n,)."""
+        sd = self.scale * xhat_dot
+        if self._diag is not None:
+            proj = float(self._s @ sd) - self._diag * float(sd.sum())
+        else:
+            proj = self._d @ sd
+        return self.theta * (-2.0 * self.inv_b2) * proj
+
+    def set_input(self, eta6: np.ndarray) -> None:
+        """Hold the input eta (6,) for the coming right-hand-side evaluations (precomputes M^-1 eta)."""
+        np.dot(self.Minv, eta6, out=self.minv_eta)
+
+    def rhs(self, z: np.ndarray, chi1: np.ndarray, varpi: np.ndarray, out: np.ndarray) -> None:
         """Write dz/dt of (6), (7) and Omega into out[:size]; also sets self.varrho = the input-free part of
-        chi2_hat' (the varrho of (24)), self.nn_out = Phi_hat^T Theta, self.phi_hat. R from set_rotation (held)."""
+        chi2_hat' (the varrho of (24)), self.nn_out = Phi_hat^T Theta, self.phi_hat. R (set_rotation) and eta
+        (set_input) are held."""
         R, Rt = self.R, self.R.T
-        c1h, c2h, om = z[0:6], z[6:12], z[12]
+        c2h, om = z[6:12], float(z[12])
         gam = z[13:].reshape(6, self.n)
-        tilde = chi1 - c1h
+        tilde = chi1 - z[0:6]
         th = self.basis(z[0:12])
-        outer = np.multiply.outer(tilde, th)                       # (6, n): Theta_j chi1_tilde_j
         phi_hat = self.phi_hat
-        np.multiply(self.delta, om * outer + gam, out=phi_hat)      # (7)
+        np.multiply(tilde[:, None], om * th, out=phi_hat)
+        phi_hat += gam
+        phi_hat *= self.delta                                        # (7)
         nn = np.dot(phi_hat, th, out=self.nn_out)                   # Phi_hat_j^T Theta_j
         lam = self.L2 + 0.25 * self.r2
-        d1 = out[0:6]
-        d1[:] = R @ c2h / om + self.L1 * tilde                      # (6), first line
+        out[0:6] = R @ (c2h / om) + self.L1 * tilde                 # (6), first line
         vr = self.varrho
-        vr[:] = -lam * c2h + Rt @ nn + Rt @ tilde / om + varpi      # (6) without the input term
-        out[6:12] = vr + om * (self.Minv @ eta6)
+        vr[:] = Rt @ (nn + tilde / om) - lam * c2h + varpi          # (6) without the input term
+        out[6:12] = vr + om * self.minv_eta
         dom = -lam * om + self.L3
         out[12] = dom
-        # Theta' along x_hat' (exact derivative of the Gaussians)
-        sdot = self.scale * out[0:12]
-        thdot = th * (-2.0 * self.inv_b2) * (self._d @ sdot)
+        thdot = self.basis_rate(out[0:12])                          # Theta' along x_hat' (exact)
         dgam = out[13:].reshape(6, self.n)
-        dgam[:] = -om * np.multiply.outer(tilde, thdot) - dom * outer + om * self.L1 * outer - self.sigma * phi_hat
+        np.multiply(tilde[:, None], (om * self.L1 - dom) * th - om * thdot, out=dgam)
+        dgam -= self.sigma * phi_hat
 
 
 def diagonal_centres_12(n: int, span: float) -> np.ndarray:

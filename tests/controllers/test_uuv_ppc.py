@@ -46,7 +46,8 @@ def test_observer_converges_on_known_trajectory(plant_cls):
 
     def f(_t, zz):
         o = np.zeros(obs.size)
-        obs.rhs(zz, y[:6], eta6, varpi, o)
+        obs.set_input(eta6)
+        obs.rhs(zz, y[:6], varpi, o)
         return o
 
     err_v, vel, err_p = [], [], []
@@ -85,7 +86,8 @@ def test_observer_gamma_form_equals_direct_adaptation():
 
     def phi_of(zz):
         o = np.zeros(obs.size)
-        obs.rhs(zz, chi1, eta6, varpi, o)
+        obs.set_input(eta6)
+        obs.rhs(zz, chi1, varpi, o)
         return obs.phi_hat.copy(), o
 
     phi0, dz = phi_of(z)

@@ -152,8 +152,131 @@ def _analysis(gains: UUVPPCGains) -> Analysis:
 
 
 def uuv_plots(ts, scn, out_dir: Path, gains: UUVPPCGains) -> list:
-    """Figs. 2-7 of the paper for one run (added below)."""
-    return []
+    """Figures like the paper's Figs. 2-7 for one run: 3-D path, errors with their prescribed bounds, estimates and
+    estimation errors, NN outputs, event-driven inputs with inter-event times and the cumulative event count."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    t, x, r = ts["t"], ts["x"], ts["r"]
+    if t.size < 2:
+        return []
+    label = f"{scn.name} / {scn.plant} / {scn.scheme}"
+    paths = []
+
+    def save(fig, name):
+        fig.tight_layout()
+        path = out_dir / name
+        tmp = path.with_name(f".{path.stem}.tmp.png")
+        fig.savefig(tmp, dpi=90)
+        plt.close(fig)
+        tmp.replace(path)
+        paths.append(path)
+
+    # Fig. 2: 3-D path (NED; depth drawn downwards)
+    fig = plt.figure(figsize=(7, 6))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(r[:, 0], r[:, 1], -r[:, 2], "k--", lw=1.2, label="desired")
+    ax.plot(x[:, 0], x[:, 1], -x[:, 2], "tab:blue", lw=1.0, label="UUV")
+    ax.scatter([x[0, 0]], [x[0, 1]], [-x[0, 2]], marker="s", color="tab:red", label="start")
+    ax.set_xlabel("x (north) [m]")
+    ax.set_ylabel("y (east) [m]")
+    ax.set_zlabel("-z (up) [m]")
+    ax.set_title(label, fontsize=9)
+    ax.legend(fontsize=8)
+    save(fig, "uuv_path3d.png")
+
+    # Fig. 3: errors gamma_i with -phi1 rho_i, phi2 rho_i; and the error phase portrait
+    rho = gains.rho(t[:, None])[0]
+    gam = x[:, :3] - r[:, :3]
+    fig = plt.figure(figsize=(11, 7))
+    for i, axn in enumerate(AXES):
+        ax = fig.add_subplot(2, 2, i + 1)
+        ax.plot(t, gam[:, i], "tab:blue", lw=0.9, label=f"gamma_{i + 1}")
+        ax.plot(t, gains.phi2[i] * rho[:, i], "r--", lw=0.8, label="bounds")
+        ax.plot(t, -gains.phi1[i] * rho[:, i], "r--", lw=0.8)
+        ax.set_ylabel(f"gamma_{i + 1} ({axn}) [m]")
+        ax.set_xlabel("t [s]")
+        ax.grid(alpha=0.3)
+        if i == 0:
+            ax.legend(fontsize=8)
+            ax.set_title(label, fontsize=9)
+    ax = fig.add_subplot(2, 2, 4, projection="3d")
+    ax.plot(gam[:, 0], gam[:, 1], gam[:, 2], lw=0.8)
+    ax.scatter([gam[0, 0]], [gam[0, 1]], [gam[0, 2]], marker="s", color="tab:red")
+    ax.set_title("error phase portrait", fontsize=9)
+    save(fig, "uuv_errors_bounds.png")
+
+    # Figs. 4-5: estimates and estimation errors
+    fig, axes = plt.subplots(4, 2, figsize=(11, 9), sharex=True)
+    c1h, nuh, om = ts["sig/chi1_hat"], ts["sig/nu_hat"], ts["sig/Omega"][:, 0]
+    names1 = ("x", "y", "z", "phi", "theta", "psi")
+    for k in range(2):
+        ax = axes[0, k]
+        for i in range(3):
+            j = 3 * k + i
+            ax.plot(t, x[:, j], lw=1.0, label=names1[j])
+            ax.plot(t, c1h[:, j], "--", lw=0.8, label=f"{names1[j]} hat")
+        ax.set_ylabel("chi_1, chi_1 hat")
+        ax.legend(fontsize=7, ncol=3)
+        ax = axes[1, k]
+        for i in range(3):
+            j = 3 * k + i
+            ax.plot(t, x[:, 6 + j], lw=1.0, label=VEL[j])
+            ax.plot(t, nuh[:, j], "--", lw=0.8, label=f"{VEL[j]} hat")
+        ax.set_ylabel("chi_2, chi_2 hat (body)")
+        ax.legend(fontsize=7, ncol=3)
+        ax = axes[2, k]
+        for i in range(3):
+            j = 3 * k + i
+            ax.plot(t, x[:, j] - c1h[:, j], lw=0.8, label=f"{names1[j]} tilde")
+        ax.set_ylabel("chi_1 tilde")
+        ax.legend(fontsize=7, ncol=3)
+        ax = axes[3, k]
+        for i in range(3):
+            j = 3 * k + i
+            ax.plot(t, om * x[:, 6 + j] - ts["sig/chi2_hat"][:, j], lw=0.8, label=f"chi2_{j + 1} tilde")
+        ax.set_ylabel("chi2_ tilde (transformed)")
+        ax.set_xlabel("t [s]")
+        ax.legend(fontsize=7, ncol=3)
+    axes[0, 0].set_title(label, fontsize=9)
+    save(fig, "uuv_estimates.png")
+
+    # Fig. 6: NN outputs Phi_j^T Theta_j
+    nn = ts["sig/nn"]
+    fig, axes = plt.subplots(2, 1, figsize=(11, 5), sharex=True)
+    for k in range(2):
+        for i in range(3):
+            j = 3 * k + i
+            axes[k].plot(t, nn[:, j], lw=0.8, label=f"Phi_{j + 1} Theta_{j + 1}")
+        axes[k].legend(fontsize=8, ncol=3)
+        axes[k].grid(alpha=0.3)
+    axes[0].set_title(label + " -- NN outputs", fontsize=9)
+    axes[1].set_xlabel("t [s]")
+    save(fig, "uuv_nn_outputs.png")
+
+    # Fig. 7: event-driven inputs, inter-event times, cumulative events
+    u, ev = ts["u"], ts["sig/events"][:, 0].astype(bool)
+    fig, axes = plt.subplots(4, 1, figsize=(11, 9), sharex=True)
+    for i, (nm, unit) in enumerate((("eta_X", "N"), ("eta_M", "N m"), ("eta_N", "N m"))):
+        axes[i].step(t, u[:, i], where="post", lw=0.8)
+        axes[i].set_ylabel(f"{nm} [{unit}]")
+        axes[i].grid(alpha=0.3)
+    te = t[ev]
+    ax = axes[3]
+    if te.size > 1:
+        ax.stem(te[1:], np.diff(te), markerfmt=" ", basefmt=" ", linefmt="tab:blue")
+    ax.set_ylabel("inter-event time [s]")
+    ax2 = ax.twinx()
+    ax2.plot(t, np.cumsum(ev), "tab:red", lw=1.0)
+    ax2.set_ylabel("cumulative events", color="tab:red")
+    ax.set_xlabel("t [s]")
+    axes[0].set_title(f"{label} -- {int(ev.sum())} events of {t.size} ticks", fontsize=9)
+    save(fig, "uuv_inputs_events.png")
+    return paths
 
 
 def build(scn: Scenario) -> Case:
