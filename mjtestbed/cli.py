@@ -15,6 +15,7 @@ from mjtestbed.errors import ConfigError
 # Modules that add subcommands (each defines register(subparsers)).
 COMMAND_MODULES: tuple[str, ...] = (
     "mjtestbed.experiments.sweep",
+    "mjtestbed.experiments.crosscheck",
     "mjtestbed.render.replay",
 )
 

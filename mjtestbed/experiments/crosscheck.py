@@ -1,0 +1,766 @@
+"""`mjtestbed crosscheck VEHICLE`: each MuJoCo plant held against its analytic twin.
+
+Open loop: the same input sequences (steps, chirps, seeded random sequences) into both plants from the same initial
+state, input held over each control tick. Per state i, with e_i(t) = x_i^mujoco(t) - x_i^analytic(t) (angles
+wrapped to [-pi, pi]) and the scale s_i = max(peak-to-peak of the twin's x_i over the run, floor_i):
+
+    normalised error  n_i(t) = |e_i(t)| / s_i,      normalised RMS  NRMS_i = rms_t(e_i) / s_i,
+    divergence horizon = the first t with max_i n_i(t) > tolerance (None: never within the run).
+
+Vehicles may add an acceptance test (the torpedo: position error at the end of each run below the UUV issue's
+limit). The quadrotor entry adds an attitude-amplitude study: Euler-angle sinusoids of amplitude A, the input computed
+by inverting eq. (1)'s rotational part so that the twin follows them, shows how the gap between MuJoCo's full rigid
+body and eq. (1) grows with A.
+
+Closed loop: the vehicle's scenarios with their scheme on both plants, tracking and estimation metrics side by side.
+
+Output: one run directory (written atomically) with report.md, crosscheck.json (every number) and PNG figures.
+
+A vehicle is one CrosscheckEntry in ENTRIES: the two plant constructors, the input cases, the normalisation floors,
+the tolerance, an optional acceptance limit, and the closed-loop scenarios.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from mjtestbed.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class InputCase:
+    """One open-loop experiment. u(t) -> (nu,) input held over [t, t + dt); x0 (nx,) initial state."""
+
+    name: str
+    description: str
+    x0: np.ndarray
+    u: Callable[[float], np.ndarray]
+    duration: float
+    amplitude: float | None = None        # attitude-amplitude study: the commanded amplitude (rad)
+    accept: bool = True                   # counted in the entry's acceptance (False: reported against it only)
+
+
+@dataclass(frozen=True)
+class Acceptance:
+    """Pass when |position error| (first three states, m) at the end of every standard case (or at its last tick
+    inside the plant's envelope, if a plant leaves it) is below limit_m."""
+
+    limit_m: float
+    source: str
+
+
+@dataclass(frozen=True)
+class CrosscheckEntry:
+    """What the cross-check of one vehicle needs.
+
+    plants(timestep) -> (mujoco plant, analytic plant) built with that physics step.
+    cases(seed) -> standard input cases; study(seed) -> attitude-amplitude cases (may be empty).
+    floors: (nx,) normalisation floors in state units; tolerance: normalised-error threshold of the horizon.
+    timesteps: ((physics step s, Acceptance or None), ...): the open loop runs once per step.
+    closed_loop: scenario names (those registered are run; plant names: mujoco and the scenario's other plant).
+    """
+
+    vehicle: str
+    description: str
+    plants: Callable[[float], tuple]
+    dt: float
+    cases: Callable[[int], list[InputCase]]
+    floors: tuple[float, ...]
+    tolerance: float
+    timesteps: tuple[tuple[float, Acceptance | None], ...]
+    closed_loop: tuple[str, ...]
+    study: Callable[[int], list[InputCase]] = lambda seed: []
+    notes: tuple[str, ...] = ()
+
+
+# ------------------------------------------------------------------------------------------------ open loop
+
+@dataclass
+class OpenLoopResult:
+    case: InputCase
+    t: np.ndarray            # (n + 1,)
+    x_mujoco: np.ndarray     # (n + 1, nx)
+    x_analytic: np.ndarray   # (n + 1, nx)
+    u: np.ndarray            # (n, nu)
+    wall_s: dict
+
+
+def simulate_open_loop(mujoco_plant, analytic_plant, case: InputCase, dt: float) -> OpenLoopResult:
+    """Both plants from case.x0 under the same zero-order-held input sequence; states at every tick."""
+    n = int(round(case.duration / dt))
+    nx, nu = mujoco_plant.spec.nx, mujoco_plant.spec.nu
+    us = np.array([np.asarray(case.u(k * dt), dtype=float) for k in range(n)]).reshape(n, nu)
+    out, wall = {}, {}
+    for label, plant in (("mujoco", mujoco_plant), ("analytic", analytic_plant)):
+        x = np.zeros((n + 1, nx))
+        plant.reset(case.x0)
+        x[0] = plant.state()
+        w0 = time.perf_counter()
+        for k in range(n):
+            plant.step(us[k], dt)
+            x[k + 1] = plant.state()
+        wall[label] = time.perf_counter() - w0
+        out[label] = x
+    return OpenLoopResult(case, np.arange(n + 1) * dt, out["mujoco"], out["analytic"], us, wall)
+
+
+def canonical_euler(x: np.ndarray, i0: int = 3) -> np.ndarray:
+    """ZYX angles (phi, theta, psi) = x[:, i0:i0 + 3] moved to the branch |theta| <= pi/2: where |theta| > pi/2,
+    (phi + pi, +-pi - theta, psi + pi) is the same orientation. MuJoCo's quaternion always converts to this branch,
+    while an integrated Euler-angle twin can pass through theta = +-pi/2 (a loop); without this the two would
+    disagree by pi in phi and psi for the same attitude. Returns a copy."""
+    x = np.array(x, dtype=float, copy=True)
+    th = (x[:, i0 + 1] + np.pi) % (2.0 * np.pi) - np.pi
+    flip = np.abs(th) > np.pi / 2
+    x[:, i0 + 1] = np.where(flip, np.sign(th) * np.pi - th, th)
+    x[flip, i0] += np.pi
+    x[flip, i0 + 2] += np.pi
+    return x
+
+
+def state_errors(res: OpenLoopResult, units: tuple[str, ...]) -> np.ndarray:
+    """e = x_mujoco - x_analytic, (n + 1, nx), Euler angles on the same branch (canonical_euler) and every angle
+    state (unit 'rad') wrapped to [-pi, pi]."""
+    e = canonical_euler(res.x_mujoco) - canonical_euler(res.x_analytic)
+    ang = np.array([u == "rad" for u in units])
+    e[:, ang] = (e[:, ang] + np.pi) % (2.0 * np.pi) - np.pi
+    return e
+
+
+def open_loop_metrics(res: OpenLoopResult, names: tuple[str, ...], units: tuple[str, ...], floors, tolerance: float,
+                      acceptance: Acceptance | None, envelope=None) -> dict:
+    """NRMS, max |e|, scale per state; horizon (overall and per state); final position error; the time either plant
+    left the plant's declared envelope (PlantSpec.envelope: outside it the plant declares its model invalid and the
+    runner stops a run); pass/fail: the position error at the end, or at the last tick inside the envelope."""
+    e = state_errors(res, units)
+    xa = res.x_analytic
+    scale = np.maximum(xa.max(axis=0) - xa.min(axis=0), np.asarray(floors, dtype=float))
+    n_err = np.abs(e) / scale
+    nrms = np.sqrt(np.mean(e**2, axis=0)) / scale
+    over = n_err > tolerance
+    per_state_h = {}
+    for i, name in enumerate(names):
+        k = np.flatnonzero(over[:, i])
+        per_state_h[name] = float(res.t[k[0]]) if k.size else None
+    any_over = np.flatnonzero(over.any(axis=1))
+    horizon = float(res.t[any_over[0]]) if any_over.size else None
+    first = None
+    if any_over.size:
+        first = names[int(np.argmax(n_err[any_over[0]]))]
+    pos_err = float(np.linalg.norm(e[-1, :3]))
+    left = None
+    if envelope is not None:
+        env = np.asarray(envelope, dtype=float)
+        outside = np.flatnonzero((np.abs(res.x_mujoco) > env).any(axis=1) | (np.abs(xa) > env).any(axis=1))
+        left = float(res.t[outside[0]]) if outside.size else None
+    out = {
+        "case": res.case.name,
+        "description": res.case.description,
+        "duration_s": float(res.t[-1]),
+        "amplitude": res.case.amplitude,
+        "counted_in_acceptance": res.case.accept,
+        "nrms": dict(zip(names, nrms.tolist())),
+        "max_nrms": float(nrms.max()),
+        "max_nrms_state": names[int(np.argmax(nrms))],
+        "max_abs_error": dict(zip(names, np.abs(e).max(axis=0).tolist())),
+        "scale": dict(zip(names, scale.tolist())),
+        "horizon_s": horizon,
+        "horizon_state": first,
+        "horizon_per_state_s": per_state_h,
+        "final_position_error_m": pos_err,
+        "left_envelope_s": left,
+        "wall_s": res.wall_s,
+    }
+    k_check = len(res.t) - 1 if left is None else max(int(np.searchsorted(res.t, left)) - 1, 0)
+    out["check_time_s"] = float(res.t[k_check])
+    out["position_error_at_check_m"] = float(np.linalg.norm(e[k_check, :3]))
+    if acceptance is not None and res.case.amplitude is None:
+        out["pass"] = bool(out["position_error_at_check_m"] < acceptance.limit_m)
+    return out
+
+
+# --------------------------------------------------------------------------------------------- vehicle entries
+
+def _piecewise_random(seed: int, purpose: str, hold: float, duration: float, lo, hi):
+    """Seeded piecewise-constant sequence: a new uniform draw in [lo, hi] (arrays) every `hold` seconds."""
+    from mjtestbed.experiments.scenario import rng
+
+    g = rng(seed, purpose)
+    n = int(math.ceil(duration / hold)) + 1
+    table = g.uniform(np.asarray(lo, float), np.asarray(hi, float), size=(n, len(lo)))
+    return lambda t: table[min(int(t / hold), n - 1)]
+
+
+def _chirp(t: float, f0: float, f1: float, duration: float, phase: float = 0.0) -> float:
+    """Linear chirp sin(2 pi (f0 t + (f1 - f0) t^2 / (2 T)) + phase)."""
+    return math.sin(2.0 * math.pi * (f0 * t + 0.5 * (f1 - f0) * t * t / duration) + phase)
+
+
+def _quadrotor_plants(timestep: float):
+    from mjtestbed.models.quadrotor import QuadrotorAnalytic, QuadrotorMujoco, QuadrotorParams
+
+    p = dataclasses.replace(QuadrotorParams(), timestep=timestep)
+    return QuadrotorMujoco(p), QuadrotorAnalytic(p)
+
+
+_QUAD_T = 5.0
+
+
+def _quadrotor_cases(seed: int) -> list[InputCase]:
+    from mjtestbed.models.quadrotor import QuadrotorParams
+
+    p = QuadrotorParams()
+    mg = p.mass * p.gravity
+    x0 = np.zeros(12)
+    T = _QUAD_T
+
+    def const(v):
+        v = np.asarray(v, dtype=float)
+        return lambda t: v
+
+    def steps(t):
+        return np.array([mg, 0.02 if t >= 0.5 else 0.0, 0.0, 0.0])
+
+    def pitch_yaw(t):
+        return np.array([mg, 0.0, 0.02 if t >= 0.5 else 0.0, 0.05 if t >= 1.0 else 0.0])
+
+    def lift(t):
+        return np.array([mg * (1.1 if t >= 0.5 else 1.0), 0.0, 0.0, 0.0])
+
+    def chirp(t):
+        return np.array([mg, 0.05 * _chirp(t, 0.2, 2.0, T), 0.05 * _chirp(t, 0.2, 2.0, T, math.pi / 2),
+                         0.05 * _chirp(t, 0.1, 1.0, T)])
+
+    rand = _piecewise_random(seed, "crosscheck:quadrotor:random", 0.25, T,
+                             [0.95 * mg, -0.03, -0.03, -0.05], [1.05 * mg, 0.03, 0.03, 0.05])
+    return [
+        InputCase("hover", "u_l = m g, no moments, from rest (both must stay put)", x0, const([mg, 0, 0, 0]), T),
+        InputCase("lift-step", "u_l: m g -> 1.1 m g at 0.5 s (vertical only)", x0, lift, T),
+        InputCase("roll-step", "u_phi: 0 -> 0.02 N at 0.5 s", x0, steps, T),
+        InputCase("pitch-yaw-steps", "u_theta: 0 -> 0.02 N at 0.5 s, u_psi: 0 -> 0.05 N at 1 s", x0, pitch_yaw, T),
+        InputCase("chirp", "moments: 0.05 N chirps 0.2-2 Hz (roll, pitch 90 deg apart), 0.1-1 Hz (yaw)", x0, chirp,
+                  T),
+        InputCase("random", f"seeded piecewise-constant moments (+/-0.03, 0.03, 0.05 N) and lift (m g +/-5 %), "
+                  f"0.25 s holds, seed {seed}", x0, rand, T),
+    ]
+
+
+STUDY_AMPLITUDES = (0.02, 0.05, 0.1, 0.2, 0.4, 0.8)   # rad
+_STUDY_FREQ = (0.5, 0.4, 0.3)                         # Hz of phi, theta, psi
+
+
+def attitude_inverse_input(params, A: float, t: float) -> np.ndarray:
+    """Input that makes eq. (1) follow phi = A sin(w1 t), theta = A sin(w2 t), psi = A sin(w3 t) (w = 2 pi f),
+    solving eq. (1)'s rotational rows for u_phi, u_theta, u_psi, and u_l = m g / (cos phi cos theta) (hover
+    lift). Shape (4,), N."""
+    L, m, g = params.arm, params.mass, params.gravity
+    ix, iy, iz = params.inertia
+    a = params.drag
+    w = [2.0 * math.pi * f for f in _STUDY_FREQ]
+    ang = [A * math.sin(wi * t) for wi in w]
+    rate = [A * wi * math.cos(wi * t) for wi in w]
+    acc = [-A * wi * wi * math.sin(wi * t) for wi in w]
+    dphi, dth, dpsi = rate
+    u_phi = ix / L * (acc[0] - dth * dpsi * (iy - iz) / ix + a[3] * L / ix * dphi)
+    u_th = iy / L * (acc[1] - dphi * dpsi * (iz - ix) / iy + a[4] * L / iy * dth)
+    u_psi = iz / L * (acc[2] - dphi * dth * (ix - iy) / iz + a[5] * L / iz * dpsi)
+    return np.array([m * g / (math.cos(ang[0]) * math.cos(ang[1])), u_phi, u_th, u_psi])
+
+
+def _quadrotor_study(seed: int) -> list[InputCase]:
+    from mjtestbed.models.quadrotor import QuadrotorParams
+
+    p = QuadrotorParams()
+    out = []
+    for A in STUDY_AMPLITUDES:
+        x0 = np.zeros(12)
+        w = [2.0 * math.pi * f for f in _STUDY_FREQ]
+        x0[9:12] = [A * wi for wi in w]          # start on the sinusoids: phi = 0, phidot = A w
+        out.append(InputCase(f"attitude-{A:g}", f"phi, theta, psi = {A:g} sin(2 pi f t), f = 0.5, 0.4, 0.3 Hz "
+                             "(input from eq. (1) inverted)", x0, lambda t, A=A: attitude_inverse_input(p, A, t),
+                             _QUAD_T, amplitude=A))
+    return out
+
+
+def _uuv_plants(timestep: float):
+    from mjtestbed.models.uuv import TorpedoFossen, TorpedoMujoco, UUVParams
+
+    p = dataclasses.replace(UUVParams(), timestep=timestep)
+    return TorpedoMujoco(p), TorpedoFossen(p)
+
+
+_UUV_T = 20.0
+
+
+def _uuv_cases(seed: int) -> list[InputCase]:
+    T = _UUV_T
+    rest = np.zeros(12)
+    cruise = np.zeros(12)
+    cruise[6] = 1.5                                    # u = 1.5 m/s (REMUS 100 cruise)
+    drift = np.zeros(12)
+    drift[3], drift[6:12] = 0.1, (1.5, 0.2, 0.1, 0.1, 0.05, 0.1)
+    x_cruise = 1.62 * 1.5**2                           # |X_uu| u^2: surge force holding 1.5 m/s
+
+    def const(v):
+        v = np.asarray(v, dtype=float)
+        return lambda t: v
+
+    def chirp(t):
+        return np.array([x_cruise, 0.0, 0.5 * _chirp(t, 0.02, 0.5, T)])
+
+    rand = _piecewise_random(seed, "crosscheck:uuv:random", 2.0, T, [0.0, -0.5, -0.5], [10.0, 0.5, 0.5])
+    return [
+        InputCase("free-decay", "no input; from phi = 0.1 rad, [u, v, w, p, q, r] = [1.5, 0.2, 0.1, 0.1, 0.05, 0.1]",
+                  drift, const([0.0, 0.0, 0.0]), T),
+        InputCase("surge-step", "cruise 1.5 m/s (X = 3.645 N); X: -> 10 N at 1 s", cruise,
+                  lambda t: np.array([10.0 if t >= 1.0 else x_cruise, 0.0, 0.0]), T),
+        InputCase("pitch-step", "cruise 1.5 m/s (X = 3.645 N); M: 0 -> 0.5 N m at 1 s", cruise,
+                  lambda t: np.array([x_cruise, 0.5 if t >= 1.0 else 0.0, 0.0]), T),
+        InputCase("yaw-step", "cruise 1.5 m/s (X = 3.645 N); N: 0 -> 0.5 N m at 1 s", cruise,
+                  lambda t: np.array([x_cruise, 0.0, 0.5 if t >= 1.0 else 0.0]), T),
+        # Beyond issue 3's list (free decay, surge/pitch/yaw steps): reported against the same limit, not counted.
+        InputCase("yaw-chirp", "cruise; N = 0.5 N m chirp 0.02-0.5 Hz", cruise, chirp, T, accept=False),
+        InputCase("random", f"seeded piecewise-constant X in [0, 10] N, M, N in +/-0.5 N m, 2 s holds, seed {seed}",
+                  cruise, rand, T, accept=False),
+        InputCase("surge-from-rest", "X = 10 N from rest: B > W and the lift pitch the hull up and over (a loop)",
+                  rest, const([10.0, 0.0, 0.0]), T, accept=False),
+    ]
+
+
+_QUAD_FLOORS = (0.05,) * 3 + (0.01,) * 3 + (0.05,) * 3 + (0.05,) * 3
+_UUV_FLOORS = (0.05,) * 3 + (0.01,) * 3 + (0.05,) * 3 + (0.01,) * 3
+
+ENTRIES: dict[str, CrosscheckEntry] = {
+    "quadrotor": CrosscheckEntry(
+        vehicle="quadrotor",
+        description="QuadrotorMujoco (full rigid body: quaternion attitude, body rates, omega x I omega, damping on "
+                    "body rates) against QuadrotorAnalytic (the paper's eq. (1): Euler-angle rates in place of body "
+                    "rates)",
+        plants=_quadrotor_plants, dt=0.01, cases=_quadrotor_cases, study=_quadrotor_study,
+        floors=_QUAD_FLOORS, tolerance=0.05, timesteps=((0.001, None),),
+        closed_loop=("quadrotor-tuned", "quadrotor"),
+        notes=("The two models coincide only where Euler rates equal body rates (small angles): eq. (1) is not "
+               "MuJoCo's rigid body, so no agreement limit is asserted; the attitude study measures the gap.",)),
+    "uuv": CrosscheckEntry(
+        vehicle="uuv",
+        description="TorpedoMujoco (MuJoCo free body, added mass in the mass matrix, implicitfast) against "
+                    "TorpedoFossen (Fossen 6-DOF, RK4): the same physics",
+        plants=_uuv_plants, dt=0.01, cases=_uuv_cases, floors=_UUV_FLOORS, tolerance=0.05,
+        timesteps=((0.001, Acceptance(0.01, "issue 3: position error after 20 s below 1 cm at a 1 ms step")),
+                   (0.01, Acceptance(0.05, "issue 3: below 5 cm at a 10 ms step"))),
+        closed_loop=("uuv-s1", "uuv-s2", "uuv-s3")),
+}
+
+
+# ----------------------------------------------------------------------------------------------- closed loop
+
+_CL_KEYS = ("status", "reason", "duration_s", "wall_time_s", "real_time_factor")
+
+
+def closed_loop(names: tuple[str, ...], *, duration: float | None, seed: int | None, log=print) -> dict:
+    """Each registered scenario on mujoco and its other plant: metrics side by side, plus the tracking errors."""
+    from mjtestbed.experiments.metrics import compute_metrics
+    from mjtestbed.experiments.registry import get_scenario, scenario_names
+    from mjtestbed.experiments.runner import simulate
+
+    known = set(scenario_names())
+    out = {}
+    for name in names:
+        if name not in known:
+            out[name] = {"skipped": f"scenario {name!r} is not registered (yet)"}
+            continue
+        base = get_scenario(name)
+        if duration is not None:
+            base = dataclasses.replace(base, duration=duration)
+        if seed is not None:
+            base = dataclasses.replace(base, seed=seed)
+        others = [p for p in base.plants if p != "mujoco"]
+        if "mujoco" not in base.plants or not others:
+            out[name] = {"skipped": f"scenario {name!r} has plants {base.plants}; needs mujoco and an analytic twin"}
+            continue
+        entry = {"scheme": base.scheme, "duration_s": base.duration, "plants": {}, "errors": {}}
+        for plant in ("mujoco", others[0]):
+            scn = dataclasses.replace(base, plant=plant)
+            log(f"  closed loop {name} on {plant} ({scn.duration:g} s)")
+            res = simulate(scn)
+            m = compute_metrics(res)
+            entry["plants"][plant] = {k: m[k] for k in _CL_KEYS} | {
+                "tracking_rmse": m["tracking"]["rmse"],
+                "tracking_rmse_after_transient": m["tracking"]["rmse_after_transient"],
+                "estimation_mse_after_transient": m["estimation"]["mse_after_transient"],
+                "events": m["events"]["count"], "event_ratio": m["events"]["ratio"]}
+            ts = res.timeseries
+            if ts:
+                pairs = res.case.analysis.tracking(ts)
+                entry["errors"][plant] = {"t": ts["t"], "e": {k: np.asarray(a) - np.asarray(b)
+                                                              for k, (a, b) in pairs.items()}}
+        out[name] = entry
+    return out
+
+
+# ------------------------------------------------------------------------------------------------ figures
+
+def _group_indices(units: tuple[str, ...]) -> dict[str, list[int]]:
+    groups: dict[str, list[int]] = {}
+    for i, u in enumerate(units):
+        groups.setdefault(u, []).append(i)
+    return groups
+
+
+def plot_open_loop(results: list[OpenLoopResult], metrics: list[dict], units, tolerance: float, path: Path,
+                   title: str) -> Path:
+    """Normalised error over time, max over each unit group (positions, angles, velocities, rates), per case."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    groups = _group_indices(units)
+    n = len(results)
+    ncol = 2 if n > 3 else 1
+    nrow = -(-n // ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(11, 2.2 * nrow + 0.8), squeeze=False)
+    for ax, res, m in zip(axes.flat, results, metrics):
+        e = np.abs(state_errors(res, units)) / np.array(list(m["scale"].values()))
+        for g, idx in groups.items():
+            ax.semilogy(res.t, np.maximum(e[:, idx].max(axis=1), 1e-12), lw=0.9, label=f"states in {g}")
+        ax.axhline(tolerance, color="k", ls="--", lw=0.8)
+        if m.get("left_envelope_s") is not None:
+            ax.axvline(m["left_envelope_s"], color="r", ls=":", lw=1.0)
+            ax.text(m["left_envelope_s"], 1.0, " left envelope", color="r", fontsize=7)
+        ax.set_ylim(1e-9, 10)
+        h = m["horizon_s"]
+        ax.set_title(f"{m['case']}: horizon {'none' if h is None else f'{h:.2f} s'}", fontsize=9)
+        ax.set_xlabel("t (s)", fontsize=8)
+        ax.tick_params(labelsize=7)
+    for ax in list(axes.flat)[n:]:
+        ax.set_visible(False)
+    axes.flat[0].legend(fontsize=7, loc="lower right")
+    fig.suptitle(title + f"  (normalised |e|; dashed: tolerance {tolerance:g})", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def plot_trajectories(results: list[OpenLoopResult], names, path: Path, states: tuple[int, ...]) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(results), len(states), figsize=(2.6 * len(states), 1.9 * len(results) + 0.6),
+                             squeeze=False, sharex=True)
+    for r, res in enumerate(results):
+        for c, i in enumerate(states):
+            ax = axes[r, c]
+            ax.plot(res.t, res.x_analytic[:, i], "k-", lw=1.4, label="analytic")
+            ax.plot(res.t, res.x_mujoco[:, i], "C1--", lw=1.0, label="mujoco")
+            ax.set_title(f"{res.case.name}: {names[i]}", fontsize=8)
+            ax.tick_params(labelsize=7)
+    axes[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def plot_amplitude(study: list[dict], units, path: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    A = np.array([m["amplitude"] for m in study])
+    groups = _group_indices(units)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.6))
+    for g, idx in groups.items():
+        v = [max(list(m["nrms"].values())[i] for i in idx) for m in study]
+        a1.loglog(A, v, "o-", label=f"states in {g}")
+    ang = [max(abs(list(m["max_abs_error"].values())[i]) for i in groups.get("rad", [])) for m in study]
+    a1.loglog(A, np.array(ang) / A, "k^--", label="max |angle error| / A")
+    for ax in (a1, a2):
+        ax.set_xticks(A, [f"{a:g}" for a in A])
+        ax.minorticks_off()
+    a1.set_xlabel("attitude amplitude A (rad)")
+    a1.set_ylabel("normalised RMS error (max over group)")
+    a1.legend(fontsize=7)
+    a1.grid(True, which="both", lw=0.3)
+    hz = [np.nan if m["horizon_s"] is None else m["horizon_s"] for m in study]
+    a2.semilogx(A, hz, "o-")
+    a2.set_xlabel("attitude amplitude A (rad)")
+    a2.set_ylabel("divergence horizon (s); missing: none")
+    a2.grid(True, which="both", lw=0.3)
+    fig.suptitle("quadrotor: MuJoCo rigid body against eq. (1) under Euler-angle sinusoids of amplitude A", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def plot_closed_loop(cl: dict, path: Path) -> Path | None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    runs = {k: v for k, v in cl.items() if "plants" in v and v["errors"]}
+    if not runs:
+        return None
+    nsig = max(len(next(iter(v["errors"].values()))["e"]) for v in runs.values())
+    fig, axes = plt.subplots(len(runs), nsig, figsize=(2.3 * nsig, 2.0 * len(runs) + 0.6), squeeze=False)
+    for r, (name, v) in enumerate(runs.items()):
+        for plant, style in zip(v["errors"], ("C1-", "k-")):
+            d = v["errors"][plant]
+            for c, (sig, e) in enumerate(d["e"].items()):
+                ax = axes[r, c]
+                ax.plot(d["t"], e, style, lw=0.8, label=plant)
+                ax.set_title(f"{name}: e_{sig}", fontsize=8)
+                ax.tick_params(labelsize=7)
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle("closed loop: tracking errors on both plants", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+# -------------------------------------------------------------------------------------------------- report
+
+def _f(v, fmt="{:.3g}") -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, float) and not math.isfinite(v):
+        return "-"
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        return fmt.format(v)
+    return str(v)
+
+
+def _open_loop_table(ms: list[dict], names, acceptance: Acceptance | None) -> list[str]:
+    lines = ["| case | max NRMS (state) | horizon s (state) | final position error m | left envelope at s |"
+             + (" position error at check m (t s) | pass |" if acceptance else ""),
+             "|---|---|---|---|---|" + ("---|---|" if acceptance else "")]
+    for m in ms:
+        row = (f"| {m['case']} | {_f(m['max_nrms'])} ({m['max_nrms_state']}) | {_f(m['horizon_s'])}"
+               f"{'' if m['horizon_state'] is None else ' (' + m['horizon_state'] + ')'} | "
+               f"{_f(m['final_position_error_m'])} | {_f(m['left_envelope_s'])} |")
+        if acceptance:
+            verdict = "yes" if m.get("pass") else "NO"
+            row += (f" {_f(m['position_error_at_check_m'])} ({_f(m['check_time_s'])}) |"
+                    f" {verdict if m['counted_in_acceptance'] else '(' + verdict + ', not counted)'} |")
+        lines.append(row)
+    lines += ["", "Normalised RMS per state:", "",
+              "| case | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    for m in ms:
+        lines.append(f"| {m['case']} | " + " | ".join(_f(m["nrms"][s], "{:.2g}") for s in names) + " |")
+    return lines
+
+
+def _closed_loop_tables(cl: dict) -> list[str]:
+    lines = []
+    for name, v in cl.items():
+        lines += [f"### {name}", ""]
+        if "skipped" in v:
+            lines += [f"skipped: {v['skipped']}", ""]
+            continue
+        plants = list(v["plants"])
+        lines.append(f"scheme {v['scheme']}, {v['duration_s']:g} s")
+        lines.append("")
+        lines.append("| | " + " | ".join(plants) + " |")
+        lines.append("|---|" + "---|" * len(plants))
+        lines.append("| status | " + " | ".join(v["plants"][p]["status"] + (f" ({v['plants'][p]['reason']})"
+                                                                            if v["plants"][p]["reason"] else "")
+                                              for p in plants) + " |")
+        lines.append("| real-time factor | " + " | ".join(_f(v["plants"][p]["real_time_factor"]) for p in plants)
+                     + " |")
+        a = v["plants"][plants[0]]
+        after = any(x is not None for x in a["tracking_rmse_after_transient"].values())
+        key = "tracking_rmse_after_transient" if after else "tracking_rmse"
+        label = "RMSE after transient" if after else "RMSE (whole run)"
+        for sig in a[key]:
+            lines.append(f"| tracking {label} {sig} | " + " | ".join(_f(v["plants"][p][key].get(sig))
+                                                                    for p in plants) + " |")
+        for sig in a["estimation_mse_after_transient"]:
+            vals = [v["plants"][p]["estimation_mse_after_transient"].get(sig) for p in plants]
+            if any(x is not None for x in vals):
+                lines.append(f"| estimation MSE {sig} | " + " | ".join(_f(x) for x in vals) + " |")
+        for ch in a["events"]:
+            lines.append(f"| events {ch} | " + " | ".join(
+                f"{v['plants'][p]['events'].get(ch)} ({_f(v['plants'][p]['event_ratio'].get(ch), '{:.1%}')})"
+                for p in plants) + " |")
+        lines.append("")
+    return lines
+
+
+def _study_table(study: list[dict], units, names) -> list[str]:
+    groups = _group_indices(units)
+    ang = groups.get("rad", [])
+    lines = ["| A rad | NRMS angles | NRMS positions | max angle error rad | max angle error / A | horizon s (state) |",
+             "|---|---|---|---|---|---|"]
+    for m in study:
+        nr = list(m["nrms"].values())
+        me = list(m["max_abs_error"].values())
+        pos = groups.get("m", [])
+        lines.append(f"| {m['amplitude']:g} | {_f(max(nr[i] for i in ang))} | {_f(max(nr[i] for i in pos))} | "
+                     f"{_f(max(me[i] for i in ang))} | {_f(max(me[i] for i in ang) / m['amplitude'])} | "
+                     f"{_f(m['horizon_s'])}{'' if m['horizon_state'] is None else ' (' + m['horizon_state'] + ')'} |")
+    return lines
+
+
+def _slope(study: list[dict], units) -> float | None:
+    """Log-log slope of the max angle error against A (2: the gap grows with A squared)."""
+    ang = _group_indices(units).get("rad", [])
+    A = np.array([m["amplitude"] for m in study])
+    err = np.array([max(list(m["max_abs_error"].values())[i] for i in ang) for m in study])
+    if len(A) < 2 or np.any(err <= 0):
+        return None
+    return float(np.polyfit(np.log(A), np.log(err), 1)[0])
+
+
+def run_crosscheck(vehicle: str, out_dir: Path, *, seed: int = 0, closed_loop_duration: float | None = None,
+                   scenarios: tuple[str, ...] | None = None, with_closed_loop: bool = True,
+                   open_loop_duration: float | None = None, log=print) -> dict:
+    """Run the vehicle's cross-check and write report.md, crosscheck.json and figures into out_dir (atomically)."""
+    from mjtestbed.experiments.results import run_directory, write_json
+
+    if vehicle not in ENTRIES:
+        raise ConfigError(f"crosscheck: unknown vehicle {vehicle!r}; allowed: {', '.join(ENTRIES)}")
+    if closed_loop_duration is not None and not (math.isfinite(closed_loop_duration) and closed_loop_duration > 0):
+        raise ConfigError(f"--duration: must be a positive number of seconds, got {closed_loop_duration}")
+    if open_loop_duration is not None and not (math.isfinite(open_loop_duration) and open_loop_duration > 0):
+        raise ConfigError(f"--open-loop-duration: must be a positive number of seconds, got {open_loop_duration}")
+    if seed < 0:
+        raise ConfigError(f"--seed: must be a non-negative integer, got {seed}")
+    entry = ENTRIES[vehicle]
+    cases = entry.cases(seed)
+    study_cases = entry.study(seed)
+    if open_loop_duration is not None:
+        cases = [dataclasses.replace(c, duration=open_loop_duration) for c in cases]
+        study_cases = [dataclasses.replace(c, duration=open_loop_duration) for c in study_cases]
+    data: dict = {"vehicle": vehicle, "description": entry.description, "seed": seed, "dt_s": entry.dt,
+                  "tolerance": entry.tolerance, "floors": list(entry.floors), "notes": list(entry.notes),
+                  "open_loop": {}, "attitude_study": [], "closed_loop": {}}
+    out_dir = Path(out_dir)
+    with run_directory(out_dir) as tmp:
+        figures = []
+        all_pass = True
+        for timestep, acc in entry.timesteps:
+            mj, an = entry.plants(timestep)
+            names, units = mj.spec.state_names, mj.spec.state_units
+            log(f"open loop, physics step {timestep:g} s: {len(cases)} cases")
+            results = [simulate_open_loop(mj, an, c, entry.dt) for c in cases]
+            ms = [open_loop_metrics(r, names, units, entry.floors, entry.tolerance, acc, mj.spec.envelope)
+                  for r in results]
+            passed = None if acc is None else all(m["pass"] for m, c in zip(ms, cases) if c.accept)
+            all_pass = all_pass and passed is not False
+            key = f"{timestep:g}"
+            data["open_loop"][key] = {"timestep_s": timestep, "cases": ms,
+                                      "acceptance": None if acc is None else
+                                      {"limit_m": acc.limit_m, "source": acc.source, "pass": passed}}
+            tag = key.replace(".", "p")
+            figures.append(plot_open_loop(results, ms, units, entry.tolerance, tmp / f"openloop_errors_{tag}.png",
+                                          f"{vehicle}: open loop, physics step {timestep:g} s"))
+            if timestep == entry.timesteps[0][0]:
+                figures.append(plot_trajectories(results[-3:], names, tmp / "openloop_trajectories.png",
+                                                 (0, 1, 3, 4, 5)))
+                if study_cases:
+                    log(f"attitude-amplitude study: {len(study_cases)} amplitudes")
+                    sres = [simulate_open_loop(mj, an, c, entry.dt) for c in study_cases]
+                    data["attitude_study"] = [open_loop_metrics(r, names, units, entry.floors, entry.tolerance, None,
+                                                                mj.spec.envelope) for r in sres]
+                    data["attitude_study_slope"] = _slope(data["attitude_study"], units)
+                    figures.append(plot_amplitude(data["attitude_study"], units, tmp / "attitude_amplitude.png"))
+                    figures.append(plot_trajectories([sres[0], sres[-1]], names, tmp / "attitude_trajectories.png",
+                                                     (3, 4, 5, 0, 1)))
+        if with_closed_loop:
+            cl = closed_loop(scenarios or entry.closed_loop, duration=closed_loop_duration, seed=None, log=log)
+            p = plot_closed_loop(cl, tmp / "closedloop_errors.png")
+            if p is not None:
+                figures.append(p)
+            data["closed_loop"] = {k: {kk: vv for kk, vv in v.items() if kk != "errors"} for k, v in cl.items()}
+        data["pass"] = all_pass
+        data["figures"] = [f.name for f in figures]
+        write_json(tmp / "crosscheck.json", data)
+        (tmp / "report.md").write_text(report_markdown(data, names, units))
+    return data
+
+
+def report_markdown(data: dict, names, units) -> str:
+    v = data["vehicle"]
+    lines = [f"# Cross-check: {v}", "", data["description"], "",
+             f"Control tick (input hold) {data['dt_s']:g} s; normalised error |e_i| / max(peak-to-peak of the twin's "
+             f"x_i, floor_i); divergence horizon: first time any state's normalised error exceeds "
+             f"{data['tolerance']:g}. Floors: " + ", ".join(f"{n} {f:g}" for n, f in zip(names, data["floors"]))
+             + ".", ""]
+    for note in data["notes"]:
+        lines += [note, ""]
+    lines += ["## Open loop", ""]
+    for key, block in data["open_loop"].items():
+        acc = block["acceptance"]
+        lines += [f"### physics step {key} s", ""]
+        if acc:
+            lines += [f"Acceptance ({acc['source']}): position error < {acc['limit_m']:g} m in every counted case "
+                      "(issue 3's list: free decay, surge/pitch/yaw steps), at the end of the run or at the last tick inside the plant's envelope (|theta| < 1.45 rad, ...) "
+                      f"where a plant leaves it: **{'pass' if acc['pass'] else 'FAIL'}**", ""]
+        lines += _open_loop_table(block["cases"], names, acc)
+        lines += ["", f"![open-loop errors](openloop_errors_{key.replace('.', 'p')}.png)", ""]
+    lines += ["![trajectories](openloop_trajectories.png)", ""]
+    if data["attitude_study"]:
+        s = data.get("attitude_study_slope")
+        lines += ["## Attitude amplitude: MuJoCo's rigid body against eq. (1)", "",
+                  "Euler-angle sinusoids of amplitude A (input from eq. (1) inverted, so the twin follows them): "
+                  "the gap is the difference between the full rigid body and eq. (1).", ""]
+        lines += _study_table(data["attitude_study"], units, names)
+        lines += ["", f"Log-log slope of the maximum angle error against A: {_f(s)} (1 would mean a fixed relative "
+                  "error; 2 means the relative error grows in proportion to A).", "",
+                  "![amplitude study](attitude_amplitude.png)", "", "![trajectories](attitude_trajectories.png)", ""]
+    if data["closed_loop"]:
+        lines += ["## Closed loop", ""]
+        lines += _closed_loop_tables(data["closed_loop"])
+        if "closedloop_errors.png" in data["figures"]:
+            lines += ["![closed-loop errors](closedloop_errors.png)", ""]
+    return "\n".join(lines) + "\n"
+
+
+# ------------------------------------------------------------------------------------------------------- CLI
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("crosscheck", help="MuJoCo plant against its analytic twin: open and closed loop",
+                              description=__doc__.split("\n\n")[0])
+    p.add_argument("vehicle", choices=sorted(ENTRIES))
+    p.add_argument("--out", type=Path, help="report directory (default runs/crosscheck-VEHICLE-TIMESTAMP)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random input sequences")
+    p.add_argument("--duration", type=float, help="closed-loop run length, s (default: each scenario's)")
+    p.add_argument("--open-loop-duration", type=float, help="open-loop run length, s (default: the entry's)")
+    p.add_argument("--scenario", action="append", help="closed-loop scenario (repeatable; default: the entry's)")
+    p.add_argument("--no-closed-loop", action="store_true")
+    p.set_defaults(func=cmd_crosscheck)
+
+
+def cmd_crosscheck(args) -> int:
+    out = args.out or Path("runs") / f"crosscheck-{args.vehicle}-{time.strftime('%Y%m%d-%H%M%S')}"
+    data = run_crosscheck(args.vehicle, out, seed=args.seed, closed_loop_duration=args.duration,
+                          scenarios=tuple(args.scenario) if args.scenario else None,
+                          with_closed_loop=not args.no_closed_loop, open_loop_duration=args.open_loop_duration)
+    for key, block in data["open_loop"].items():
+        acc = block["acceptance"]
+        print(f"open loop at {key} s: " + ", ".join(
+            f"{m['case']} max NRMS {m['max_nrms']:.2g}, |dp(T)| {m['final_position_error_m']:.2g} m"
+            for m in block["cases"]) + ("" if acc is None else f"; acceptance {'pass' if acc['pass'] else 'FAIL'}"))
+    if data["attitude_study"]:
+        print("attitude study: " + ", ".join(f"A={m['amplitude']:g}: max NRMS {m['max_nrms']:.2g}"
+                                             for m in data["attitude_study"]))
+    print(f"report: {out / 'report.md'}")
+    return 0 if data["pass"] else 1
+
+
+__all__ = ["ENTRIES", "CrosscheckEntry", "InputCase", "Acceptance", "run_crosscheck", "simulate_open_loop",
+           "open_loop_metrics", "attitude_inverse_input"]
