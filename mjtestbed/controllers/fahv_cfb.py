@@ -62,7 +62,7 @@ class FahvCfbGains:
     filter_alpha: tuple[float, float] = (20.0, 0.9)
     filter_q: tuple[float, float] = (40.0, 0.9)
     # altitude differentiator for hdot in (27)-(28): TP is silent. assumed.
-    hdot_filter: tuple[float, float] = (200.0, 0.7)
+    hdot_filter: tuple[float, float] = (50.0, 0.7)
     # magnitude limits of the command-filter inputs (Farrell-type magnitude-limited command filter; the
     # compensating signals (44), (48) absorb the difference). assumed: admissible alpha range, +/-q_d_max.
     alpha_d_limits: tuple[float, float] = (-0.0873, 0.1745)   # rad (-5 .. 10 deg)
@@ -244,7 +244,8 @@ class FahvCfbScheme:
         gV, gg, gq = self.model.gains(V, h)
         ga = 1.0
         gh, ah = obs.gamma_hat, obs.alpha_hat
-        hdot = self.hdot.x2
+        self.hdot.update(h_raw)
+        hdot = self.hdot.value
         nu = obs.innovation(hdot, V)
         # unknown dynamics: IT2 fuzzy (TP) or nominal model (baseline)
         if self.estimator == "it2":
@@ -326,5 +327,4 @@ class FahvCfbScheme:
         self.int_eh += dt * e_h
         self.f_alpha.update(min(max(a_d0, lo), hi))
         self.f_q.update(min(max(q_d0, -g.q_d_max), g.q_d_max))
-        self.hdot.update(h_raw)
         return self._u.copy()

@@ -51,8 +51,32 @@ class SecondOrderFilter:
         self.x2 = self._c * x1 + self._d * x2 + self._g1 * u
 
 
-class HdotFilter(SecondOrderFilter):
-    """Altitude rate from measured altitude: x1 ~ h (ft), x2 ~ hdot (ft/s), low-pass at omega (rad/s)."""
+class HdotFilter:
+    """Altitude rate from measured altitude samples: backward difference (h_k - h_{k-1}) / dt through a
+    second-order low-pass (omega rad/s, zeta), discretised exactly. Exact for ramps (delay dt/2 + 2 zeta/omega).
+
+    (Differentiating h with the x2 state of a second-order filter fed the sampled h is not: with omega dt ~ 1 the
+    filter settles inside each held sample and its sampled x2 underestimates hdot, by 31 % at omega = 200 rad/s,
+    dt = 10 ms.) Output `value` (ft/s).
+    """
+
+    def __init__(self, omega: float, zeta: float, dt: float):
+        self.lp = SecondOrderFilter(omega, zeta, dt)
+        self.dt = float(dt)
+        self._h_prev = 0.0
+
+    def reset(self, h0: float, hdot0: float = 0.0) -> None:
+        self._h_prev = float(h0)
+        self.lp.reset(hdot0, 0.0)
+
+    @property
+    def value(self) -> float:
+        return self.lp.x1
+
+    def update(self, h: float) -> None:
+        """Take the sample h (ft) of the current tick; value then estimates hdot at this tick."""
+        self.lp.update((h - self._h_prev) / self.dt)
+        self._h_prev = h
 
 
 class ReducedOrderObserver:

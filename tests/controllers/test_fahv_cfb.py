@@ -63,6 +63,24 @@ def test_second_order_filter_tracks_a_ramp_with_exact_discretisation():
     assert f.x2 == pytest.approx(0.3, rel=5e-3)
 
 
+def test_hdot_filter_is_exact_on_a_ramp_and_low_passes_noise():
+    from mjtestbed.observers.fahv_observer import HdotFilter
+
+    f = HdotFilter(50.0, 0.7, 0.01)
+    f.reset(85000.0)
+    for k in range(1, 200):
+        f.update(85000.0 + 30.0 * k * 0.01)
+    assert f.value == pytest.approx(30.0, rel=1e-9)
+    r = np.random.default_rng(0)
+    g = HdotFilter(10.0, 0.7, 0.01)
+    g.reset(0.0)
+    out = []
+    for v in r.standard_normal(5000):
+        g.update(v)
+        out.append(g.value)
+    assert np.std(out[500:]) < 0.5 * np.sqrt(2) / 0.01     # well below the raw difference quotient's noise
+
+
 def test_nominal_model_reproduces_the_rigid_plant_at_trim():
     """TP Sec. 3's control-oriented model (eta dropped, small angles, T sin(alpha) dropped) against eqs. (1)-(5)
     of the rigid-only plant at its trim: V' and q' agree to the dropped terms, gamma' to T sin(alpha)/(mV)."""

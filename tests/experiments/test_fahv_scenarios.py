@@ -1,7 +1,7 @@
 """FAHV scenarios: closed-loop bounds (tuned variants), determinism, analysis, extra metrics, plots, bad input.
 
 Stated bound (docs/assumptions/fahv.md): on the nominal and uncertain plants, after the 10 s transient,
-|V - V_d| <= 5 ft/s and |h - h_d| <= 25 ft, for both schemes (tuned variants; the paper's gains depart, see docs).
+|V - V_d| <= 5 ft/s and |h - h_d| <= 5 ft, for both schemes (tuned variants; the paper's gains depart, see docs).
 """
 
 import dataclasses
@@ -57,20 +57,20 @@ def test_closed_loop_tracking_errors_settle_within_the_stated_bound(name, scheme
     eV = ts["x"][m, 0] - ts["r"][m, 0]
     eh = ts["x"][m, 1] - ts["r"][m, 2]
     assert np.max(np.abs(eV)) <= 5.0
-    assert np.max(np.abs(eh)) <= 25.0
+    assert np.max(np.abs(eh)) <= 5.0
     # the steps settle: V and h at the end are at the commanded values
     assert ts["x"][-1, 0] == pytest.approx(7846.4 + 500.0, abs=2.0)
-    assert ts["x"][-1, 1] == pytest.approx(85000.0 + 1000.0, abs=25.0)
+    assert ts["x"][-1, 1] == pytest.approx(85000.0 + 1000.0, abs=5.0)
     # observer errors stay small (bias under uncertainty: model error in F_gamma, F_alpha)
     est = res.case.analysis.estimation(ts)
     g_hat, g = est["gamma"]
     a_hat, a = est["alpha"]
-    assert np.max(np.abs(g_hat - g)[m]) < 0.003
+    assert np.max(np.abs(g_hat - g)[m]) < 2e-4
     assert np.max(np.abs(a_hat - a)[m]) < (0.006 if "nominal" in name else 0.03)
     ex = res.case.analysis.extra(ts, scn)
     json.dumps(ex)
     assert set(ex) >= {"input_range", "time_at_limit_s", "eta_amplitude", "after_transient"}
-    assert ex["after_transient"]["h_max_abs_error"] <= 25.0
+    assert ex["after_transient"]["h_max_abs_error"] <= 5.0
     assert res.case.analysis.events(ts) == {}
 
 

@@ -166,17 +166,28 @@ def _plots(ts: dict, scn: Scenario, out_dir) -> list:
     save(fig, "fahv_tracking.png")
 
     fig, ax = plt.subplots(3, 2, figsize=(10, 8), sharex=True)
-    for a, (i, lab) in zip(ax.flat[:3], ((2, "gamma (rad)"), (3, "alpha (rad)"), (4, "q (rad/s)"))):
-        a.plot(t, x[:, i])
+    virt = ts["sig/virtual"]
+    for a, (i, lab), j in zip((ax[0, 0], ax[1, 0], ax[0, 1]),
+                              ((2, "gamma (rad)"), (3, "alpha (rad)"), (4, "q (rad/s)")), range(3)):
+        a.plot(t, x[:, i], label=lab.split()[0])
+        a.plot(t, virt[:, j], "--", label=("gamma_d", "alpha_d", "q_d")[j])
         a.set_ylabel(lab)
+        a.legend()
+    ucmd = ts["sig/u_cmd"]
+    ax[2, 0].plot(t, ucmd[:, 1], ":", label="delta_e command")
+    ax[2, 0].plot(t, u[:, 1], label="delta_e applied")
+    ax[2, 0].set_ylim(-1.5 * scn.plant_params.de_limit, 1.5 * scn.plant_params.de_limit)
+    ax[2, 0].set_ylabel("delta_e (rad)")
+    ax[2, 0].legend()
     for j in range(3):
         ax[1, 1].plot(t, x[:, 5 + 2 * j], label=f"eta{j + 1}")
     ax[1, 1].legend()
     ax[1, 1].set_ylabel("eta")
-    ax[2, 1].plot(t, u[:, 0], label="phi")
-    ax[2, 1].plot(t, u[:, 1], label="delta_e (rad)")
+    ax[2, 1].plot(t, ucmd[:, 0], ":", label="phi command")
+    ax[2, 1].plot(t, u[:, 0], label="phi applied")
+    ax[2, 1].set_ylim(0.0, 1.5 * scn.plant_params.phi_limits[1])
     ax[2, 1].legend()
-    ax[2, 1].set_ylabel("inputs")
+    ax[2, 1].set_ylabel("phi (-)")
     ax[2, 0].set_xlabel("t (s)")
     ax[2, 1].set_xlabel("t (s)")
     fig.suptitle("other states and inputs (cf. TP Fig. 3)")
