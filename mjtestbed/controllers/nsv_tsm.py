@@ -31,8 +31,8 @@ import numpy as np
 
 from mjtestbed.errors import ConfigError
 from mjtestbed.experiments.scenario import check_positive
-from mjtestbed.models.nsv import DEG, NSVModel, NSVParams, kinematic_inverse
-from mjtestbed.observers.fuzzy_ado import FastADO, SlowADO, check_odd_ratio, sig_pow
+from mjtestbed.models.nsv import DEG, NSVModel, NSVParams
+from mjtestbed.observers.fuzzy_ado import FastADO, SlowADO, check_odd_ratio
 from mjtestbed.observers.fuzzy_basis import grid_basis
 
 SCHEMES = ("fuzzy-ado-tsm", "tsm")
@@ -134,104 +134,140 @@ class NSVTerminalSliding:
         self.fast_obs = FastADO(grid_basis(g.fast_basis_span, g.fuzzy_sets), alpha=g.alpha, beta=g.beta,
                                 tau=g.tau, delta=g.delta, r1=g.r1, r2=g.r2, w1=g.w1, w2=g.w2, k1=g.k1, k2=g.k2,
                                 lambda0=g.lambda0, rho0=g.rho0, theta_rate=g.theta_rate, theta_leak=g.theta_leak)
-        self._omega_trim = None
-        z3 = lambda: np.zeros(3)  # noqa: E731
-        self.sig = {name: z3() for name in (
-            "Omega_c", "Omega_e", "Pi", "omega_c", "omega_d", "omega_d_dot", "omega_e", "S", "d_hat_s",
-            "d_hat_f", "M_hat", "M_c", "M_applied", "delta_cmd", "f_s", "f_f", "known_s", "known_f")}
+        self._vec_names = ("Omega_c", "Omega_e", "Pi", "omega_c", "omega_d", "omega_d_dot", "omega_e", "S",
+                           "d_hat_s", "d_hat_f", "M_hat", "M_c", "M_applied", "delta_cmd", "f_s", "f_f", "known_s",
+                           "known_f")
+        self._scalar_names = ("pi_hat", "ups_hat", "lambda_hat", "rho_hat")
+        n3 = 3 * len(self._vec_names)
+        self._buf = np.zeros(n3 + len(self._scalar_names))     # every float signal is a view into this buffer
+        self.sig = {name: self._buf[3 * i:3 * i + 3] for i, name in enumerate(self._vec_names)}
+        for i, name in enumerate(self._scalar_names):
+            self.sig[name] = self._buf[n3 + i:n3 + i + 1]
         self.sig["saturated"] = np.zeros(3, dtype=bool)
-        for name in ("pi_hat", "ups_hat", "lambda_hat", "rho_hat"):
-            self.sig[name] = np.zeros(1)
-        self._int_s = z3()
-        self._int_f = z3()
-        self._omega_d = z3()
-        self._delta = z3()
-        self._B = np.zeros((3, 3))
-        self._tmp = [z3() for _ in range(6)]
-        self._u = z3()
+        self._inertia_t = [[float(v) for v in row] for row in self.inertia]
+        self._reset_state()
+
+    def _reset_state(self) -> None:
+        self._int_s = [0.0, 0.0, 0.0]
+        self._int_f = [0.0, 0.0, 0.0]
+        self._omega_d = [0.0, 0.0, 0.0]
+        self._delta = [0.0, 0.0, 0.0]
         self._first = True
 
     # -- Scheme interface ------------------------------------------------------------------------------------------
     def reset(self, t0: float, y0: np.ndarray) -> None:
         y0 = np.asarray(y0, dtype=float)
-        self._int_s[:] = 0.0
-        self._int_f[:] = 0.0
-        self._delta[:] = 0.0
+        self._reset_state()
         self.slow_obs.reset(y0[:3])
         self.fast_obs.reset(y0[3:])
-        self._first = True
-        for v in self.sig.values():
-            v[...] = 0
+        self._buf[:] = 0.0
+        self.sig["saturated"][:] = False
 
     def signals(self):
         return self.sig
 
+    def _basis_terms(self, obs, x):
+        """(||xi||, theta^T xi) for an observer at basis input x: pure-Python norm while the weights are constant
+        (theta = 0, the paper's design); the full basis only with the gradient extension (theta_rate > 0)."""
+        if not obs.theta_rate:
+            return obs.basis.norm_py(x), (0.0, 0.0, 0.0)
+        xi = obs.basis.evaluate(np.asarray(x))
+        obs._xi = xi.copy()
+        return float(math.sqrt(xi @ xi)), (xi @ obs.theta).tolist()
+
     def step(self, t: float, y: np.ndarray, ref: np.ndarray) -> np.ndarray:
-        g, m, sig, dt = self.g, self.model, self.sig, self.dt
-        om, w = y[:3], y[3:6]
-        alpha, beta = float(y[0]), float(y[1])
-        # nominal model terms
-        fm = m.forces_moments(y, self._delta)
-        lift, side = fm[1], fm[2]
-        m_prev = fm[3:6].copy()
-        f_s = m.f_slow(y, lift, side, sig["f_s"])
-        ca, sa, tb, cb = math.cos(alpha), math.sin(alpha), math.tan(beta), math.cos(beta)
-        pr = w[0] * ca + w[2] * sa
-        known_s = sig["known_s"]
-        known_s[0] = f_s[0] + w[1] - tb * pr
-        known_s[1] = f_s[1] + w[0] * sa - w[2] * ca
-        known_s[2] = f_s[2] + pr / cb
-        m0 = m.forces_moments(y, np.zeros(3))[3:6]
-        f_f = m.f_fast_inertial(w, sig["f_f"])
-        f_f += m.moment_accel(m0, self._tmp[0])
-        # slow loop
-        d_s = self.slow_obs.measure(om, om)
-        om_c = ref[0:3]
-        om_e = np.subtract(om, om_c, out=sig["Omega_e"])
-        sig["Omega_c"][:] = om_c
-        pw_e = sig_pow(om_e, g.q1, g.p1)
-        pi = np.add(om_e, self._int_s, out=sig["Pi"])
-        pw_pi = sig_pow(pi, g.tau1, g.delta1)
-        v = -f_s - g.c1 * om_e - g.c2 * pw_e + ref[3:6] - g.zeta1 * pi - g.zeta2 * pw_pi
+        g, m, dt = self.g, self.model, self.dt
+        yl = y.tolist()
+        al, be, mu, p, q, r = yl
+        rl = ref.tolist()
+        # nominal model terms from one batched evaluation of the fits
+        fm_prev, m0, B = m.controller_terms(yl, self._delta)
+        lift, side = fm_prev[1], fm_prev[2]
+        fs = m.f_slow(yl, lift, side, [0.0, 0.0, 0.0])
+        ca, sa, tb, cb = math.cos(al), math.sin(al), math.tan(be), math.cos(be)
+        pr = p * ca + r * sa
+        known_s = [fs[0] + q - tb * pr, fs[1] + p * sa - r * ca, fs[2] + pr / cb]
+        ff = m.f_fast_inertial(yl[3:], [0.0, 0.0, 0.0])
+        acc0 = m.moment_accel(m0, [0.0, 0.0, 0.0])
+        ff = [a + b for a, b in zip(ff, acc0)]
+        # slow loop: surface (28), law (35)
+        om = yl[:3]
+        xn_s, fz_s = self._basis_terms(self.slow_obs, om)
+        d_s = self.slow_obs.update(om, xn_s, fz_s)
+        e1, e2 = g.q1 / g.p1, g.tau1 / g.delta1
+        om_e = [a - b for a, b in zip(om, rl[0:3])]
+        pw_e = [_pw(v, e1) for v in om_e]
+        pi = [a + b for a, b in zip(om_e, self._int_s)]
+        pw_pi = [_pw(v, e2) for v in pi]
+        v = [-f - g.c1 * e - g.c2 * pe + rd - g.zeta1 * s_ - g.zeta2 * ps
+             for f, e, pe, rd, s_, ps in zip(fs, om_e, pw_e, rl[3:6], pi, pw_pi)]
         if self.compensate:
-            v -= d_s
-        omega_c = kinematic_inverse(alpha, beta, v, sig["omega_c"])
+            v = [a - b for a, b in zip(v, d_s)]
+        sb, cbm = math.sin(be), math.cos(be)
+        omega_c = [sa * v[1] + ca * cbm * v[2], v[0] + sb * v[2], -ca * v[1] + sa * cbm * v[2]]   # g_s^-1 v
         if self._first:
-            self._omega_d[:] = omega_c
+            self._omega_d = list(omega_c)
             self._first = False
         omega_d = self._omega_d
-        sig["omega_d"][:] = omega_d
-        wd_dot = np.multiply(omega_c - omega_d, 1.0 / g.tau_cf, out=sig["omega_d_dot"])
-        # fast loop
-        d_f = self.fast_obs.measure(w, w)
-        w_e = np.subtract(w, omega_d, out=sig["omega_e"])
-        pw_we = sig_pow(w_e, g.q1, g.p1)
-        s_f = np.add(w_e, self._int_f, out=sig["S"])
-        pw_s = sig_pow(s_f, g.tau1, g.delta1)
-        acc = -f_f + wd_dot - g.b1 * w_e - g.b2 * pw_we - g.j1 * s_f - g.j2 * pw_s
+        k_cf = 1.0 / g.tau_cf
+        wd_dot = [(a - b) * k_cf for a, b in zip(omega_c, omega_d)]
+        # fast loop: surface and law (45)
+        w = yl[3:6]
+        xn_f, fz_f = self._basis_terms(self.fast_obs, w)
+        d_f = self.fast_obs.update(w, xn_f, fz_f)
+        w_e = [a - b for a, b in zip(w, omega_d)]
+        pw_we = [_pw(v_, e1) for v_ in w_e]
+        s_f = [a + b for a, b in zip(w_e, self._int_f)]
+        pw_s = [_pw(v_, e2) for v_ in s_f]
+        acc = [-f + wd - g.b1 * e - g.b2 * pe - g.j1 * s_ - g.j2 * ps
+               for f, wd, e, pe, s_, ps in zip(ff, wd_dot, w_e, pw_we, s_f, pw_s)]
         if self.compensate:
-            acc -= d_f
-        m_c = np.dot(self.inertia, acc, out=sig["M_c"])
+            acc = [a - b for a, b in zip(acc, d_f)]
+        inn = self._inertia_t
+        m_c = [row[0] * acc[0] + row[1] * acc[1] + row[2] * acc[2] for row in inn]
         # allocation: one correction step about the last deflections, then saturation
-        B = m.control_jacobian(alpha, self._B)
-        dm_prev = m_prev - m0
-        delta_cmd = self._delta + np.linalg.solve(B, m_c - dm_prev)
-        sig["delta_cmd"][:] = delta_cmd
-        u = np.clip(delta_cmd, -self.lim, self.lim, out=self._u)
-        np.greater(np.abs(delta_cmd), self.lim, out=sig["saturated"])
-        m_app = np.add(dm_prev, B @ (u - self._delta), out=sig["M_applied"])
-        # record, then advance the integrators (forward Euler over the tick)
-        sig["d_hat_s"][:] = d_s
-        sig["d_hat_f"][:] = d_f
-        np.dot(self.inertia, d_f, out=sig["M_hat"])
-        sig["pi_hat"][0], sig["ups_hat"][0] = self.slow_obs.pi_hat, self.slow_obs.ups_hat
-        sig["lambda_hat"][0], sig["rho_hat"][0] = self.fast_obs.lambda_hat, self.fast_obs.rho_hat
-        known_f = np.add(f_f, m.moment_accel(m_app, self._tmp[1]), out=sig["known_f"])
-        self.slow_obs.integrate(dt, known_s)
-        self.fast_obs.integrate(dt, known_f)
-        if not (g.anti_windup and sig["saturated"].any()):
-            self._int_s += dt * (g.c1 * om_e + g.c2 * pw_e)
-            self._int_f += dt * (g.b1 * w_e + g.b2 * pw_we)
-        omega_d += dt * wd_dot
-        self._delta[:] = u
-        return u.copy()
+        dl = self._delta
+        dm_prev = [a - b for a, b in zip(fm_prev[3:6], m0)]
+        step_ = _solve3(B, [a - b for a, b in zip(m_c, dm_prev)])
+        delta_cmd = [a + b for a, b in zip(dl, step_)]
+        lim = self.lim
+        u = [lim if x > lim else (-lim if x < -lim else x) for x in delta_cmd]
+        sat = [abs(x) > lim for x in delta_cmd]
+        du = [a - b for a, b in zip(u, dl)]
+        m_app = [dp + row[0] * du[0] + row[1] * du[1] + row[2] * du[2] for dp, row in zip(dm_prev, B)]
+        acc_app = m.moment_accel(m_app, [0.0, 0.0, 0.0])
+        known_f = [a + b for a, b in zip(ff, acc_app)]
+        m_hat = [row[0] * d_f[0] + row[1] * d_f[1] + row[2] * d_f[2] for row in inn]
+        so, fo = self.slow_obs, self.fast_obs
+        # record (one buffer write), then advance the integrators (forward Euler over the tick)
+        self._buf[:] = (rl[0:3] + om_e + pi + omega_c + omega_d + wd_dot + w_e + s_f + list(d_s) + list(d_f)
+                        + m_hat + m_c + m_app + delta_cmd + list(fs) + ff + known_s + known_f
+                        + [so.pi_hat, so.ups_hat, fo.lambda_hat, fo.rho_hat])
+        self.sig["saturated"][:] = sat
+        so.advance(dt, known_s)
+        fo.advance(dt, known_f)
+        if not (g.anti_windup and any(sat)):
+            self._int_s = [i + dt * (g.c1 * e + g.c2 * pe) for i, e, pe in zip(self._int_s, om_e, pw_e)]
+            self._int_f = [i + dt * (g.b1 * e + g.b2 * pe) for i, e, pe in zip(self._int_f, w_e, pw_we)]
+        self._omega_d = [a + dt * b for a, b in zip(omega_d, wd_dot)]
+        self._delta = u
+        return np.array(u)
+
+
+def _pw(v: float, e: float) -> float:
+    """Sign-preserving fractional power sign(v) |v|^e (= v^(q/p) for odd q, p) of one float."""
+    return v ** e if v >= 0.0 else -((-v) ** e)
+
+
+def _solve3(a, b):
+    """Solve the 3x3 system a x = b (rows of floats) by Cramer's rule."""
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a
+    c00, c01, c02 = a11 * a22 - a12 * a21, a12 * a20 - a10 * a22, a10 * a21 - a11 * a20
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    if det == 0.0:
+        raise ZeroDivisionError("allocation: singular control Jacobian")
+    b0, b1, b2 = b
+    x0 = (b0 * c00 + b1 * (a02 * a21 - a01 * a22) + b2 * (a01 * a12 - a02 * a11)) / det
+    x1 = (b0 * c01 + b1 * (a00 * a22 - a02 * a20) + b2 * (a02 * a10 - a00 * a12)) / det
+    x2 = (b0 * c02 + b1 * (a01 * a20 - a00 * a21) + b2 * (a00 * a11 - a01 * a10)) / det
+    return [x0, x1, x2]

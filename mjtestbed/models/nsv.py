@@ -31,8 +31,8 @@ import numpy as np
 
 from mjtestbed.errors import ConfigError
 from mjtestbed.models.base import PlantSpec, as_vector, substeps
-from mjtestbed.models.integrators import rk4_step
 from mjtestbed.models import nsv_aero
+from mjtestbed.models.rotations import euler_to_quat
 from mjtestbed.models.nsv_aero import ALPHA_RANGE_DEG, FixedMachAero, LEFT_ELEVON_SIGN, us76
 
 STATE_NAMES = ("alpha", "beta", "mu", "p", "q", "r")
@@ -194,63 +194,105 @@ class NSVModel:
         self._cg, self._sg = math.cos(params.gamma), math.sin(params.gamma)
         self._tg = math.tan(params.gamma)
         self._f = np.empty(6)      # forces/moments buffer: [D, L, Y, l, m, n]
-        self._k = np.arange(6) * (math.pi / 3.0)
-        self._fac = np.ones(6)
         self._ddeg = np.zeros(3)
+        self._scale_t = tuple(float(v) for v in self.scale)
+        self._ic_t = tuple(float(v) for v in self.ic)
+        self._b2v = params.span / (2.0 * params.velocity)
+        self._c2v = params.chord / (2.0 * params.velocity)
+        self._qsb = self._qs * params.span
+        self._qsc = self._qs * params.chord
+        self._xcg = params.x_cg
+        self._mv = self.mass * params.velocity
+        self._mgc = self.mass * params.gravity * self._cg
+        self._gcv = params.gravity * self._cg / params.velocity
+        # deflection powers of the three sets of controller_terms: [delta_prev, zero, slope at zero]
+        self._dpow3 = np.zeros((3, 3, nsv_aero.NPOW))
+        self._dpow3[1, :, 0] = 1.0
+        self._dpow3[2, :, 1] = 1.0
 
     # -- aerodynamics --------------------------------------------------------------------------------------------
-    def coefficients(self, alpha: float, beta: float, p: float, q: float, r: float, delta: np.ndarray,
-                     t: float = 0.0) -> tuple[float, float, float, float, float, float]:
-        """Total (C_D, C_L, C_Y, C_l, C_m about mrc, C_n about mrc) by reference §4.1, perturbation applied.
-        alpha, beta rad; rates rad/s; delta (3,) rad. alpha is clamped into the fits' range (counted in
-        self.clamped); the plant refuses deflections out of range before calling this."""
+    def _alpha_deg(self, alpha: float) -> float:
+        """alpha in deg clamped into the fits' range (clamps counted in self.clamped)."""
         a_deg = alpha / DEG
         if a_deg < self.alpha_lo:
-            a_deg = self.alpha_lo
             self.clamped += 1
-        elif a_deg > self.alpha_hi:
-            a_deg = self.alpha_hi
+            return self.alpha_lo
+        if a_deg > self.alpha_hi:
             self.clamped += 1
-        dd = self._ddeg
-        dd[0], dd[1], dd[2] = delta[0] / DEG, delta[1] / DEG, delta[2] / DEG
-        v = self.aero.evaluate_flat(a_deg, dd)
-        # static order: CL_alpha, CD_alpha, CY_beta, Cl_beta, Cl_p, Cl_r, Cm_alpha, Cm_q, Cn_beta, Cn_p, Cn_r
-        # elevon order: CL_delta, CD_delta, CY_da, Cl_da, Cm_delta, Cn_da ; rudder: CD, CY, Cl, Cm, Cn
-        # left elevon enters C_Y, C_l, C_n with a minus sign (LEFT_ELEVON_SIGN)
+            return self.alpha_hi
+        return a_deg
+
+    def _totals(self, v, beta: float, p: float, q: float, r: float, t: float):
+        """Total coefficients (C_D, C_L, C_Y, C_l, C_m, C_n) from the 28 fit values v (ALPHA_FITS, right elevon,
+        left elevon, rudder) by reference §4.1; the left elevon enters C_Y, C_l, C_n with a minus sign."""
         (s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10, l0, d0, y0, r0, m0, n0, l1, d1, y1, r1, m1, n1,
-         ru0, ru1, ru2, ru3, ru4) = v.tolist()
-        par = self.params
-        v2 = 2.0 * par.velocity
-        ph, qh, rh = p * par.span / v2, q * par.chord / v2, r * par.span / v2
+         ru0, ru1, ru2, ru3, ru4) = v
+        ph, qh, rh = p * self._b2v, q * self._c2v, r * self._b2v
         cl = s0 + l0 + l1
         cd = s1 + d0 + d1 + ru0
         cy = s2 * beta + y0 - y1 + ru1
         croll = s3 * beta + r0 - r1 + ru2 + s4 * ph + s5 * rh
         cm = s6 + m0 + m1 + ru3 + s7 * qh
         cn = s8 * beta + n0 - n1 + ru4 + s9 * ph + s10 * rh
-        sc = self.scale
+        k0, k1, k2, k3, k4, k5 = self._scale_t
         if self.sin_amp:
-            fac = np.sin(self._k + t, out=self._fac)
-            fac *= self.sin_amp
-            fac += 1.0
-            return (cd * sc[1] * fac[1], cl * sc[0] * fac[0], cy * sc[2] * fac[2], croll * sc[3] * fac[3],
-                    cm * sc[4] * fac[4], cn * sc[5] * fac[5])
-        return cd * sc[1], cl * sc[0], cy * sc[2], croll * sc[3], cm * sc[4], cn * sc[5]
+            a, ph3 = self.sin_amp, math.pi / 3.0
+            return (cd * k1 * (1 + a * math.sin(t + ph3)), cl * k0 * (1 + a * math.sin(t)),
+                    cy * k2 * (1 + a * math.sin(t + 2 * ph3)), croll * k3 * (1 + a * math.sin(t + 3 * ph3)),
+                    cm * k4 * (1 + a * math.sin(t + 4 * ph3)), cn * k5 * (1 + a * math.sin(t + 5 * ph3)))
+        return cd * k1, cl * k0, cy * k2, croll * k3, cm * k4, cn * k5
 
-    def forces_moments(self, x: np.ndarray, delta: np.ndarray, t: float = 0.0) -> np.ndarray:
-        """[D, L, Y (N), l, m, n (N m about the c.g.)] at state x (6,), deflections delta (3,) rad; shape (6,),
-        an internal buffer. Transfer mrc -> c.g. per reference §4.1 / §8 item 4."""
-        alpha, beta = x[0], x[1]
-        cd, cl, cy, croll, cm, cn = self.coefficients(alpha, beta, x[3], x[4], x[5], delta, t)
-        par, qs = self.params, self._qs
-        f = self._f
+    def coefficients(self, alpha: float, beta: float, p: float, q: float, r: float, delta,
+                     t: float = 0.0) -> tuple[float, float, float, float, float, float]:
+        """Total (C_D, C_L, C_Y, C_l, C_m about mrc, C_n about mrc) by reference §4.1, perturbation applied
+        (factor k of aero_scale and 1 + aero_sin_amplitude sin(t + k pi/3), k = 0..5 for C_L, C_D, C_Y, C_l, C_m,
+        C_n). alpha, beta rad; rates rad/s; delta (3,) rad. alpha is clamped into the fits' range (counted in
+        self.clamped); the plant refuses deflections out of range before calling this."""
+        dd = self._ddeg
+        dd[0], dd[1], dd[2] = delta[0] / DEG, delta[1] / DEG, delta[2] / DEG
+        v = self.aero.evaluate_flat(self._alpha_deg(alpha), dd).tolist()
+        return self._totals(v, beta, p, q, r, t)
+
+    def _fm(self, alpha: float, coeffs) -> tuple[float, float, float, float, float, float]:
+        """(D, L, Y, l, m, n) about the c.g. from total coefficients; transfer per reference §4.1, §8 item 4."""
+        cd, cl, cy, croll, cm, cn = coeffs
+        qs = self._qs
         d, lift, y = qs * cd, qs * cl, qs * cy
         z = -d * math.sin(alpha) - lift * math.cos(alpha)
-        f[0], f[1], f[2] = d, lift, y
-        f[3] = qs * par.span * croll
-        f[4] = qs * par.chord * cm - par.x_cg * z
-        f[5] = qs * par.span * cn + par.x_cg * y
-        return f
+        return d, lift, y, self._qsb * croll, self._qsc * cm - self._xcg * z, self._qsb * cn + self._xcg * y
+
+    def forces_moments(self, x, delta, t: float = 0.0) -> np.ndarray:
+        """[D, L, Y (N), l, m, n (N m about the c.g.)] at state x (6,), deflections delta (3,) rad; shape (6,),
+        an internal buffer. M = M_mrc - x_cg Z, Z = -D sin(alpha) - L cos(alpha); N = N_mrc + x_cg Y."""
+        alpha = x[0]
+        self._f[:] = self._fm(alpha, self.coefficients(alpha, x[1], x[3], x[4], x[5], delta, t))
+        return self._f
+
+    def controller_terms(self, x, delta_prev):
+        """What a model-based controller needs at state x with the last deflections delta_prev, from one batched
+        evaluation of the fits: ((D, L, Y, l, m, n) at delta_prev, (l, m, n) at delta = 0, B = d(l, m, n)/d delta
+        at delta = 0 as 3 rows of 3 (N m/rad; reference §5.2 with the c.g. transfer)). Python floats."""
+        alpha, beta, p, q, r = float(x[0]), float(x[1]), float(x[3]), float(x[4]), float(x[5])
+        dp = self._dpow3
+        dp[0] = np.power(np.asarray(delta_prev, dtype=float)[:, None] / DEG, self.aero._exps)
+        cols = self.aero.evaluate_multi(self._alpha_deg(alpha), dp).T.tolist()
+        fm_prev = self._fm(alpha, self._totals(cols[0], beta, p, q, r, 0.0))
+        fm0 = self._fm(alpha, self._totals(cols[1], beta, p, q, r, 0.0))
+        sl = cols[2]
+        k0, k1, k2, k3, k4, k5 = self._scale_t
+        ca, sa = math.cos(alpha), math.sin(alpha)
+        qsb, qsc, xq = self._qsb / DEG, self._qsc / DEG, self._xcg * self._qs / DEG
+        rows = [[0.0] * 3 for _ in range(3)]
+        for j, sgn, off in ((0, 1.0, 11), (1, -1.0, 17)):          # right, left elevon
+            cl, cd, cy, croll, cm, cn = sl[off:off + 6]
+            rows[0][j] = qsb * sgn * croll * k3
+            rows[1][j] = qsc * cm * k4 + xq * (cd * k1 * sa + cl * k0 * ca)
+            rows[2][j] = qsb * sgn * cn * k5 + xq * sgn * cy * k2
+        cd, cy, croll, cm, cn = sl[23:28]
+        rows[0][2] = qsb * croll * k3
+        rows[1][2] = qsc * cm * k4 + xq * cd * k1 * sa
+        rows[2][2] = qsb * cn * k5 + xq * cy * k2
+        return fm_prev, fm0[3:], rows
 
     # -- the two loops (NP (13)-(14)) ----------------------------------------------------------------------------
     def f_slow(self, x: np.ndarray, lift: float, side: float, out: np.ndarray) -> np.ndarray:
@@ -283,28 +325,33 @@ class NSVModel:
         out[2] = c[3] * mom[0] + c[9] * mom[2]
         return out
 
-    def derivative(self, t: float, x: np.ndarray, delta: np.ndarray, dist: np.ndarray) -> np.ndarray:
-        """Right-hand side of NP (7)-(12) (T = 0, constant inertia): (6,) state derivative."""
-        fm = self.forces_moments(x, delta, t)
-        lift, side = fm[1], fm[2]
-        alpha, beta = x[0], x[1]
-        p, q, r = x[3], x[4], x[5]
+    def deriv_list(self, t: float, x, delta, dist) -> list:
+        """Right-hand side of NP (7)-(12) (T = 0, constant inertia) on sequences of Python floats: state x (6),
+        deflections delta (3) rad, disturbance moments dist (3) N m -> list of 6 floats."""
+        alpha, beta, mu, p, q, r = x
+        dd = self._ddeg
+        dd[0], dd[1], dd[2] = delta[0] / DEG, delta[1] / DEG, delta[2] / DEG
+        v = self.aero.evaluate_flat(self._alpha_deg(alpha), dd).tolist()
+        _, lift, side, fl, fmm, fn = self._fm(alpha, self._totals(v, beta, p, q, r, t))
         ca, sa, cb, tb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.tan(beta)
-        m, v, g = self.mass, self.params.velocity, self.params.gravity
-        cg, tg = self._cg, self._tg
-        cmu, smu = math.cos(x[2]), math.sin(x[2])
-        mv = m * v
+        mgc, tg = self._mgc, self._tg
+        cmu, smu = math.cos(mu), math.sin(mu)
+        mv = self._mv
         pr = p * ca + r * sa
-        c = self.ic
-        ml, mm, mn = fm[3] + dist[0], fm[4] + dist[1], fm[5] + dist[2]
-        return np.array([
-            q - tb * pr + (-lift + m * g * cg * cmu) / (mv * cb),                                    # (7)
-            p * sa - r * ca + side * cb / mv + g * cg * smu / v,                                     # (8)
-            pr / cb + (lift * tg * smu + lift * tb + side * tg * cmu * cb - m * g * cg * cmu * tb) / mv,  # (9)
-            c[0] * q * r + c[1] * p * q + c[2] * ml + c[3] * mn,                                     # (10)
-            c[4] * p * r + c[5] * (r * r - p * p) + c[6] * mm,                                       # (11)
-            c[7] * p * q + c[8] * q * r + c[3] * ml + c[9] * mn,                                     # (12)
-        ])
+        c0, c1, c2, c3, c4, c5, c6, c7, c8, c9 = self._ic_t
+        ml, mm, mn = fl + dist[0], fmm + dist[1], fn + dist[2]
+        return [
+            q - tb * pr + (-lift + mgc * cmu) / (mv * cb),                                            # (7)
+            p * sa - r * ca + side * cb / mv + self._gcv * smu,                                       # (8)
+            pr / cb + (lift * tg * smu + lift * tb + side * tg * cmu * cb - mgc * cmu * tb) / mv,     # (9)
+            c0 * q * r + c1 * p * q + c2 * ml + c3 * mn,                                              # (10)
+            c4 * p * r + c5 * (r * r - p * p) + c6 * mm,                                              # (11)
+            c7 * p * q + c8 * q * r + c3 * ml + c9 * mn,                                              # (12)
+        ]
+
+    def derivative(self, t: float, x, delta, dist) -> np.ndarray:
+        """Right-hand side of NP (7)-(12) (T = 0, constant inertia): (6,) state derivative."""
+        return np.array(self.deriv_list(t, [float(v) for v in x], delta, dist))
 
     def control_jacobian(self, alpha: float, out: np.ndarray) -> np.ndarray:
         """d[l, m, n]/d[delta_a, delta_e, delta_r] (N m/rad) at delta = 0, beta = 0 and rates 0, shape (3, 3) into
@@ -379,6 +426,9 @@ class NSVPlant:
         self._zero_d = np.zeros(3)
         self._lim = params.delta_limit_deg * DEG
         self._n_sub = {}
+        self._cgcx = math.cos(params.gamma) * math.cos(params.chi)
+        self._cgsx = math.cos(params.gamma) * math.sin(params.chi)
+        self._sg = math.sin(params.gamma)
 
     def reset(self, x0=None) -> None:
         """x0 (6,) [alpha, beta, mu, p, q, r]; None: the wings-level trim (NSVModel.trim). ConfigError when alpha
@@ -411,10 +461,18 @@ class NSVPlant:
         if n is None:
             n = self._n_sub[dt] = substeps(dt, self.params.timestep)
         h = dt / n
-        f = lambda t, x: self.model.derivative(t, x, u, d)  # noqa: E731
+        f = self.model.deriv_list
+        ul, dl = u.tolist(), d.tolist()
+        x = self._x.tolist()
         t0 = self.t
-        for i in range(n):
-            self._x = rk4_step(f, t0 + i * h, self._x, h)
+        for i in range(n):      # classical RK4 (as models.integrators.rk4_step) on Python floats
+            t = t0 + i * h
+            k1 = f(t, x, ul, dl)
+            k2 = f(t + 0.5 * h, [a + 0.5 * h * b for a, b in zip(x, k1)], ul, dl)
+            k3 = f(t + 0.5 * h, [a + 0.5 * h * b for a, b in zip(x, k2)], ul, dl)
+            k4 = f(t + h, [a + h * b for a, b in zip(x, k3)], ul, dl)
+            x = [a + (h / 6.0) * (b1 + 2.0 * b2 + 2.0 * b3 + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)]
+        self._x = np.array(x)
         self.t = t0 + dt
 
     def state(self) -> np.ndarray:
@@ -431,37 +489,22 @@ class NSVPlant:
         stability/wind rotation ([1, 0, 0] in wind axes = [cos a cos b, sin b, sin a cos b] in body axes);
         the rendering rotation is T R_ned<-body T, T = diag(1, -1, -1). Position: NP (1)-(3) with V, gamma, chi
         held: distance V t along the held velocity, altitude h + V sin(gamma) t."""
-        a, b, mu = self._x[0], self._x[1], self._x[2]
+        a, b, mu = float(self._x[0]), float(self._x[1]), float(self._x[2])
         par = self.params
-        ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
-        r_wb = np.array([[ca * cb, sb, sa * cb], [-ca * sb, cb, -sa * sb], [-sa, 0.0, ca]])
-        from mjtestbed.models.rotations import euler_to_matrix
-
-        r_nw = euler_to_matrix(mu, par.gamma, par.chi)
-        t_flip = np.diag([1.0, -1.0, -1.0])
-        r = t_flip @ r_nw @ r_wb @ t_flip
-        quat = _matrix_to_quat(r)
+        # R_wind<-body = Rz(-beta) Ry(alpha); compose quaternions (w-first), then conjugate by T (rotation by pi
+        # about x): (w, x, y, z) -> (w, x, -y, -z)
+        w, x, y, z = _qmul(_qmul(tuple(euler_to_quat(mu, par.gamma, par.chi)),
+                                 (math.cos(-b / 2), 0.0, 0.0, math.sin(-b / 2))),
+                           (math.cos(a / 2), 0.0, math.sin(a / 2), 0.0))
+        quat = np.array([w, x, -y, -z]) if w >= 0 else np.array([-w, -x, y, z])
         vt = par.velocity * self.t
-        pos = np.array([vt * math.cos(par.gamma) * math.cos(par.chi), -vt * math.cos(par.gamma) * math.sin(par.chi),
-                        par.altitude + vt * math.sin(par.gamma)])
+        pos = np.array([vt * self._cgcx, -vt * self._cgsx, par.altitude + vt * self._sg])
         return pos, quat
 
 
-def _matrix_to_quat(r: np.ndarray) -> np.ndarray:
-    """Rotation matrix (3, 3) -> unit quaternion [w, x, y, z] (w >= 0)."""
-    tr = r[0, 0] + r[1, 1] + r[2, 2]
-    if tr > 0:
-        s = 2.0 * math.sqrt(tr + 1.0)
-        q = [0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s]
-    elif r[0, 0] > r[1, 1] and r[0, 0] > r[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + r[0, 0] - r[1, 1] - r[2, 2])
-        q = [(r[2, 1] - r[1, 2]) / s, 0.25 * s, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s]
-    elif r[1, 1] > r[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + r[1, 1] - r[0, 0] - r[2, 2])
-        q = [(r[0, 2] - r[2, 0]) / s, (r[0, 1] + r[1, 0]) / s, 0.25 * s, (r[1, 2] + r[2, 1]) / s]
-    else:
-        s = 2.0 * math.sqrt(1.0 + r[2, 2] - r[0, 0] - r[1, 1])
-        q = [(r[1, 0] - r[0, 1]) / s, (r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s]
-    q = np.array(q)
-    q /= np.linalg.norm(q)
-    return q if q[0] >= 0 else -q
+def _qmul(p, q):
+    """Hamilton product of quaternions (w, x, y, z)."""
+    pw, px, py, pz = p
+    qw, qx, qy, qz = q
+    return (pw * qw - px * qx - py * qy - pz * qz, pw * qx + px * qw + py * qz - pz * qy,
+            pw * qy - px * qz + py * qw + pz * qx, pw * qz + px * qy - py * qx + pz * qw)

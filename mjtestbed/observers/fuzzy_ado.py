@@ -21,7 +21,8 @@ The paper gives no update law for the fuzzy weights theta0 / theta (only for the
 Lyapunov functions (32), (44) contain no theta-tilde term), so the weights are constant as written
 (`theta_rate = 0`). `theta_rate > 0` switches on a gradient law theta_dot = theta_rate (xi varpi^T - leak theta):
 an mjtestbed extension, labelled as such in the scenarios that use it.
-All states advance with forward Euler at the control period (the scheme's ZOH tick).
+All states advance with forward Euler at the control period (the scheme's ZOH tick). The per-tick arithmetic runs
+on Python floats (3 channels: numpy call overhead would dominate); the array methods wrap it.
 """
 
 from __future__ import annotations
@@ -65,8 +66,16 @@ def theorem2_time(v0: float, zeta1: float, margin: float) -> float:
     return math.log((2.0 * zeta1 * math.sqrt(v0) + math.sqrt(2.0) * margin) / (math.sqrt(2.0) * margin)) / zeta1
 
 
+def _pow(v: float, e: float) -> float:
+    """sign(v) |v|^e for one float."""
+    return v ** e if v >= 0.0 else -((-v) ** e)
+
+
 class SlowADO:
-    """Slow-loop fuzzy adaptive disturbance observer, eqs. (23)-(25), (30)-(31); channels (3,)."""
+    """Slow-loop fuzzy adaptive disturbance observer, eqs. (23)-(25), (30)-(31); channels (3,).
+
+    Hot path on Python floats: update(x, xi_norm, fuzzy) -> d_s (tuple of 3), advance(dt, known). The array API
+    measure(x, basis_input) / integrate(dt, known) wraps it (fills varpi, chi_eps, chi_theta, d_hat arrays)."""
 
     def __init__(self, basis: GaussianFuzzyBasis, *, sigma: float, a1: float, a2: float, gamma1: float,
                  gamma2: float, h1: float, h2: float, pi0: float, ups0: float, theta_rate: float = 0.0,
@@ -76,54 +85,68 @@ class SlowADO:
         self.gamma1, self.gamma2, self.h1, self.h2 = gamma1, gamma2, h1, h2
         self.pi0, self.ups0 = pi0, ups0
         self.theta_rate, self.theta_leak = theta_rate, theta_leak
-        self.mu = np.zeros(n)
         self.theta = np.zeros((basis.r, n))
-        self.pi_hat = pi0
-        self.ups_hat = ups0
-        self.varpi = np.zeros(n)
-        self.d_hat = np.zeros(n)
-        self.chi_eps = np.zeros(n)
-        self.chi_theta = np.zeros(n)
-        self.fuzzy = np.zeros(n)
-        self._xi = np.zeros(basis.r)
-        self._xi_norm = 0.0
+        self.pi_hat, self.ups_hat = pi0, ups0
+        self._mu = [0.0] * n
+        self._w = [0.0] * n
+        self._d = [0.0] * n
+        self._vn = self._xn = 0.0
+        self._xi = None
+        self.varpi, self.d_hat, self.chi_eps, self.chi_theta = (np.zeros(n) for _ in range(4))
 
-    def reset(self, omega_meas: np.ndarray) -> None:
+    @property
+    def mu(self) -> np.ndarray:
+        return np.array(self._mu)
+
+    def reset(self, x) -> None:
         """mu_s = Omega (zero observation error), bounds at their initial values, theta0 = 0."""
-        self.mu[:] = omega_meas
+        self._mu = [float(v) for v in x]
         self.theta[:] = 0.0
         self.pi_hat, self.ups_hat = self.pi0, self.ups0
-        self.measure(omega_meas, omega_meas)
+        self.measure(np.asarray(x, dtype=float), np.asarray(x, dtype=float))
 
-    def measure(self, x: np.ndarray, basis_input: np.ndarray) -> np.ndarray:
-        """Observation error and the disturbance estimate d_s (3,) for the measured slow state x (3,)."""
-        np.subtract(x, self.mu, out=self.varpi)
-        xi = self.basis.evaluate(basis_input)
-        self._xi = xi
-        xn = self._xi_norm = float(math.sqrt(xi @ xi))
-        vn = float(math.sqrt(self.varpi @ self.varpi))
-        self._vn = vn
+    def update(self, x, xn: float, fuzzy=(0.0, 0.0, 0.0)):
+        """Observation error varpi_s = x - mu_s, chi_eps (24), chi_theta (25) and d_s = theta0^T xi + chi_theta +
+        chi_eps for the measured slow state x (3 floats), ||xi|| = xn and theta0^T xi = fuzzy."""
+        w = self._w = [a - b for a, b in zip(x, self._mu)]
+        vn = self._vn = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+        self._xn = xn
         p, u = self.pi_hat, self.ups_hat
-        np.multiply(self.varpi, p * p / (p * vn + self.a1), out=self.chi_eps)
-        np.multiply(self.varpi, u * u * xn * xn / (u * vn * xn + self.a2), out=self.chi_theta)
-        np.dot(xi, self.theta, out=self.fuzzy)
-        np.add(self.fuzzy, self.chi_eps, out=self.d_hat)
-        self.d_hat += self.chi_theta
-        return self.d_hat
+        ke = p * p / (p * vn + self.a1)
+        kt = u * u * xn * xn / (u * vn * xn + self.a2)
+        self._ke, self._kt = ke, kt
+        d = self._d = [f + (ke + kt) * wi for f, wi in zip(fuzzy, w)]
+        return d
 
-    def integrate(self, dt: float, known: np.ndarray) -> None:
-        """Advance by dt: known = f_s + g_s omega (3,), the model part of (23)."""
-        self.mu += dt * (self.sigma * self.varpi + known + self.d_hat)
-        vn, xn = self._vn, self._xi_norm
+    def advance(self, dt: float, known) -> None:
+        """Advance by dt: known = f_s + g_s omega (3 floats), the model part of (23); (30), (31)."""
+        s, w, d = self.sigma, self._w, self._d
+        self._mu = [m + dt * (s * wi + k + di) for m, wi, k, di in zip(self._mu, w, known, d)]
+        vn, xn = self._vn, self._xn
         self.pi_hat += dt * self.gamma1 * (vn - self.h1 * (self.pi_hat - self.pi0))
         self.ups_hat += dt * self.gamma2 * (vn * xn - self.h2 * (self.ups_hat - self.ups0))
-        if self.theta_rate:
-            self.theta += dt * self.theta_rate * (np.multiply.outer(self._xi, self.varpi)
-                                                  - self.theta_leak * self.theta)
+        if self.theta_rate and self._xi is not None:
+            self.theta += dt * self.theta_rate * (np.multiply.outer(self._xi, w) - self.theta_leak * self.theta)
+
+    def measure(self, x: np.ndarray, basis_input: np.ndarray) -> np.ndarray:
+        """Array form of update (evaluates the fuzzy basis); returns d_hat (3,)."""
+        xi = self.basis.evaluate(basis_input)
+        self._xi = xi.copy()
+        d = self.update([float(v) for v in x], float(math.sqrt(xi @ xi)), (xi @ self.theta).tolist())
+        self.varpi[:] = self._w
+        self.chi_eps[:] = np.multiply(self._w, self._ke)
+        self.chi_theta[:] = np.multiply(self._w, self._kt)
+        self.d_hat[:] = d
+        return self.d_hat
+
+    def integrate(self, dt: float, known) -> None:
+        self.advance(dt, [float(v) for v in known])
 
 
 class FastADO:
-    """Fast-loop fuzzy adaptive disturbance observer with the nonlinear exponential term, eqs. (38)-(43)."""
+    """Fast-loop fuzzy adaptive disturbance observer with the nonlinear exponential term, eqs. (38)-(43).
+
+    Hot path on Python floats: update(w, xi_norm, fuzzy) -> d_f, advance(dt, known); array API as SlowADO."""
 
     def __init__(self, basis: GaussianFuzzyBasis, *, alpha: float, beta: float, tau: int, delta: int, r1: float,
                  r2: float, w1: float, w2: float, k1: float, k2: float, lambda0: float, rho0: float,
@@ -131,52 +154,70 @@ class FastADO:
         check_odd_ratio("fast observer", "tau/delta", tau, delta)
         self.basis = basis
         self.alpha, self.beta, self.tau, self.delta = alpha, beta, tau, delta
+        self._e = tau / delta
         self.r1, self.r2, self.w1, self.w2, self.k1, self.k2 = r1, r2, w1, w2, k1, k2
         self.lambda0, self.rho0 = lambda0, rho0
         self.theta_rate, self.theta_leak = theta_rate, theta_leak
-        self.mu = np.zeros(n)
         self.theta = np.zeros((basis.r, n))
         self.lambda_hat, self.rho_hat = lambda0, rho0
-        self.varpi = np.zeros(n)
-        self.varpi_pow = np.zeros(n)
-        self.s = np.zeros(n)
-        self.d_hat = np.zeros(n)
-        self.th_eps = np.zeros(n)
-        self.th_theta = np.zeros(n)
-        self.fuzzy = np.zeros(n)
-        self._xi = np.zeros(basis.r)
-        self._xi_norm = 0.0
-        self._nn = 0.0
+        self._mu = [0.0] * n
+        self._w = [0.0] * n
+        self._wp = [0.0] * n
+        self._d = [0.0] * n
+        self._nn = self._xn = 0.0
+        self._xi = None
+        self.varpi, self.varpi_pow, self.s, self.d_hat, self.th_eps, self.th_theta = (np.zeros(n) for _ in range(6))
 
-    def reset(self, w_meas: np.ndarray) -> None:
-        self.mu[:] = w_meas
+    @property
+    def mu(self) -> np.ndarray:
+        return np.array(self._mu)
+
+    def reset(self, w) -> None:
+        self._mu = [float(v) for v in w]
         self.theta[:] = 0.0
         self.lambda_hat, self.rho_hat = self.lambda0, self.rho0
-        self.measure(w_meas, w_meas)
+        self.measure(np.asarray(w, dtype=float), np.asarray(w, dtype=float))
 
-    def measure(self, w: np.ndarray, basis_input: np.ndarray) -> np.ndarray:
-        """Observation error, s = varpi + varpi^(tau/delta) and the estimate d_f (3,) for the measured rates w."""
-        np.subtract(w, self.mu, out=self.varpi)
-        sig_pow(self.varpi, self.tau, self.delta, out=self.varpi_pow)
-        np.add(self.varpi, self.varpi_pow, out=self.s)
-        nn = self._nn = float(math.sqrt(self.varpi @ self.varpi) + math.sqrt(self.varpi_pow @ self.varpi_pow))
-        xi = self.basis.evaluate(basis_input)
-        self._xi = xi
-        xn = self._xi_norm = float(math.sqrt(xi @ xi))
+    def update(self, w, xn: float, fuzzy=(0.0, 0.0, 0.0)):
+        """varpi = w - mu_f, sig(varpi)^(tau/delta), s = varpi + sig(varpi)^(tau/delta), N, th_eps (42),
+        th_theta (43) and d_f = theta^T zeta + th_theta + th_eps (3 floats)."""
+        e = self._e
+        v = self._w = [a - b for a, b in zip(w, self._mu)]
+        vp = self._wp = [_pow(x, e) for x in v]
+        nn = self._nn = (math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+                         + math.sqrt(vp[0] * vp[0] + vp[1] * vp[1] + vp[2] * vp[2]))
+        self._xn = xn
         lam, rho = self.lambda_hat, self.rho_hat
-        np.multiply(self.s, lam * lam / (lam * nn + self.r1), out=self.th_eps)
-        np.multiply(self.s, rho * rho * xn * xn / (rho * nn * xn + self.r2), out=self.th_theta)
-        np.dot(xi, self.theta, out=self.fuzzy)
-        np.add(self.fuzzy, self.th_eps, out=self.d_hat)
-        self.d_hat += self.th_theta
-        return self.d_hat
+        ke = lam * lam / (lam * nn + self.r1)
+        kt = rho * rho * xn * xn / (rho * nn * xn + self.r2)
+        self._ke, self._kt = ke, kt
+        d = self._d = [f + (ke + kt) * (a + b) for f, a, b in zip(fuzzy, v, vp)]
+        return d
 
-    def integrate(self, dt: float, known: np.ndarray) -> None:
-        """Advance by dt: known = f_f + g_f u (3,), the model part of (38), with u the applied control."""
-        self.mu += dt * (self.alpha * self.varpi + self.beta * self.varpi_pow + known + self.d_hat)
-        nn, xn = self._nn, self._xi_norm
+    def advance(self, dt: float, known) -> None:
+        """Advance by dt: known = f_f + g_f u (3 floats) with u the applied control, (38); (40), (41)."""
+        al, be = self.alpha, self.beta
+        self._mu = [m + dt * (al * a + be * b + k + di)
+                    for m, a, b, k, di in zip(self._mu, self._w, self._wp, known, self._d)]
+        nn, xn = self._nn, self._xn
         self.lambda_hat += dt * self.w1 * (nn - self.k1 * (self.lambda_hat - self.lambda0))
         self.rho_hat += dt * self.w2 * (nn * xn - self.k2 * (self.rho_hat - self.rho0))
-        if self.theta_rate:
-            self.theta += dt * self.theta_rate * (np.multiply.outer(self._xi, self.varpi)
+        if self.theta_rate and self._xi is not None:
+            self.theta += dt * self.theta_rate * (np.multiply.outer(self._xi, self._w)
                                                   - self.theta_leak * self.theta)
+
+    def measure(self, w: np.ndarray, basis_input: np.ndarray) -> np.ndarray:
+        """Array form of update (evaluates the fuzzy basis); returns d_hat (3,)."""
+        xi = self.basis.evaluate(basis_input)
+        self._xi = xi.copy()
+        d = self.update([float(v) for v in w], float(math.sqrt(xi @ xi)), (xi @ self.theta).tolist())
+        self.varpi[:] = self._w
+        self.varpi_pow[:] = self._wp
+        self.s[:] = np.add(self._w, self._wp)
+        self.th_eps[:] = np.multiply(self.s, self._ke)
+        self.th_theta[:] = np.multiply(self.s, self._kt)
+        self.d_hat[:] = d
+        return self.d_hat
+
+    def integrate(self, dt: float, known) -> None:
+        self.advance(dt, [float(v) for v in known])

@@ -7,6 +7,8 @@ separable: xi = kron(mu_1 / sum mu_1, ..., mu_n / sum mu_n), and sum_l xi_l = 1.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from mjtestbed.errors import ConfigError
@@ -33,6 +35,8 @@ class GaussianFuzzyBasis:
         self.n_inputs, self.n_sets = centres.shape
         self.r = self.n_sets**self.n_inputs
         self._mu = np.empty_like(centres)
+        self._centres_py = centres.tolist()
+        self._inv_py = self.inv_2w2.tolist()
         self._out = np.empty(self.r)
 
     def memberships(self, x: np.ndarray) -> np.ndarray:
@@ -54,6 +58,17 @@ class GaussianFuzzyBasis:
             out = np.multiply.outer(out, mu[j]).ravel()
         self._out[:] = out
         return self._out
+
+    def norm_py(self, x) -> float:
+        """||xi(x)||_2 in pure Python floats (the hot path when the weights are constant): for each input,
+        ||mu_j|| / sum(mu_j) of its memberships, multiplied over the inputs."""
+        out = 1.0
+        for xj, cj, kj in zip(x, self._centres_py, self._inv_py):
+            e = [-(xj - c) * (xj - c) * kj for c in cj]
+            m = max(e)
+            mu = [math.exp(v - m) for v in e]
+            out *= math.sqrt(sum(v * v for v in mu)) / sum(mu)
+        return out
 
     def norm(self, x: np.ndarray) -> float:
         """||xi(x)||_2 without forming xi (separability: the product of the per-input norms)."""

@@ -205,6 +205,28 @@ def test_pose_is_z_up_and_follows_alpha_and_mu():
     assert right_wing[2] == pytest.approx(-math.sin(30 * DEG))       # positive bank: right wing down
 
 
+def test_pose_equals_wind_axis_composition():
+    """quaternion = T R_ned<-wind(chi, gamma, mu) R_wind<-body(alpha, beta) T, T = diag(1, -1, -1), for random
+    attitudes and held flight-path angles."""
+    from mjtestbed.models.rotations import euler_to_matrix
+
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        gam, chi = rng.uniform(-0.3, 0.3), rng.uniform(-3, 3)
+        plant = NSVPlant(NSVParams(gamma=gam, chi=chi))
+        a, b, mu = rng.uniform(-1, 12) * DEG, rng.uniform(-10, 10) * DEG, rng.uniform(-60, 60) * DEG
+        plant.reset(np.array([a, b, mu, 0, 0, 0]))
+        _, q = plant.pose()
+        ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
+        r_wb = np.array([[ca * cb, sb, sa * cb], [-ca * sb, cb, -sa * sb], [-sa, 0.0, ca]])
+        t = np.diag([1.0, -1.0, -1.0])
+        expected = t @ euler_to_matrix(mu, gam, chi) @ r_wb @ t
+        np.testing.assert_allclose(_rotate(q, np.eye(3)), expected, atol=1e-12)
+        # the velocity direction in body axes maps onto the wind x axis
+        v_body = np.array([ca * cb, sb, sa * cb])
+        np.testing.assert_allclose(r_wb @ v_body, [1.0, 0.0, 0.0], atol=1e-12)
+
+
 def _rotate(q, v):
     w, x, y, z = q
     r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],

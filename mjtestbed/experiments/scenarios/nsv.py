@@ -113,40 +113,43 @@ class FilteredCommand:
 
 
 def _reference(setup: NSVSetup):
-    """reference(t) -> (9,) for the three channels at once (knots padded with zero slope changes)."""
+    """reference(t) -> (9,): filtered commands, their derivatives and the raw commands (closed form, FilteredCommand),
+    on Python floats."""
     cmds = [FilteredCommand(getattr(setup, f"{c}_t"), np.asarray(getattr(setup, f"{c}_deg")) * DEG,
                             setup.filter_tau) for c in ANGLES]
-    k = max(len(c.t_k) for c in cmds)
-    tk, ds = np.zeros((3, k)), np.zeros((3, k))
-    for i, c in enumerate(cmds):
-        tk[i, :len(c.t_k)], ds[i, :len(c.ds)] = c.t_k, c.ds
-    v0 = np.array([c.v0 for c in cmds])
+    chans = [(c.v0, c.t_k.tolist(), c.ds.tolist()) for c in cmds]
     tau = setup.filter_tau
+    exp = math.exp
     out = np.zeros(9)
 
     def reference(t: float) -> np.ndarray:
-        tp = np.maximum(t - tk, 0.0)
-        one_minus_e = 1.0 - np.exp(-tp / tau)
-        out[0:3] = v0 + np.sum(ds * (tp - tau * one_minus_e), axis=1)
-        out[3:6] = np.sum(ds * one_minus_e, axis=1)
-        out[6:9] = v0 + np.sum(ds * tp, axis=1)
+        vals = [0.0] * 9
+        for i, (v0, tks, dss) in enumerate(chans):
+            y, yd, raw = v0, 0.0, v0
+            for tk, ds in zip(tks, dss):
+                if t > tk and ds != 0.0:
+                    tp = t - tk
+                    ome = 1.0 - exp(-tp / tau)
+                    y += ds * (tp - tau * ome)
+                    yd += ds * ome
+                    raw += ds * tp
+            vals[i], vals[3 + i], vals[6 + i] = y, yd, raw
+        out[:] = vals
         return out
 
     return reference
 
 
 def _disturbance(setup: NSVSetup):
-    amp = np.asarray(setup.disturbance_amplitude, dtype=float)
-    bias = np.asarray(setup.disturbance_bias, dtype=float)
-    phase = np.arange(3) * (math.pi / 3.0)
+    amp = [float(v) for v in setup.disturbance_amplitude]
+    bias = [float(v) for v in setup.disturbance_bias]
     w, tb = setup.disturbance_frequency, setup.disturbance_bias_time
+    ph = math.pi / 3.0
     buf = np.zeros(3)
 
     def disturbance(t: float) -> np.ndarray:
-        np.sin(w * t + phase, out=buf)
-        np.multiply(buf, amp, out=buf)
-        if t >= tb:
-            np.add(buf, bias, out=buf)
+        on = t >= tb
+        buf[:] = [a * math.sin(w * t + k * ph) + (b if on else 0.0) for k, (a, b) in enumerate(zip(amp, bias))]
         return buf
 
     return disturbance
