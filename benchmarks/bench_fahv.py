@@ -1,7 +1,9 @@
 """FAHV speed: real-time factor of every FAHV case (scenario x scheme) and its wall time against the bare plant
 integration (the same RK4 substeps with the inputs held at trim), measured in the same run. One core, no GPU.
 
-    python benchmarks/bench_fahv.py [--duration 100] [--paper]
+    python benchmarks/bench_fahv.py [--duration 100] [--repeat 3] [--paper]
+
+Each timing is the best of --repeat runs (the machine is shared; the minimum is the least disturbed).
 
 --paper also times the paper-gain scenarios (they depart early, so their factor covers the simulated part only).
 """
@@ -35,19 +37,20 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--duration", type=float, default=100.0)
     ap.add_argument("--paper", action="store_true")
+    ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
     names = ["fahv-nominal-tuned", "fahv-uncertain-tuned", "fahv-noisy-tuned"]
     if args.paper:
         names += ["fahv-nominal", "fahv-uncertain", "fahv-noisy"]
     dt = get_scenario(names[0]).dt
-    bare = bare_plant(args.duration, dt)
+    bare = min(bare_plant(args.duration, dt) for _ in range(args.repeat))
     print(f"bare plant (RK4, {FahvParams().timestep * 1e3:.0f} ms substeps) over {args.duration:.0f} s: "
           f"{bare:.3f} s ({args.duration / bare:.0f}x real time)")
     print(f"{'scenario':<24}{'scheme':<20}{'status':<10}{'sim s':>7}{'wall s':>9}{'RTF':>9}{'loop/bare':>11}")
     for name in names:
         for scheme in ("it2-observer-cfb", "luenberger-cfb"):
             scn = dataclasses.replace(get_scenario(name), scheme=scheme, duration=args.duration)
-            res = simulate(scn)
+            res = min((simulate(scn) for _ in range(args.repeat)), key=lambda r: r.wall_time_s)
             rtf = res.simulated_s / res.wall_time_s if res.wall_time_s > 0 else float("inf")
             ratio = res.wall_time_s / (bare * res.simulated_s / args.duration) if res.simulated_s > 0 else 0.0
             print(f"{name:<24}{scheme:<20}{res.status:<10}{res.simulated_s:>7.1f}{res.wall_time_s:>9.3f}"

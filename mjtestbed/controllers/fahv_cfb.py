@@ -37,7 +37,7 @@ from mjtestbed.experiments.scenario import check_finite, check_positive
 from mjtestbed.models.fahv import trim
 from mjtestbed.models.fahv_params import TABLE1_RIGID, FahvParams
 from mjtestbed.observers.fahv_observer import HdotFilter, ReducedOrderObserver, SecondOrderFilter
-from mjtestbed.observers.it2_fuzzy import AdaptiveIT2, IT2FuzzySystem
+from mjtestbed.observers.it2_fuzzy import AdaptiveIT2, AdaptiveIT2Bank, IT2FuzzySystem
 
 ESTIMATORS = ("it2", "nominal")
 
@@ -170,7 +170,7 @@ class FahvCfbScheme:
         self.de_max = p.de_limit
         # nominal inputs at the paper's flight condition: where the fuzzy priors theta' are evaluated
         self.trim = trim(TABLE1_RIGID[0], TABLE1_RIGID[1], model_params)
-        self.approx: list[AdaptiveIT2] = []
+        self.approx: list = []
         if estimator == "it2":
             self._build_fuzzy(rng if rng is not None else np.random.default_rng(0))
         self._sig = {
@@ -200,16 +200,21 @@ class FahvCfbScheme:
         sys2 = IT2FuzzySystem(*zip(g.V_range, g.alpha_range), **kw)
         self.sys3, self.sys2 = sys3, sys2
         tr = self.trim
-        self.approx = []
-        self._theta0 = []
+        thetas, priors, scales = [], [], []
         for k, sys_ in ((0, sys3), (1, sys2), (2, sys2), (3, sys2)):
             prior = np.array([self.model.f(c[0], tr.h, c[2] if len(c) > 2 else 0.0, c[1], tr.phi, tr.delta_e)[k]
                               for c in sys_.rule_centres()])
             scale = float(np.max(np.abs(prior))) if g.output_scaling else 1.0
-            theta0 = prior / scale + rng.uniform(-g.theta_init_range, g.theta_init_range, sys_.M) \
-                if g.theta_init_relative else rng.uniform(-g.theta_init_range, g.theta_init_range, sys_.M)
-            self._theta0.append(theta0.copy())
-            self.approx.append(AdaptiveIT2(sys_, theta0, prior / scale, beta=g.beta, sigma=g.sigma, scale=scale))
+            draw = rng.uniform(-g.theta_init_range, g.theta_init_range, sys_.M)
+            thetas.append(prior / scale + draw if g.theta_init_relative else draw)
+            priors.append(prior / scale)
+            scales.append(scale)
+        self._theta0 = [t.copy() for t in thetas]
+        self.fz_V = AdaptiveIT2(sys3, thetas[0], priors[0], beta=g.beta, sigma=g.sigma, scale=scales[0])
+        self.fz_bank = AdaptiveIT2Bank(sys2, np.array(thetas[1:]), np.array(priors[1:]), beta=g.beta,
+                                       sigma=g.sigma, scales=scales[1:])
+        self.approx = [self.fz_V, self.fz_bank]
+        self._eb = np.zeros(3)
 
     # --- Scheme protocol ---
     def reset(self, t0: float, y0: np.ndarray) -> None:
@@ -223,8 +228,9 @@ class FahvCfbScheme:
         self._u[:] = (self.trim.phi, self.trim.delta_e)
         self._first = True      # command filters start at their first input (no initial derivative kick)
         self._yf = [float(v) for v in y0[:3]]
-        for a, th0 in zip(self.approx, getattr(self, "_theta0", [])):
-            a.theta[:] = th0
+        if self.approx:
+            self.fz_V.theta[:] = self._theta0[0]
+            self.fz_bank.theta[:] = np.array(self._theta0[1:])
         for v in self._sig.values():
             v[:] = 0.0
 
@@ -249,12 +255,8 @@ class FahvCfbScheme:
         nu = obs.innovation(hdot, V)
         # unknown dynamics: IT2 fuzzy (TP) or nominal model (baseline)
         if self.estimator == "it2":
-            aV, ag, aa, aq = self.approx
-            phi2 = self.sys2.basis_unchecked((V, ah))
-            FV = aV.evaluate_basis(self.sys3.basis_unchecked((V, ah, gh)))
-            Fg = ag.evaluate_basis(phi2)
-            Fa = aa.evaluate_basis(phi2)
-            Fq = aq.evaluate_basis(phi2)
+            FV = self.fz_V.evaluate_basis(self.sys3.basis_unchecked((V, ah, gh)))
+            Fg, Fa, Fq = self.fz_bank.evaluate_basis(self.sys2.basis_unchecked((V, ah))).tolist()
         else:
             FV, Fg, Fa, Fq = self.model.f(V, h, gh, ah, self._u[0], self._u[1])
         # (41) altitude -> gamma_d and its derivative (analytic, with hdot ~ V sin(gamma_hat), Vdot ~ V_d')
@@ -307,8 +309,8 @@ class FahvCfbScheme:
         sig["F_hat"][:] = (FV, Fg, Fa, Fq)
         if self.approx:
             tn = sig["theta_norm"]
-            for i, a in enumerate(self.approx):
-                tn[i] = math.sqrt(float(np.dot(a.theta, a.theta)))
+            tn[0] = math.sqrt(float(np.dot(self.fz_V.theta, self.fz_V.theta)))
+            tn[1:] = self.fz_bank.norms()
         sig["u_cmd"][:] = (phi_cmd, de_cmd)
         sig["hdot_hat"][0] = hdot
         sig["g"][:] = (gV, gg, gq)
@@ -320,10 +322,10 @@ class FahvCfbScheme:
         self.xi_a = xa + dt * (-g.k_alpha * xa - gg * xg + ga * xq + ga * (q_d - q_d0))  # (48)
         self.xi_q = xq + dt * (-g.k_q * xq - ga * xa)                                # (52)
         if self.approx:
-            aV.adapt(e_V, dt)        # (56)
-            ag.adapt(eb_g, dt)       # (43)
-            aa.adapt(eb_a, dt)       # (47)
-            aq.adapt(eb_q, dt)       # (51)
+            self.fz_V.adapt(e_V, dt)                  # (56)
+            eb = self._eb
+            eb[0], eb[1], eb[2] = eb_g, eb_a, eb_q
+            self.fz_bank.adapt(eb, dt)                # (43), (47), (51)
         self.int_eh += dt * e_h
         self.f_alpha.update(min(max(a_d0, lo), hi))
         self.f_q.update(min(max(q_d0, -g.q_d_max), g.q_d_max))

@@ -85,6 +85,9 @@ class _Model:
         self.CTe = tuple(f * c for c in p.CT_eta)
         self.w2 = tuple(w * w for w in p.omega)
         self.c2zw = tuple(2.0 * z * w for z, w in zip(p.zeta, p.omega))
+        self._half_rho0_S = 0.5 * p.rho0 * p.S
+        self._inv_hs = 1.0 / p.hs
+        self._n = tuple(p.modal_load_per_CL)
 
     def forces(self, V, h, alpha, phi, de, e1, e2, e3):
         """(qbar, L, D, T, M, N1, N2, N3) as floats; TP eqs. (7)-(11)."""
@@ -143,6 +146,51 @@ class _Model:
         return out
 
 
+    def input_terms(self, phi, de):
+        """Input-only parts of the coefficient fits for an input held over a tick (used by rhs_fast)."""
+        pp = self.p
+        dc = self.kec * de
+        return (pp.CL_alpha, pp.CL_de * de + pp.CL_dc * dc + pp.CL_0,
+                pp.CD_alpha2, pp.CD_alpha,
+                pp.CD_de2 * de * de + pp.CD_de * de + pp.CD_dc2 * dc * dc + pp.CD_dc * dc + pp.CD_0,
+                pp.CM_alpha2, pp.CM_alpha, pp.CM_de * de + pp.CM_dc * dc + pp.CM_0,
+                pp.CT_phi_alpha3 * phi + pp.CT_3, pp.CT_phi_alpha2 * phi + pp.CT_2,
+                pp.CT_phi_alpha * phi + pp.CT_1, pp.CT_phi * phi + pp.CT_0)
+
+    def rhs_fast(self, x, c):
+        """Same as rhs() with the input-only terms c = input_terms(phi, de) precomputed (hot loop)."""
+        V, h, gam, alpha, q, e1, e1d, e2, e2d, e3, e3d, _xr = x
+        CLa, CLu, CDa2, CDa, CDu, CMa2, CMa, CMu, t3, t2, t1, t0 = c
+        qS = self._half_rho0_S * math.exp(-(h - self.h0) * self._inv_hs) * V * V
+        a2 = alpha * alpha
+        CLr = CLa * alpha + CLu
+        sg, cg = math.sin(gam), math.cos(gam)
+        sa, ca = math.sin(alpha), math.cos(alpha)
+        m, g = self.m, self.g
+        if self.flex:
+            cle, cde, cme, cte = self.CLe, self.CDe, self.CMe, self.CTe
+            L = qS * (CLr + cle[0] * e1 + cle[1] * e2 + cle[2] * e3)
+            D = qS * (CDa2 * a2 + CDa * alpha + CDu + cde[0] * e1 + cde[1] * e2 + cde[2] * e3)
+            T = qS * (((t3 * alpha + t2) * alpha + t1) * alpha + t0 + cte[0] * e1 + cte[1] * e2 + cte[2] * e3)
+            M = self.zT * T + qS * self.cbar * (CMa2 * a2 + CMa * alpha + CMu + cme[0] * e1 + cme[1] * e2
+                                                + cme[2] * e3)
+            gdot = (L + T * sa) / (m * V) - g * cg / V
+            n1, n2, n3 = self._n
+            w2, cz = self.w2, self.c2zw
+            qSC = qS * CLr
+            return [(T * ca - D) / m - g * sg, V * sg, gdot, q - gdot, M / self.Iyy,
+                    e1d, -cz[0] * e1d - w2[0] * e1 + n1 * qSC,
+                    e2d, -cz[1] * e2d - w2[1] * e2 + n2 * qSC,
+                    e3d, -cz[2] * e3d - w2[2] * e3 + n3 * qSC, V * cg]
+        L = qS * CLr
+        D = qS * (CDa2 * a2 + CDa * alpha + CDu)
+        T = qS * (((t3 * alpha + t2) * alpha + t1) * alpha + t0)
+        M = self.zT * T + qS * self.cbar * (CMa2 * a2 + CMa * alpha + CMu)
+        gdot = (L + T * sa) / (m * V) - g * cg / V
+        return [(T * ca - D) / m - g * sg, V * sg, gdot, q - gdot, M / self.Iyy,
+                0.0, 0.0, 0.0, 0.0, 0.0, 0.0, V * cg]
+
+
 def _spec(params: FahvParams) -> PlantSpec:
     return PlantSpec(STATE_NAMES, STATE_UNITS, INPUT_NAMES, INPUT_UNITS, OUTPUT_NAMES, OUTPUT_UNITS, ENVELOPE,
                      params.timestep)
@@ -159,6 +207,8 @@ class FahvPlant:
         self._x = [float(v) for v in table1_state()] + [0.0]
         self._lo, self._hi = params.phi_limits
         self._de = params.de_limit
+        self._dt_cached = None
+        self._n_cached = 1
 
     # --- Plant protocol ---
     def reset(self, x0=None) -> None:
@@ -184,10 +234,15 @@ class FahvPlant:
         if disturbance is not None and np.size(disturbance) != 0:
             raise ConfigError("disturbance: the FAHV plant takes none (pass None)")
         phi, de = self.saturate(u)
-        n = substeps(dt, self.params.timestep)
+        if dt != self._dt_cached:
+            self._n_cached = substeps(dt, self.params.timestep)
+            self._dt_cached = dt
+        n = self._n_cached
         h = dt / n
         x = self._x
-        rhs = self._m.rhs
+        c = self._m.input_terms(phi, de)
+        fast = self._m.rhs_fast
+        rhs = lambda y, _p, _d: fast(y, c)  # noqa: E731
         hmin, hmax = self.params.h_min, self.params.h_max
         for _ in range(n):
             if not (hmin <= x[1] <= hmax) or x[0] <= 0.0:

@@ -62,8 +62,9 @@ class IT2FuzzySystem:
         self.xi_r = np.empty(self.M)
         self._lows_l, self._highs_l = lows.tolist(), highs.tolist()
         self._d2 = np.empty((self.p, n_sets))
-        self._inv_stack = np.stack([np.repeat(self.inv_sl2, n_sets, 1), np.repeat(self.inv_su2, n_sets, 1)])
+        self._neg_inv_stack = -np.stack([np.repeat(self.inv_sl2, n_sets, 1), np.repeat(self.inv_su2, n_sets, 1)])
         self._e = np.empty((2, self.p, n_sets))
+        self._prods = [np.empty((2,) + (n_sets,) * (j + 2)) for j in range(max(self.p - 1, 1))]
 
     def rule_centres(self) -> np.ndarray:
         """(M, p): the antecedent centre of each rule, in rule order."""
@@ -95,22 +96,27 @@ class IT2FuzzySystem:
         return self._phi
 
     def basis_unchecked(self, x) -> np.ndarray:
-        """basis(x) without input validation (hot loops; x: p finite floats). Same array as basis()."""
+        """basis(x) without input validation (hot loops; x: p finite floats). Same array as basis().
+
+        Uses the separability of product inference: sum_i f^i = prod_j sum_k mu_jk, so the normalised firing
+        strengths are the outer product of the per-input normalised grades (the 0.9 height cancels)."""
         lows, highs = self._lows_l, self._highs_l
         xs = [lo if v < lo else (hi if v > hi else v) for v, lo, hi in zip(x, lows, highs)]
         d2 = np.subtract(np.array(xs)[:, None], self.centres, out=self._d2)
         np.square(d2, out=d2)
-        np.multiply(d2, self._inv_stack, out=self._e)      # (2, p, n): lower, upper exponents
-        np.negative(self._e, out=self._e)
-        np.exp(self._e, out=self._e)
-        lo_m, up_m = self._e[0], self._e[1]
-        fl, fr = self._firing(lo_m), self._firing(up_m)
-        sl, sr = fl.sum(), fr.sum()      # lower_scale^p cancels in the normalisation
-        np.multiply(fl, 0.5 / sl, out=self.xi_l)
-        np.multiply(fr, 0.5 / sr, out=self.xi_r)
-        np.add(self.xi_l, self.xi_r, out=self._phi)
-        self.xi_l *= 2.0
-        self.xi_r *= 2.0
+        e = np.multiply(d2, self._neg_inv_stack, out=self._e)       # (2, p, n): lower, upper exponents
+        np.exp(e, out=e)
+        e /= e.sum(axis=2, keepdims=True)
+        prods = self._prods
+        np.multiply(e[:, 0, :, None], e[:, 1, None, :], out=prods[0]) if self.p > 1 else None
+        for j in range(2, self.p):
+            np.multiply(prods[j - 2][..., None], e[:, j].reshape((2,) + (1,) * j + (self.n_sets,)),
+                        out=prods[j - 1])
+        F = prods[-1].reshape(2, self.M) if self.p > 1 else e[:, 0, :]
+        self.xi_l[:] = F[0]
+        self.xi_r[:] = F[1]
+        np.add(F[0], F[1], out=self._phi)
+        self._phi *= 0.5
         return self._phi
 
     def output(self, theta: np.ndarray, x) -> float:
@@ -158,3 +164,47 @@ class AdaptiveIT2:
         self._tmp += (self.beta * error) * self.phi
         self._tmp *= dt
         self.theta += self._tmp
+
+
+class AdaptiveIT2Bank:
+    """c approximators that share one IT2 system (same inputs and sets), vectorised over the channels:
+    F_hat_j = scale_j theta_j^T phi(x) and theta_j' = beta e_j phi - sigma (theta_j - theta'_j), j = 1..c
+    (TP eq. (18) and the adaptive laws (43), (47), (51)). theta: (c, M) in normalised units."""
+
+    def __init__(self, system: IT2FuzzySystem, theta0, theta_prime, *, beta: float, sigma: float, scales):
+        self.system = system
+        self.theta = np.array(theta0, dtype=float)
+        self.theta_prime = np.array(theta_prime, dtype=float)
+        self.scales = np.array(scales, dtype=float)
+        c = self.scales.size
+        if self.theta.shape != (c, system.M) or self.theta_prime.shape != (c, system.M):
+            raise ConfigError(f"it2 fuzzy bank: theta0 and theta_prime need shape ({c}, {system.M}), got "
+                              f"{self.theta.shape}, {self.theta_prime.shape}")
+        if not (beta >= 0 and sigma >= 0 and np.all(self.scales > 0)):
+            raise ConfigError(f"it2 fuzzy bank: beta, sigma >= 0 and scales > 0 needed, got {beta}, {sigma}, "
+                              f"{self.scales}")
+        self.beta, self.sigma = float(beta), float(sigma)
+        self.phi = np.zeros(system.M)
+        self._out = np.zeros(c)
+        self._tmp = np.zeros((c, system.M))
+        self._grad = np.zeros((c, system.M))
+
+    def evaluate_basis(self, phi: np.ndarray) -> np.ndarray:
+        """(c,) outputs for a basis phi already computed; keeps phi for adapt(). Same array each call."""
+        self.phi[:] = phi
+        np.dot(self.theta, phi, out=self._out)
+        self._out *= self.scales
+        return self._out
+
+    def adapt(self, errors: np.ndarray, dt: float) -> None:
+        """One forward-Euler step of the adaptive laws with errors (c,) and phi from the last evaluate_basis()."""
+        np.multiply.outer(np.asarray(errors, dtype=float) * self.beta, self.phi, out=self._grad)
+        np.subtract(self.theta, self.theta_prime, out=self._tmp)
+        self._tmp *= -self.sigma
+        self._tmp += self._grad
+        self._tmp *= dt
+        self.theta += self._tmp
+
+    def norms(self) -> np.ndarray:
+        """(c,) Euclidean norms of the theta rows."""
+        return np.sqrt(np.einsum("ij,ij->i", self.theta, self.theta))

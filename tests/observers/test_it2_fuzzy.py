@@ -98,3 +98,25 @@ def test_unchecked_fast_path_equals_the_validated_basis():
         b = s.basis_unchecked(tuple(x))
         assert np.allclose(a, b, rtol=1e-12, atol=1e-15)
         assert np.allclose(xl, s.xi_l, rtol=1e-12, atol=1e-15) and np.allclose(xr, s.xi_r, rtol=1e-12, atol=1e-15)
+
+
+def test_bank_equals_independent_approximators_sharing_a_basis():
+    from mjtestbed.observers.it2_fuzzy import AdaptiveIT2Bank
+
+    s = IT2FuzzySystem([7500.0, -0.09], [9000.0, 0.17])
+    r = np.random.default_rng(5)
+    th0, thp, sc = r.uniform(-1, 1, (3, 25)), r.uniform(-1, 1, (3, 25)), np.array([2.0, 0.5, 3.0])
+    bank = AdaptiveIT2Bank(s, th0, thp, beta=0.5, sigma=1.5, scales=sc)
+    singles = [AdaptiveIT2(s, th0[i], thp[i], beta=0.5, sigma=1.5, scale=sc[i]) for i in range(3)]
+    for _ in range(20):
+        x = r.uniform([7500, -0.09], [9000, 0.17])
+        phi = s.basis(x).copy()
+        yb = bank.evaluate_basis(phi).copy()
+        ys = [a.evaluate_basis(phi) for a in singles]
+        assert np.allclose(yb, ys, rtol=1e-13)
+        e = r.normal(size=3)
+        bank.adapt(e, 0.01)
+        for a, ei in zip(singles, e):
+            a.adapt(ei, 0.01)
+    assert np.allclose(bank.theta, [a.theta for a in singles], rtol=1e-13)
+    assert np.allclose(bank.norms(), [np.linalg.norm(a.theta) for a in singles])
