@@ -173,7 +173,8 @@ def load_torpedo_model(params: UUVParams = UUVParams()) -> mujoco.MjModel:
     model.opt.timestep = p.timestep
     model.opt.integrator = {"implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
                             "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
-                            "Euler": mujoco.mjtIntegrator.mjINT_EULER}[p.integrator]
+                            "Euler": mujoco.mjtIntegrator.mjINT_EULER,
+                            "heun": mujoco.mjtIntegrator.mjINT_EULER}[p.integrator]   # heun: the plant's own
     return model
 
 
@@ -210,6 +211,8 @@ class TorpedoMujoco(_TorpedoBase):
         self._added = self.hydro.has_added_mass
         self._dist = np.zeros(6)
         self._has_dist = False
+        self._heun = params.integrator == "heun"
+        self._rbuf = np.zeros(9)
         self._psi = 0.0
 
     def reset(self, x0=None) -> None:
@@ -225,9 +228,9 @@ class TorpedoMujoco(_TorpedoBase):
         self._psi = float(x[5])
         self.t = 0.0
 
-    def _physics_step(self, dist: np.ndarray) -> None:
+    def _apply_forces(self, dist: np.ndarray) -> None:
+        """After the position and velocity stages: edit d.M (+ mj_factorM) and write qfrc_applied."""
         m, d = self.model, self.data
-        mujoco.mj_step1(m, d)
         R = d.xmat[self._body].reshape(3, 3)          # body (FLU) -> world (z-up)
         vb = R.T @ d.qvel[0:3]
         om = d.qvel[3:6]
@@ -247,7 +250,42 @@ class TorpedoMujoco(_TorpedoBase):
         qf = d.qfrc_applied
         qf[0:3] = R @ np.array((X, -Y, -Z))
         qf[3], qf[4], qf[5] = K, -M, -N
+
+    def _physics_step(self, dist: np.ndarray) -> None:
+        m, d = self.model, self.data
+        if self._heun:
+            self._heun_step(dist)
+            return
+        mujoco.mj_step1(m, d)
+        self._apply_forces(dist)
         mujoco.mj_step2(m, d)
+
+    def _acceleration(self, dist: np.ndarray) -> np.ndarray:
+        """qacc at the current qpos, qvel with every force and the exact added mass (no integration)."""
+        m, d = self.model, self.data
+        mujoco.mj_fwdPosition(m, d)
+        mujoco.mj_fwdVelocity(m, d)
+        self._apply_forces(dist)
+        mujoco.mj_fwdActuation(m, d)
+        mujoco.mj_fwdAcceleration(m, d)
+        mujoco.mj_fwdConstraint(m, d)
+        return d.qacc.copy()
+
+    def _heun_step(self, dist: np.ndarray) -> None:
+        """Second-order (Heun / explicit trapezoid) step from two MuJoCo dynamics evaluations:
+        v1 = v0 + h/2 (a(q0, v0) + a(q*, v*)),  q1 = q0 (+) h (v0 + h a0 / 2),  with q* = q0 (+) h v0, v* = v0 + h a0
+        ((+): mj_integratePos, quaternion-aware)."""
+        m, d = self.model, self.data
+        h = m.opt.timestep
+        q0, v0 = d.qpos.copy(), d.qvel.copy()
+        a0 = self._acceleration(dist)
+        d.qvel[:] = v0 + h * a0
+        mujoco.mj_integratePos(m, d.qpos, v0, h)
+        a1 = self._acceleration(dist)
+        d.qpos[:] = q0
+        mujoco.mj_integratePos(m, d.qpos, v0 + 0.5 * h * a0, h)
+        d.qvel[:] = v0 + 0.5 * h * (a0 + a1)
+        d.time += h
 
     def step(self, u, dt: float, disturbance=None) -> None:
         """Advance dt seconds: [X, M, N] through the site motors, everything else through the plant's force models."""
@@ -269,8 +307,8 @@ class TorpedoMujoco(_TorpedoBase):
         phi, theta, psi = quat_to_euler(q_ned)
         psi += 2.0 * math.pi * round((self._psi - psi) / (2.0 * math.pi))
         self._psi = psi
-        R = d.xmat[self._body].reshape(3, 3)
-        vb = R.T @ d.qvel[0:3]
+        mujoco.mju_quat2Mat(self._rbuf, d.qpos[3:7])    # from qpos: d.xmat is one physics step old after mj_step2
+        vb = self._rbuf.reshape(3, 3).T @ d.qvel[0:3]
         om = d.qvel[3:6]
         return np.array([qx, -qy, -qz, phi, theta, psi, vb[0], -vb[1], -vb[2], om[0], -om[1], -om[2]])
 

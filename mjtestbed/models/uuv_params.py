@@ -74,7 +74,8 @@ class UUVParams:
     hydrodynamic_forces: bool = True   # False: no drag/lift (free-body and hydrostatic checks)
     # --- simulation ---
     timestep: float = 0.005            # s: MuJoCo physics step or RK4 substep (assumed; 1-10 ms allowed)
-    integrator: str = "implicitfast"   # MuJoCo integrator (mujoco_notes.md §10: implicitfast, 1-10 ms)
+    integrator: str = "implicitfast"   # MuJoCo integrator (mujoco_notes.md §10: implicitfast, 1-10 ms); "heun": the
+                                       # plant's own second-order step from two MuJoCo dynamics evaluations
     measure_velocities: bool = False   # output() adds the body velocities (the full-state comparison scheme only)
 
     def __post_init__(self):
@@ -88,9 +89,10 @@ class UUVParams:
         if len(self.inertia) != 3 or not all(math.isfinite(v) and v > 0 for v in self.inertia):
             raise ConfigError(f"plant_params.inertia: three positive values (I_xx, I_yy, I_zz) needed, got "
                               f"{self.inertia}")
-        if self.integrator not in ("implicitfast", "implicit", "Euler"):
+        if self.integrator not in ("implicitfast", "implicit", "Euler", "heun"):
             raise ConfigError(f"plant_params.integrator: {self.integrator!r}; allowed: implicitfast, implicit, "
-                              "Euler (RK4 is not available with the mass-matrix edit: mj_step2 integrates once)")
+                              "Euler, heun (MuJoCo's RK4 is not available with the mass-matrix edit: mj_step2 "
+                              "integrates once)")
         for name in ("X_udot", "Y_vdot", "Z_wdot", "K_pdot", "M_qdot", "N_rdot"):
             if not getattr(self, name) <= 0:
                 raise ConfigError(f"plant_params.{name}: added-mass derivatives must be <= 0, got "

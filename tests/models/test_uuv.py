@@ -204,13 +204,17 @@ def test_state_roundtrip_and_interface():
     assert full.output().shape == (12,) and full.spec.ny == 12
 
 
-def test_stable_at_10ms_with_large_initial_velocities():
-    """The scenarios' initial condition (v = [5, 5, 5] m/s, omega = [5, 5, 5] rad/s) stays finite at 10 ms."""
-    plant = TorpedoMujoco(UUVParams(timestep=0.01))
+@pytest.mark.parametrize("integrator", ["implicitfast", "heun"])
+def test_stable_at_10ms_with_large_initial_velocities(integrator):
+    """The scenarios' initial condition (v = [5, 5, 5] m/s, omega = [5, 5, 5] rad/s) stays finite at 10 ms, and
+    drag takes the energy out (speed and rates decay)."""
+    plant = TorpedoMujoco(UUVParams(timestep=0.01, integrator=integrator))
     plant.reset([45, 5, 5, 0, 0, 0, 5, 5, 5, 5, 5, 5])
     for _ in range(500):
         plant.step([20.0, 0.0, 0.0], 0.01)
-    assert np.all(np.isfinite(plant.state()))
+    x = plant.state()
+    assert np.all(np.isfinite(x))
+    assert np.linalg.norm(x[7:9]) < 1.0 and np.linalg.norm(x[9:12]) < 5.0
 
 
 def test_no_global_callback():
@@ -232,3 +236,36 @@ def test_bad_input_shape():
         plant.step(np.zeros(6), 0.01)
     with pytest.raises(ConfigError, match="multiple"):
         plant.step(np.zeros(3), 0.0123)
+
+
+HARSH = {   # the lead's cross-check cases that a first-order step misses at 10 ms (cruise 1.5 m/s, Munk-unstable)
+    "decay_from_cruise": ([0, 0, 0, 0.1, 0, 0, 1.5, 0.2, 0.1, 0.1, 0.05, 0.1], [0.0, 0.0, 0.0]),
+    "surge_10N_from_rest": ([0.0] * 12, [10.0, 0.0, 0.0]),
+}
+
+
+@pytest.mark.parametrize("case", sorted(HARSH))
+def test_heun_step_second_order(case):
+    """integrator='heun' (two MuJoCo dynamics evaluations per step): at 10 ms within 1 cm of the twin on the cases
+    where implicitfast is 7-17 cm off; and the error falls ~4x when the step halves (second order)."""
+    x0, u = HARSH[case]
+    ref = TorpedoFossen(UUVParams(timestep=0.001))
+    ref_x = _run(ref, x0, u)
+    errs = []
+    for ts in (0.01, 0.005):
+        x = _run(TorpedoMujoco(UUVParams(timestep=ts, integrator="heun")), x0, u)
+        errs.append(np.linalg.norm(x[:3] - ref_x[:3]))
+    assert errs[0] < 0.01
+    assert errs[1] < errs[0] / 3.0
+
+
+def test_heun_matches_implicitfast_accelerations():
+    """Both integrators start from the same dynamics: one tiny step gives the same velocity change."""
+    x0 = [1, 2, 3, 0.2, -0.3, 2.0, 1.0, 0.2, -0.1, 0.3, 0.1, -0.2]
+    out = []
+    for integ in ("implicitfast", "heun"):
+        plant = TorpedoMujoco(UUVParams(timestep=1e-4, integrator=integ))
+        plant.reset(x0)
+        plant.step([5.0, 0.3, -0.2], 1e-4)
+        out.append((plant.state()[6:] - np.asarray(x0[6:])) / 1e-4)
+    np.testing.assert_allclose(out[0], out[1], rtol=5e-3, atol=5e-3)
