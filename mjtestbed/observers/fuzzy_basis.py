@@ -63,11 +63,20 @@ class GaussianFuzzyBasis:
         """||xi(x)||_2 in pure Python floats (the hot path when the weights are constant): for each input,
         ||mu_j|| / sum(mu_j) of its memberships, multiplied over the inputs."""
         out = 1.0
+        exp, sqrt = math.exp, math.sqrt
+        if self.n_sets == 3:
+            for xj, (c0, c1, c2), kj in zip(x, self._centres_py, self._inv_py):
+                e0, e1, e2 = -(xj - c0) ** 2 * kj, -(xj - c1) ** 2 * kj, -(xj - c2) ** 2 * kj
+                m = e0 if e0 > e1 else e1
+                m = m if m > e2 else e2
+                u0, u1, u2 = exp(e0 - m), exp(e1 - m), exp(e2 - m)
+                out *= sqrt(u0 * u0 + u1 * u1 + u2 * u2) / (u0 + u1 + u2)
+            return out
         for xj, cj, kj in zip(x, self._centres_py, self._inv_py):
             e = [-(xj - c) * (xj - c) * kj for c in cj]
             m = max(e)
-            mu = [math.exp(v - m) for v in e]
-            out *= math.sqrt(sum(v * v for v in mu)) / sum(mu)
+            mu = [exp(v - m) for v in e]
+            out *= sqrt(sum(v * v for v in mu)) / sum(mu)
         return out
 
     def norm(self, x: np.ndarray) -> float:

@@ -42,6 +42,9 @@ def test_fuzzy_basis_partition_of_unity_and_norm():
         assert xi.sum() == pytest.approx(1.0)
         assert np.all(xi > 0)
         assert b.norm(x) == pytest.approx(np.linalg.norm(xi))
+        assert b.norm_py(x.tolist()) == pytest.approx(np.linalg.norm(xi))
+        b5 = grid_basis((0.1, 0.05, 0.3), 5)
+        assert b5.norm_py(x.tolist()) == pytest.approx(np.linalg.norm(b5.evaluate(x)))
     # far outside the grid the basis stays finite and normalised
     assert b.evaluate(np.array([1e3, -1e3, 50.0])).sum() == pytest.approx(1.0)
     with pytest.raises(ConfigError):
