@@ -48,17 +48,21 @@ def load_run(run_dir: Path):
 
 
 def render_frames(ts: dict, info, *, width: int = 640, height: int = 480, camera: str | None = None,
-                  fps: float = 30.0, path: Path | None = None, progress: bool = False, limit: int | None = None):
-    """Render a recorded timeseries; returns (frames list or None when written to path, VideoSession summary).
+                  fps: float = 30.0, path: Path | None = None, progress: bool = False, until: float | None = None,
+                  keep: str = "all"):
+    """Render a recorded timeseries; returns (frames, VideoSession summary).
 
-    With path=None the frames are returned (tests); otherwise they go to the MP4 and are not kept."""
+    path: MP4 to write (frames are then not kept unless keep="last"). until: last simulated time to render (s).
+    keep: "all" (frames list), "last" (a one-element list with the final frame) or "none"."""
     from mjtestbed.render.video import VideoSession, frame_ticks, sample_at
 
     ticks = frame_ticks(ts["t"], 1.0 / fps)
-    if limit is not None:
-        ticks = ticks[:limit]
+    if until is not None:
+        ticks = [k for k in ticks if ts["t"][k] <= until + 1e-12] or ticks[:1]
     session = VideoSession(info, width=width, height=height, camera=camera, path=path, fps=fps)
-    frames = [] if path is None else None
+    if keep not in ("all", "last", "none"):
+        raise ValueError(f"keep: 'all', 'last' or 'none', got {keep!r}")
+    frames = []
     bar = None
     if progress:
         from tqdm import tqdm
@@ -67,8 +71,10 @@ def render_frames(ts: dict, info, *, width: int = 640, height: int = 480, camera
     try:
         for k in ticks:
             img = session.add(sample_at(ts, k))
-            if frames is not None:
+            if keep == "all":
                 frames.append(img)
+            elif keep == "last":
+                frames[:] = [img]
             if bar is not None:
                 bar.update(1)
     finally:
@@ -104,7 +110,7 @@ def render_run(run_dir: Path, *, camera: str | None = None, size: tuple[int, int
     tmp = out.with_name(f".{out.stem}.partial-{os.getpid()}.mp4")
     try:
         _, summary = render_frames(ts, info, width=width, height=height, camera=cam_name, fps=fps, path=tmp,
-                                   progress=progress)
+                                   progress=progress, keep="none")
         os.replace(tmp, out)
     finally:
         if tmp.exists():
@@ -118,8 +124,41 @@ def render_run(run_dir: Path, *, camera: str | None = None, size: tuple[int, int
     return out, summary
 
 
+def render_still(run_dir: Path, t: float, out: Path, *, camera: str | None = None,
+                 size: tuple[int, int] | None = None, fps: float | None = None, colors: int = 0) -> Path:
+    """The frame at simulated time t (the last frame tick <= t, trails included) as a PNG; colors > 0 quantises to
+    that many palette colours (small files for docs)."""
+    from PIL import Image
+
+    from mjtestbed.render.video import check_size
+
+    ts, info, manifest = load_run(run_dir)
+    video = manifest.get("video") or {}
+    fps = float(fps if fps is not None else video.get("fps", 30.0))
+    width, height = size if size is not None else tuple(video.get("size", (640, 480)))
+    check_size(width, height)
+    out = Path(out)
+    if out.suffix.lower() != ".png":
+        raise ConfigError(f"--out: a still is written as .png, got {out}")
+    frames, _ = render_frames(ts, info, width=width, height=height, camera=camera, fps=fps, until=t, keep="last")
+    im = Image.fromarray(frames[-1])
+    if colors:
+        im = im.quantize(colors=colors, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.stem}.tmp.png")
+    im.save(tmp, optimize=True)
+    os.replace(tmp, out)
+    return out
+
+
 def cmd_render(args) -> int:
     t0 = time.perf_counter()
+    if args.still is not None:
+        out = args.out or Path(args.run_dir) / f"still-{args.still:g}s.png"
+        render_still(args.run_dir, args.still, out, camera=args.camera, size=args.size, fps=args.fps,
+                     colors=args.colors)
+        print(f"still at t <= {args.still:g} s: {out}")
+        return 0
     out, summary = render_run(args.run_dir, camera=args.camera, size=args.size, fps=args.fps, out=args.out,
                               progress=not args.quiet)
     gl = summary.get("gl", {})
@@ -139,6 +178,9 @@ def register(subparsers) -> None:
                                     "vehicle's)")
     p.add_argument("--size", type=_size, help="WIDTHxHEIGHT, multiples of 16 (default: the run's video or 640x480)")
     p.add_argument("--fps", type=float, help="frames per second of simulated time (default: the run's or 30)")
-    p.add_argument("--out", type=Path, help="output .mp4 (default RUN_DIR/video-CAMERA-WxH.mp4)")
+    p.add_argument("--out", type=Path, help="output .mp4, or .png with --still (default RUN_DIR/video-CAMERA-WxH.mp4)")
+    p.add_argument("--still", type=float, metavar="SECONDS",
+                   help="write only the frame at this simulated time as PNG (default out RUN_DIR/still-Ts.png)")
+    p.add_argument("--colors", type=int, default=0, help="with --still: quantise to this many colours (0: off)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_render)

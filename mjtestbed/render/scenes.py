@@ -162,7 +162,10 @@ def build_scene(vehicle: str, *, ghosts: bool = True, info=None) -> Scene:
     '<vehicle>/'. info (views.RunInfo): the run, for views whose floor depends on it."""
     view = get_view(vehicle)
     arena = _arena(view, view.floor_height(info))
-    frame = arena.worldbody.attach(_load_vehicle(view, vehicle))
+    vmodel = _load_vehicle(view, vehicle)
+    for name, pos, target in view.cameras:
+        vmodel.worldbody.add("camera", name=name, mode="trackcom", pos=pos, xyaxes=look_at(pos, target))
+    frame = arena.worldbody.attach(vmodel)
     frame.add("freejoint", name="pose")
     copies = [vehicle]
     if ghosts:

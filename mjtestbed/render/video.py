@@ -135,7 +135,7 @@ class PoseRenderer:
         if trail is not None and len(trail) > 1:
             self._add_polyline(trail, (1.0, 0.55, 0.05, 1.0), 3.0)
         if marker is not None:
-            self._add_marker(marker, marker_size, (0.1, 0.1, 0.1, 0.8))
+            self._add_marker(marker, marker_size, (0.9, 0.1, 0.1, 0.7))
 
     def render(self, text: str = "") -> np.ndarray:
         img = self.renderer.render()
@@ -278,7 +278,7 @@ class VideoSession:
         r.set_state(pose, estimate=None if est is None else self.to_render(est),
                     command=None if cmd is None else self.to_render(cmd), surfaces=surface_angles(view, s, info))
         r.update_scene(trail=self._trail[:self._n], ref_trail=self._ref[:self._nref] if ref is not None else None,
-                       marker=ref_r, marker_size=0.08 * view.length)
+                       marker=ref_r, marker_size=0.035 * view.length)
         img = r.render(self.caption(s, ref))
         self.last_position = pose[:3]
         if self.writer is not None:

@@ -99,6 +99,9 @@ class VehicleView:
     deflect: Fn | None = None
     caption: Fn | None = None
     floor: Callable[[RunInfo], float] | None = None
+    # extra cameras on the vehicle's attachment frame: (name, position in body axes, target in body axes), mode
+    # trackcom (follows the vehicle, world-fixed orientation); named '<vehicle>/<name>' like the asset's own
+    cameras: tuple[tuple[str, tuple[float, float, float], tuple[float, float, float]], ...] = ()
 
     def floor_height(self, info: RunInfo | None) -> float:
         """Floor/deck height in render metres: floor(info) when the view has it (run-dependent), else floor_z."""
@@ -237,9 +240,9 @@ def _nsv_caption(s: Sample, info: RunInfo, ref) -> str:
 
 VIEWS: dict[str, VehicleView] = {
     "quadrotor": VehicleView(
-        asset=("mjtestbed.models", "assets/quadrotor.xml"), arena="ground", camera="quadrotor/track", length=0.9,
+        asset=("mjtestbed.models", "assets/quadrotor.xml"), arena="ground", camera="quadrotor/chase", length=0.9,
         extent=12.0, deck_cell=1.0, fixed_camera=((-7.0, -7.0, 6.0), (0.0, 0.0, 1.5)),
-        reference=_quad_reference, caption=_pos_error_caption),
+        cameras=(("chase", (-1.6, -1.9, 1.1), (0.0, 0.0, 0.0)),), reference=_quad_reference, caption=_pos_error_caption),
     "uuv": VehicleView(
         asset=("mjtestbed.models", "assets/torpedo.xml"), arena="sea", camera="uuv/track", length=1.6,
         floor_z=-12.0, floor=_uuv_floor, deck_cell=4.0, extent=30.0,

@@ -111,8 +111,8 @@ def test_control_surfaces_deflect_with_the_recorded_input(vehicle, surfaces):
             if vehicle == "fahv" and u[1] > 0:
                 # trailing edge (aft end of the elevator box) moves down in the world
                 g = m.geom("fahv/elevator_left").id
-                te = d.geom_xpos[g] + d.geom_xmat[g].reshape(3, 3) @ np.array([-1.6, 0, 0])
-                assert te[2] < -0.05 - 1.6 * np.sin(0.3) * 0.9
+                te = d.geom_xpos[g] + d.geom_xmat[g].reshape(3, 3) @ np.array([-1.1, 0, 0])
+                assert te[2] < -0.05 - 2.2 * np.sin(0.3) * 0.9
             if vehicle == "nsv" and u[0] > 0:
                 g = m.geom("nsv/elevon_right").id
                 te = d.geom_xpos[g] + d.geom_xmat[g].reshape(3, 3) @ np.array([-1.1, 0, 0])

@@ -39,12 +39,12 @@
       <body name="elevator_left" pos="-16.2 1.6 -0.05">
         <joint name="elevator_left" axis="0 -1 0"/>
         <inertial pos="0 0 0" mass="0.01" diaginertia="0.01 0.01 0.01"/>
-        <geom name="elevator_left" type="box" size="1.6 1.2 0.06" pos="-1.6 0 0" rgba="0.85 0.3 0.15 1"/>
+        <geom name="elevator_left" type="box" size="1.1 1.1 0.06" pos="-1.1 0 0" rgba="0.85 0.3 0.15 1"/>
       </body>
       <body name="elevator_right" pos="-16.2 -1.6 -0.05">
         <joint name="elevator_right" axis="0 -1 0"/>
         <inertial pos="0 0 0" mass="0.01" diaginertia="0.01 0.01 0.01"/>
-        <geom name="elevator_right" type="box" size="1.6 1.2 0.06" pos="-1.6 0 0" rgba="0.85 0.3 0.15 1"/>
+        <geom name="elevator_right" type="box" size="1.1 1.1 0.06" pos="-1.1 0 0" rgba="0.85 0.3 0.15 1"/>
       </body>
       <body name="canard_left" pos="8.5 1.7 0.2">
         <joint name="canard_left" axis="0 -1 0"/>

@@ -33,8 +33,8 @@
       <geom name="nozzle" type="cylinder" size="2.9 2.5" pos="-22.5 0 0" euler="0 1.5707963 0"
             rgba="0.3 0.3 0.32 1"/>
       <geom name="nose_tip" type="sphere" size="0.25" pos="35.8 0 0" rgba="0.1 0.1 0.1 1"/>
-      <geom name="wing_left" type="mesh" mesh="wing_left" rgba="0.75 0.76 0.8 1"/>
-      <geom name="wing_right" type="mesh" mesh="wing_right" rgba="0.75 0.76 0.8 1"/>
+      <geom name="wing_left" type="mesh" mesh="wing_left" rgba="0.45 0.47 0.52 1"/>
+      <geom name="wing_right" type="mesh" mesh="wing_right" rgba="0.45 0.47 0.52 1"/>
       <geom name="tail" type="mesh" mesh="tail" rgba="0.75 0.76 0.8 1"/>
       <camera name="chase" mode="trackcom" pos="-95 -70 38" xyaxes="0.6139 -0.7894 0 0.2496 0.1941 0.9487"/>
       <camera name="side" mode="trackcom" pos="0 -120 5" xyaxes="1 0 0 0 0 1"/>
