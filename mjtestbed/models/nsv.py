@@ -325,13 +325,17 @@ class NSVModel:
         out[2] = c[3] * mom[0] + c[9] * mom[2]
         return out
 
-    def deriv_list(self, t: float, x, delta, dist) -> list:
+    def deriv_list(self, t: float, x, delta, dist, prepared: np.ndarray | None = None) -> list:
         """Right-hand side of NP (7)-(12) (T = 0, constant inertia) on sequences of Python floats: state x (6),
-        deflections delta (3) rad, disturbance moments dist (3) N m -> list of 6 floats."""
+        deflections delta (3) rad, disturbance moments dist (3) N m -> list of 6 floats. prepared: optional
+        FixedMachAero.prepare(delta in deg) for these deflections (skips the deflection part of the fits)."""
         alpha, beta, mu, p, q, r = x
-        dd = self._ddeg
-        dd[0], dd[1], dd[2] = delta[0] / DEG, delta[1] / DEG, delta[2] / DEG
-        v = self.aero.evaluate_flat(self._alpha_deg(alpha), dd).tolist()
+        if prepared is None:
+            dd = self._ddeg
+            dd[0], dd[1], dd[2] = delta[0] / DEG, delta[1] / DEG, delta[2] / DEG
+            v = self.aero.evaluate_flat(self._alpha_deg(alpha), dd).tolist()
+        else:
+            v = (prepared @ np.power(self._alpha_deg(alpha), self.aero._exps)).tolist()
         _, lift, side, fl, fmm, fn = self._fm(alpha, self._totals(v, beta, p, q, r, t))
         ca, sa, cb, tb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.tan(beta)
         mgc, tg = self._mgc, self._tg
@@ -463,14 +467,15 @@ class NSVPlant:
         h = dt / n
         f = self.model.deriv_list
         ul, dl = u.tolist(), d.tolist()
+        pre = self.model.aero.prepare(u / DEG)       # deflections held over the tick
         x = self._x.tolist()
         t0 = self.t
         for i in range(n):      # classical RK4 (as models.integrators.rk4_step) on Python floats
             t = t0 + i * h
-            k1 = f(t, x, ul, dl)
-            k2 = f(t + 0.5 * h, [a + 0.5 * h * b for a, b in zip(x, k1)], ul, dl)
-            k3 = f(t + 0.5 * h, [a + 0.5 * h * b for a, b in zip(x, k2)], ul, dl)
-            k4 = f(t + h, [a + h * b for a, b in zip(x, k3)], ul, dl)
+            k1 = f(t, x, ul, dl, pre)
+            k2 = f(t + 0.5 * h, [a + 0.5 * h * b for a, b in zip(x, k1)], ul, dl, pre)
+            k3 = f(t + 0.5 * h, [a + 0.5 * h * b for a, b in zip(x, k2)], ul, dl, pre)
+            k4 = f(t + h, [a + h * b for a, b in zip(x, k3)], ul, dl, pre)
             x = [a + (h / 6.0) * (b1 + 2.0 * b2 + 2.0 * b3 + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)]
         self._x = np.array(x)
         self.t = t0 + dt

@@ -219,6 +219,13 @@ class FixedMachAero:
         dp = np.power(delta_deg[:, None], self._exps)
         return self._big @ np.multiply.outer(ap, dp).ravel()
 
+    def prepare(self, delta_deg) -> np.ndarray:
+        """Contract the fit matrix with fixed deflections (deg, (3,)): (28, 8) matrix P with fits = P @ alpha^0..7.
+        Used when the deflections are held over several evaluations (the RK4 stages of a tick)."""
+        dp = np.power(np.asarray(delta_deg, dtype=float)[:, None], self._exps)        # (3, 8): [s, b]
+        big = self._big.reshape(-1, NPOW, 3 * NPOW)                                     # [k, a, (s, b)]
+        return big @ dp.ravel()                                                         # (28, 8)
+
     def evaluate_multi(self, alpha_deg: float, dpow: np.ndarray) -> np.ndarray:
         """All fits for k deflection sets at once: dpow (k, 3, 8) = powers 0..7 of each surface's deflection per
         set (a row [0, 1, 0, ...] gives the fits' slopes d/d(delta) at delta = 0); returns (28, k)."""

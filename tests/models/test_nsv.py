@@ -62,6 +62,8 @@ def test_fixed_mach_reduction_equals_direct_fits():
             assert el[k, 1] == pytest.approx(fit(name, a, mach, d[1]), rel=1e-10, abs=1e-14)
         for k, name in enumerate(nsv_aero.RUDDER_FITS):
             assert ru[k] == pytest.approx(fit(name, a, mach, d[2]), rel=1e-9, abs=1e-12)
+        flat = aero.evaluate_flat(a, d)
+        np.testing.assert_allclose(aero.prepare(d) @ (a ** np.arange(8.0)), flat, rtol=1e-10, atol=1e-14)
 
 
 def test_us76_matches_reference_flight_condition():
