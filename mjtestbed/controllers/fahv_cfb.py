@@ -19,8 +19,9 @@ Per control tick (period dt, inputs held): y = [V ft/s, h ft, q rad/s]; ref = [V
     xi_q' = -k_q xi_q - g_a xi_a                                                                      (52)
 
 with nu = hdot/V - gamma_hat, e_g = gamma_hat - gamma_d, e_a = alpha_hat - alpha_d, e_q = q - q_d, e_V = V - V_d,
-ebar_k = e_k - xi_k. (alpha_d, alpha_d') and (q_d, q_d') come from second-order command filters whose inputs are magnitude-limited
-(alpha_d0 to alpha_d_limits, q_d0 to +/-q_d_max; the compensating signals see the unlimited alpha_d0, q_d0).
+ebar_k = e_k - xi_k. (alpha_d, alpha_d') and (q_d, q_d') come from second-order command filters whose inputs are
+magnitude-limited (alpha_d0 to alpha_d_limits, q_d0 to +/-q_d_max; the compensating signals see the unlimited
+alpha_d0, q_d0).
 Internal states are advanced by forward Euler over dt (command filters exactly, ZOH).
 """
 
@@ -218,7 +219,7 @@ class FahvCfbScheme:
 
     # --- Scheme protocol ---
     def reset(self, t0: float, y0: np.ndarray) -> None:
-        V, h = float(y0[0]), float(y0[1])
+        h = float(y0[1])
         self.observer.reset()
         self.f_alpha.reset(self.g.alpha_hat0)
         self.f_q.reset(0.0)

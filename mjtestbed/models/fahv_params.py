@@ -78,7 +78,7 @@ class FahvParams:
     CM_alpha: float = 2.1335         # RS §4 (statically unstable)
     CM_0: float = 0.18979            # RS §4 / §11 (sign +)
     CM_de: float = -1.2897           # RS §4 (Parker's c_e)
-    CM_dc: float = 1.2897            # assumed: canard ahead of the c.g., moment arm as the elevator's (|C_M^dc| = |C_M^de|)
+    CM_dc: float = 1.2897            # assumed: canard ahead of the c.g., |C_M^dc| = |C_M^de| (same moment arm)
     CM_eta: _T3 = (-0.010, 0.005, 0.002)  # assumed: small (~5 % change of the static margin through eta_1)
     # --- thrust, TP eq. (9): T = qbar S [C_T,phi(alpha) phi + C_T(alpha) + C_T^eta eta] ---
     # derived: C_T^* = beta_i / (QBAR_REF S) from Parker's dimensional beta_i (RS §5, last column); at

@@ -20,7 +20,7 @@ from mjtestbed.errors import ConfigError
 from mjtestbed.experiments.registry import Analysis, Case, Vehicle, register_scenario, register_vehicle
 from mjtestbed.experiments.scenario import Scenario, check_finite, rng
 from mjtestbed.models.fahv import FahvPlant, table1_state, trim
-from mjtestbed.models.fahv_params import AERO_FIELDS, TABLE1_RIGID, FahvParams, n_aero_entries, perturbed
+from mjtestbed.models.fahv_params import TABLE1_RIGID, FahvParams, n_aero_entries, perturbed
 
 REFERENCE_NAMES = ("V_d", "V_d_dot", "h_d", "h_d_dot", "h_d_ddot")
 SCHEMES = ("it2-observer-cfb", "luenberger-cfb")
@@ -316,4 +316,4 @@ def fahv_noisy_tuned() -> Scenario:
     return _tuned(fahv_noisy())
 
 
-__all__ = ["FahvSetup", "filtered_step", "uncertainty_deltas", "AERO_FIELDS", "dataclasses"]
+__all__ = ["FahvSetup", "filtered_step", "uncertainty_deltas", "SCHEMES", "REFERENCE_NAMES"]
