@@ -38,6 +38,19 @@ def test_control_jacobian_matches_finite_differences():
             np.testing.assert_allclose(jac[:, j], fd, rtol=1e-4, atol=1e-3 * np.abs(jac).max())
 
 
+def test_controller_terms_match_direct_model_evaluation():
+    """The scheme's batched evaluation equals the model's direct forces/moments and Jacobian."""
+    m = NSVModel(NSVParams(aero_scale=(0.9, 1.1, 1.2, 0.8, 1.3, 0.7)))
+    rng = np.random.default_rng(2)
+    for _ in range(10):
+        x = np.r_[rng.uniform(0, 8) * DEG, rng.uniform(-3, 3, 2) * DEG, rng.uniform(-0.3, 0.3, 3)]
+        dl = rng.uniform(-20, 20, 3) * DEG
+        fm_prev, m0, rows = m.controller_terms(x.tolist(), dl.tolist())
+        np.testing.assert_allclose(fm_prev, m.forces_moments(x, dl), rtol=1e-12, atol=1e-6)
+        np.testing.assert_allclose(m0, m.forces_moments(x, np.zeros(3))[3:], rtol=1e-12, atol=1e-6)
+        np.testing.assert_allclose(rows, m.control_jacobian(x[0], np.zeros((3, 3))), rtol=1e-10, atol=1e-3)
+
+
 def _mirror_x(x):
     return np.array([x[0], -x[1], -x[2], -x[3], x[4], -x[5]])
 

@@ -142,6 +142,9 @@ def test_slow_observer_converges_on_known_disturbance():
     est, truth, err = _drive(obs, d, known, [2 * DEG, 0.0, 0.0])
     after = slice(200, None)
     assert np.all(np.sqrt(np.mean((est[after] - truth[after]) ** 2, axis=0)) < 0.1 * 8e-4)
+    # Theorem 1's ultimate bound (after (34)) with theta0 = theta* = 0 (upsilon = 0) and pi = pi0 >= sup ||D||:
+    bound = math.sqrt((2 * 4e-8 + 2 * 4e-8 + 1.0 * 1e-3**2) / (2 * 1.0))
+    assert np.max(err[after]) < bound
 
 
 def test_observers_converge_on_known_disturbance_moment_with_true_plant():
