@@ -1,4 +1,4 @@
-"""FAHV speed: real-time factor of every FAHV case (scenario x scheme) and its wall time against the bare plant
+"""FAHV speed (and the tracking/estimation metrics of the same runs, side by side per scheme): real-time factor of every FAHV case (scenario x scheme) and its wall time against the bare plant
 integration (the same RK4 substeps with the inputs held at trim), measured in the same run. One core, no GPU.
 
     python benchmarks/bench_fahv.py [--duration 100] [--repeat 3] [--paper]
@@ -47,6 +47,7 @@ def main() -> None:
     print(f"bare plant (RK4, {FahvParams().timestep * 1e3:.0f} ms substeps) over {args.duration:.0f} s: "
           f"{bare:.3f} s ({args.duration / bare:.0f}x real time)")
     print(f"{'scenario':<24}{'scheme':<20}{'status':<10}{'sim s':>7}{'wall s':>9}{'RTF':>9}{'loop/bare':>11}")
+    metrics = []
     for name in names:
         for scheme in ("it2-observer-cfb", "luenberger-cfb"):
             scn = dataclasses.replace(get_scenario(name), scheme=scheme, duration=args.duration)
@@ -55,6 +56,19 @@ def main() -> None:
             ratio = res.wall_time_s / (bare * res.simulated_s / args.duration) if res.simulated_s > 0 else 0.0
             print(f"{name:<24}{scheme:<20}{res.status:<10}{res.simulated_s:>7.1f}{res.wall_time_s:>9.3f}"
                   f"{rtf:>9.1f}{ratio:>11.1f}")
+            metrics.append((name, scheme, res, res.case.analysis.extra(res.timeseries, scn)))
+    print("\nmetrics after the transient (V ft/s, h ft, angles rad; time at limit s):")
+    print(f"{'scenario':<24}{'scheme':<20}{'V rmse':>9}{'V max':>9}{'h rmse':>9}{'h max':>9}{'gam~ rmse':>11}"
+          f"{'alp~ rmse':>11}{'lim phi':>9}{'lim de':>8}")
+    for name, scheme, res, ex in metrics:
+        a = ex.get("after_transient")
+        if res.status != "ok" or a is None:
+            print(f"{name:<24}{scheme:<20}  {res.reason}")
+            continue
+        lim = ex["time_at_limit_s"]
+        print(f"{name:<24}{scheme:<20}{a['V_rmse']:>9.3g}{a['V_max_abs_error']:>9.3g}{a['h_rmse']:>9.3g}"
+              f"{a['h_max_abs_error']:>9.3g}{a['gamma_obs_rmse']:>11.3g}{a['alpha_obs_rmse']:>11.3g}"
+              f"{lim['phi']:>9.2f}{lim['delta_e']:>8.2f}")
 
 
 if __name__ == "__main__":
