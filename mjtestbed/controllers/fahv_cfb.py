@@ -200,6 +200,7 @@ class FahvCfbScheme:
         sys3 = IT2FuzzySystem(*zip(g.V_range, g.alpha_range, g.gamma_range), **kw)
         sys2 = IT2FuzzySystem(*zip(g.V_range, g.alpha_range), **kw)
         self.sys3, self.sys2 = sys3, sys2
+        self._extend = sys3.extends(sys2)     # x_V = [x_k, gamma_hat]: reuse the (V, alpha_hat) products
         tr = self.trim
         thetas, priors, scales = [], [], []
         for k, sys_ in ((0, sys3), (1, sys2), (2, sys2), (3, sys2)):
@@ -256,8 +257,10 @@ class FahvCfbScheme:
         nu = obs.innovation(hdot, V)
         # unknown dynamics: IT2 fuzzy (TP) or nominal model (baseline)
         if self.estimator == "it2":
-            FV = self.fz_V.evaluate_basis(self.sys3.basis_unchecked((V, ah, gh)))
             Fg, Fa, Fq = self.fz_bank.evaluate_basis(self.sys2.basis_unchecked((V, ah))).tolist()
+            phi3 = (self.sys3.basis_extend(self.sys2, gh) if self._extend
+                    else self.sys3.basis_unchecked((V, ah, gh)))
+            FV = self.fz_V.evaluate_basis(phi3)
         else:
             FV, Fg, Fa, Fq = self.model.f(V, h, gh, ah, self._u[0], self._u[1])
         # (41) altitude -> gamma_d and its derivative (analytic, with hdot ~ V sin(gamma_hat), Vdot ~ V_d')

@@ -65,6 +65,8 @@ class IT2FuzzySystem:
         self._neg_inv_stack = -np.stack([np.repeat(self.inv_sl2, n_sets, 1), np.repeat(self.inv_su2, n_sets, 1)])
         self._e = np.empty((2, self.p, n_sets))
         self._prods = [np.empty((2,) + (n_sets,) * (j + 2)) for j in range(max(self.p - 1, 1))]
+        self._dlast = np.empty(n_sets)
+        self._elast = np.empty((2, n_sets))
 
     def rule_centres(self) -> np.ndarray:
         """(M, p): the antecedent centre of each rule, in rule order."""
@@ -113,6 +115,34 @@ class IT2FuzzySystem:
             np.multiply(prods[j - 2][..., None], e[:, j].reshape((2,) + (1,) * j + (self.n_sets,)),
                         out=prods[j - 1])
         F = prods[-1].reshape(2, self.M) if self.p > 1 else e[:, 0, :]
+        self.xi_l[:] = F[0]
+        self.xi_r[:] = F[1]
+        np.add(F[0], F[1], out=self._phi)
+        self._phi *= 0.5
+        return self._phi
+
+    def extends(self, base: "IT2FuzzySystem") -> bool:
+        """True if this system's first inputs and sets are exactly base's (then basis_extend() applies)."""
+        k = base.p
+        return (self.p == k + 1 and self.n_sets == base.n_sets and np.array_equal(self.centres[:k], base.centres)
+                and np.array_equal(self._neg_inv_stack[:, :k], base._neg_inv_stack))
+
+    def basis_extend(self, base: "IT2FuzzySystem", x_last: float) -> np.ndarray:
+        """basis([x_base..., x_last]) reusing base's last basis_unchecked() products (base's inputs come first;
+        requires self.extends(base)). Same result as basis_unchecked on the full input (tested)."""
+        j = self.p - 1
+        lo, hi = self._lows_l[j], self._highs_l[j]
+        v = lo if x_last < lo else (hi if x_last > hi else x_last)
+        d = self._dlast
+        np.subtract(v, self.centres[j], out=d)
+        np.square(d, out=d)
+        e = np.multiply(d, self._neg_inv_stack[:, j], out=self._elast)     # (2, n)
+        np.exp(e, out=e)
+        e /= e.sum(axis=1, keepdims=True)
+        prev = base._prods[-1] if base.p > 1 else base._e[:, 0, :]
+        out = self._prods[-1]
+        np.multiply(prev[..., None], e.reshape((2,) + (1,) * base.p + (self.n_sets,)), out=out)
+        F = out.reshape(2, self.M)
         self.xi_l[:] = F[0]
         self.xi_r[:] = F[1]
         np.add(F[0], F[1], out=self._phi)

@@ -120,3 +120,17 @@ def test_bank_equals_independent_approximators_sharing_a_basis():
             a.adapt(ei, 0.01)
     assert np.allclose(bank.theta, [a.theta for a in singles], rtol=1e-13)
     assert np.allclose(bank.norms(), [np.linalg.norm(a.theta) for a in singles])
+
+
+def test_extended_basis_equals_the_full_basis():
+    s2 = IT2FuzzySystem([7500.0, -0.09], [9000.0, 0.17])
+    s3 = IT2FuzzySystem([7500.0, -0.09, -0.05], [9000.0, 0.17, 0.05])
+    assert s3.extends(s2) and not s3.extends(IT2FuzzySystem([7000.0, -0.09], [9000.0, 0.17]))
+    r = np.random.default_rng(6)
+    for _ in range(50):
+        x = r.uniform([7000, -0.2, -0.1], [9500, 0.3, 0.1])
+        full = s3.basis(x).copy()
+        xl = s3.xi_l.copy()
+        s2.basis_unchecked(tuple(x[:2]))
+        ext = s3.basis_extend(s2, float(x[2]))
+        assert np.allclose(ext, full, rtol=1e-12, atol=1e-15) and np.allclose(s3.xi_l, xl, rtol=1e-12, atol=1e-15)
