@@ -70,9 +70,9 @@ def _arena(view: VehicleView, floor_z: float) -> mjcf.RootElement:
         tex = arena.asset.add("texture", name="sand", type="2d", builtin="checker", rgb1=(0.55, 0.5, 0.36),
                               rgb2=(0.5, 0.46, 0.33), width=256, height=256, mark="edge", markrgb=(0.4, 0.37, 0.27))
         arena.asset.add("material", name="floor", texture=tex, texrepeat=(1.0 / cell, 1.0 / cell), texuniform=True)
-        arena.worldbody.add("geom", name="floor", type="plane", size=(0, 0, 1.0),
+        arena.worldbody.add("geom", name="floor", type="plane", size=(20 * ext, 20 * ext, 1.0),
                             pos=(0, 0, floor_z), material="floor", contype=0, conaffinity=0)
-        arena.worldbody.add("geom", name="surface", type="plane", size=(4 * ext, 4 * ext, 0.1), pos=(0, 0, 0),
+        arena.worldbody.add("geom", name="surface", type="plane", size=(20 * ext, 20 * ext, 1.0), pos=(0, 0, 0),
                             zaxis=(0, 0, -1), rgba=(0.5, 0.8, 0.9, 0.25), contype=0, conaffinity=0)
     elif view.arena == "sky":
         arena.visual.rgba.fog = (0.62, 0.72, 0.85, 1.0)
@@ -84,7 +84,7 @@ def _arena(view: VehicleView, floor_z: float) -> mjcf.RootElement:
         tex = arena.asset.add("texture", name="deck", type="2d", builtin="checker", rgb1=(0.35, 0.42, 0.35),
                               rgb2=(0.42, 0.48, 0.4), width=256, height=256, mark="edge", markrgb=(0.7, 0.75, 0.7))
         arena.asset.add("material", name="floor", texture=tex, texrepeat=(1.0 / cell, 1.0 / cell), texuniform=True)
-        arena.worldbody.add("geom", name="floor", type="plane", size=(0, 0, 1.0), pos=(0, 0, floor_z),
+        arena.worldbody.add("geom", name="floor", type="plane", size=(80 * ext, 80 * ext, 1.0), pos=(0, 0, floor_z),
                             material="floor", contype=0, conaffinity=0)
     else:
         raise ConfigError(f"render: unknown arena {view.arena!r}; allowed: ground, sea, sky")
@@ -144,6 +144,11 @@ class Scene:
     surface_adr: np.ndarray                  # (n_copies, n_surfaces) qpos addresses of the hinges
     vehicle_geoms: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
     cameras: tuple[str, ...] = ()
+    # the sea floor, sea surface and sky deck are large finite planes (beyond the fog) that the renderer moves under
+    # the vehicle in steps of the texture period, so the pattern stays put in the world. (Infinite planes are laid
+    # out around the camera of the previous update_scene call in MuJoCo, a frame late after a jump.)
+    follow_geoms: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
+    follow_step: float = 1.0
 
     def camera_name(self, camera: str | None) -> str:
         """The scene camera for a name: full ('fahv/chase'), short ('chase' -> the vehicle's) or the view default."""
@@ -188,7 +193,10 @@ def build_scene(vehicle: str, *, ghosts: bool = True, info=None) -> Scene:
     root = model.body_rootid[model.jnt_bodyid[pose_jnt]]
     geoms = np.flatnonzero(model.body_rootid[model.geom_bodyid] == root)
     cams = tuple(model.camera(i).name for i in range(model.ncam))
-    return Scene(vehicle, view, model, pose_adr, ghost_adr, surface_adr, geoms, cams)
+    follow = np.array([model.geom(n).id for n in ("floor", "surface")
+                       if view.arena in ("sea", "sky") and n in {model.geom(i).name for i in range(model.ngeom)}],
+                      dtype=int)
+    return Scene(vehicle, view, model, pose_adr, ghost_adr, surface_adr, geoms, cams, follow, view.deck_cell)
 
 
 def vehicle_scene(vehicle: str) -> mujoco.MjModel:

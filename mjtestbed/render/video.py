@@ -102,6 +102,8 @@ class PoseRenderer:
             self.option.geomgroup[GHOSTS[name][0]] = value is not None
         if len(surfaces):
             d.qpos[sc.surface_adr] = np.asarray(surfaces, dtype=float)[None, :]
+        if len(sc.follow_geoms):
+            self.model.geom_pos[sc.follow_geoms, :2] = np.round(np.asarray(pose[:2]) / sc.follow_step) * sc.follow_step
         mujoco.mj_kinematics(self.model, d)
         mujoco.mj_comPos(self.model, d)
         mujoco.mj_camlight(self.model, d)

@@ -142,3 +142,24 @@ def test_estimate_ghost_is_drawn_only_when_the_estimate_differs_or_exists():
             s.close()
     assert np.abs(out[0] - out[1]).mean() < 0.5        # a correct estimate hides inside the (slightly larger) body
     assert np.abs(out[0] - out[2]).mean() > 0.3        # a wrong one shows
+
+
+@pytest.mark.parametrize("vehicle", ["nsv", "uuv"])
+def test_deck_and_sea_floor_follow_the_vehicle_and_stay_world_fixed(vehicle):
+    """Far from the origin (an NSV flies 4.6 km a second) the floor is still drawn, with the same pattern under a
+    tracking camera after a whole number of texture periods (the plane moves in steps of its period)."""
+    scene = build_scene(vehicle)
+    step = scene.follow_step
+    r = PoseRenderer(scene, width=160, height=128)
+    try:
+        imgs = []
+        for x in (0.0, 375 * step):
+            r.set_state(np.array([x, 0.0, -3.0, 1, 0, 0, 0]))
+            r.update_scene()
+            imgs.append(r.render().astype(int))
+        assert np.abs(imgs[0] - imgs[1]).mean() < 1.0
+        r.set_state(np.array([375.5 * step, 0.0, -3.0, 1, 0, 0, 0]))   # half a period: the checker pattern shifts
+        r.update_scene()
+        assert np.abs(r.render().astype(int) - imgs[0]).mean() > 1.0
+    finally:
+        r.close()
