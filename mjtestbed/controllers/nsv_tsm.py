@@ -145,6 +145,8 @@ class NSVTerminalSliding:
             self.sig[name] = self._buf[n3 + i:n3 + i + 1]
         self.sig["saturated"] = np.zeros(3, dtype=bool)
         self._inertia_t = [[float(v) for v in row] for row in self.inertia]
+        self._e1, self._e2 = gains.q1 / gains.p1, gains.tau1 / gains.delta1
+        self._k_cf = 1.0 / gains.tau_cf
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -176,82 +178,101 @@ class NSVTerminalSliding:
         return float(math.sqrt(xi @ xi)), (xi @ obs.theta).tolist()
 
     def step(self, t: float, y: np.ndarray, ref: np.ndarray) -> np.ndarray:
+        """One tick of (35) and (45) with the observers and the allocation; scalar Python arithmetic, channel by
+        channel (numpy call overhead would dominate on 3-vectors). Same equations as the module docstring."""
         g, m, dt = self.g, self.model, self.dt
         yl = y.tolist()
         al, be, mu, p, q, r = yl
-        rl = ref.tolist()
+        ac, bc, mc, acd, bcd, mcd = ref.tolist()[:6]
         # nominal model terms from one batched evaluation of the fits
         fm_prev, m0, B = m.controller_terms(yl, self._delta)
         lift, side = fm_prev[1], fm_prev[2]
-        fs = m.f_slow(yl, lift, side, [0.0, 0.0, 0.0])
-        ca, sa, tb, cb = math.cos(al), math.sin(al), math.tan(be), math.cos(be)
+        fs0, fs1, fs2 = m.f_slow(yl, lift, side, [0.0, 0.0, 0.0])
+        ca, sa, tb, cb, sb = math.cos(al), math.sin(al), math.tan(be), math.cos(be), math.sin(be)
         pr = p * ca + r * sa
-        known_s = [fs[0] + q - tb * pr, fs[1] + p * sa - r * ca, fs[2] + pr / cb]
-        ff = m.f_fast_inertial(yl[3:], [0.0, 0.0, 0.0])
-        acc0 = m.moment_accel(m0, [0.0, 0.0, 0.0])
-        ff = [a + b for a, b in zip(ff, acc0)]
+        ks0, ks1, ks2 = fs0 + q - tb * pr, fs1 + p * sa - r * ca, fs2 + pr / cb
+        c = m._ic_t
+        m00, m01, m02 = m0
+        ff0 = c[0] * q * r + c[1] * p * q + c[2] * m00 + c[3] * m02
+        ff1 = c[4] * p * r + c[5] * (r * r - p * p) + c[6] * m01
+        ff2 = c[7] * p * q + c[8] * q * r + c[3] * m00 + c[9] * m02
         # slow loop: surface (28), law (35)
         om = yl[:3]
         xn_s, fz_s = self._basis_terms(self.slow_obs, om)
-        d_s = self.slow_obs.update(om, xn_s, fz_s)
-        e1, e2 = g.q1 / g.p1, g.tau1 / g.delta1
-        om_e = [a - b for a, b in zip(om, rl[0:3])]
-        pw_e = [_pw(v, e1) for v in om_e]
-        pi = [a + b for a, b in zip(om_e, self._int_s)]
-        pw_pi = [_pw(v, e2) for v in pi]
-        v = [-f - g.c1 * e - g.c2 * pe + rd - g.zeta1 * s_ - g.zeta2 * ps
-             for f, e, pe, rd, s_, ps in zip(fs, om_e, pw_e, rl[3:6], pi, pw_pi)]
+        ds0, ds1, ds2 = self.slow_obs.update(om, xn_s, fz_s)
+        e1, e2 = self._e1, self._e2
+        oe0, oe1, oe2 = al - ac, be - bc, mu - mc
+        pe0, pe1, pe2 = _pw(oe0, e1), _pw(oe1, e1), _pw(oe2, e1)
+        is0, is1, is2 = self._int_s
+        pi0, pi1, pi2 = oe0 + is0, oe1 + is1, oe2 + is2
+        c1, c2, z1, z2 = g.c1, g.c2, g.zeta1, g.zeta2
+        v0 = -fs0 - c1 * oe0 - c2 * pe0 + acd - z1 * pi0 - z2 * _pw(pi0, e2)
+        v1 = -fs1 - c1 * oe1 - c2 * pe1 + bcd - z1 * pi1 - z2 * _pw(pi1, e2)
+        v2 = -fs2 - c1 * oe2 - c2 * pe2 + mcd - z1 * pi2 - z2 * _pw(pi2, e2)
         if self.compensate:
-            v = [a - b for a, b in zip(v, d_s)]
-        sb, cbm = math.sin(be), math.cos(be)
-        omega_c = [sa * v[1] + ca * cbm * v[2], v[0] + sb * v[2], -ca * v[1] + sa * cbm * v[2]]   # g_s^-1 v
+            v0, v1, v2 = v0 - ds0, v1 - ds1, v2 - ds2
+        oc0, oc1, oc2 = sa * v1 + ca * cb * v2, v0 + sb * v2, -ca * v1 + sa * cb * v2      # g_s^-1 v
         if self._first:
-            self._omega_d = list(omega_c)
+            self._omega_d = [oc0, oc1, oc2]
             self._first = False
-        omega_d = self._omega_d
-        k_cf = 1.0 / g.tau_cf
-        wd_dot = [(a - b) * k_cf for a, b in zip(omega_c, omega_d)]
+        od0, od1, od2 = self._omega_d
+        k_cf = self._k_cf
+        wd0, wd1, wd2 = (oc0 - od0) * k_cf, (oc1 - od1) * k_cf, (oc2 - od2) * k_cf
         # fast loop: surface and law (45)
         w = yl[3:6]
         xn_f, fz_f = self._basis_terms(self.fast_obs, w)
-        d_f = self.fast_obs.update(w, xn_f, fz_f)
-        w_e = [a - b for a, b in zip(w, omega_d)]
-        pw_we = [_pw(v_, e1) for v_ in w_e]
-        s_f = [a + b for a, b in zip(w_e, self._int_f)]
-        pw_s = [_pw(v_, e2) for v_ in s_f]
-        acc = [-f + wd - g.b1 * e - g.b2 * pe - g.j1 * s_ - g.j2 * ps
-               for f, wd, e, pe, s_, ps in zip(ff, wd_dot, w_e, pw_we, s_f, pw_s)]
+        df0, df1, df2 = self.fast_obs.update(w, xn_f, fz_f)
+        we0, we1, we2 = p - od0, q - od1, r - od2
+        pw0, pw1, pw2 = _pw(we0, e1), _pw(we1, e1), _pw(we2, e1)
+        if0, if1, if2 = self._int_f
+        sf0, sf1, sf2 = we0 + if0, we1 + if1, we2 + if2
+        b1, b2, j1, j2 = g.b1, g.b2, g.j1, g.j2
+        a0 = -ff0 + wd0 - b1 * we0 - b2 * pw0 - j1 * sf0 - j2 * _pw(sf0, e2)
+        a1 = -ff1 + wd1 - b1 * we1 - b2 * pw1 - j1 * sf1 - j2 * _pw(sf1, e2)
+        a2 = -ff2 + wd2 - b1 * we2 - b2 * pw2 - j1 * sf2 - j2 * _pw(sf2, e2)
         if self.compensate:
-            acc = [a - b for a, b in zip(acc, d_f)]
-        inn = self._inertia_t
-        m_c = [row[0] * acc[0] + row[1] * acc[1] + row[2] * acc[2] for row in inn]
+            a0, a1, a2 = a0 - df0, a1 - df1, a2 - df2
+        (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = self._inertia_t
+        mc0 = i00 * a0 + i01 * a1 + i02 * a2
+        mc1 = i10 * a0 + i11 * a1 + i12 * a2
+        mc2 = i20 * a0 + i21 * a1 + i22 * a2
         # allocation: one correction step about the last deflections, then saturation
-        dl = self._delta
-        dm_prev = [a - b for a, b in zip(fm_prev[3:6], m0)]
-        step_ = _solve3(B, [a - b for a, b in zip(m_c, dm_prev)])
-        delta_cmd = [a + b for a, b in zip(dl, step_)]
+        d0, d1, d2 = self._delta
+        dp0, dp1, dp2 = fm_prev[3] - m00, fm_prev[4] - m01, fm_prev[5] - m02
+        s0, s1, s2 = _solve3(B, (mc0 - dp0, mc1 - dp1, mc2 - dp2))
+        dc0, dc1, dc2 = d0 + s0, d1 + s1, d2 + s2
         lim = self.lim
-        u = [lim if x > lim else (-lim if x < -lim else x) for x in delta_cmd]
-        sat = [abs(x) > lim for x in delta_cmd]
-        du = [a - b for a, b in zip(u, dl)]
-        m_app = [dp + row[0] * du[0] + row[1] * du[1] + row[2] * du[2] for dp, row in zip(dm_prev, B)]
-        acc_app = m.moment_accel(m_app, [0.0, 0.0, 0.0])
-        known_f = [a + b for a, b in zip(ff, acc_app)]
-        m_hat = [row[0] * d_f[0] + row[1] * d_f[1] + row[2] * d_f[2] for row in inn]
+        u0 = lim if dc0 > lim else (-lim if dc0 < -lim else dc0)
+        u1 = lim if dc1 > lim else (-lim if dc1 < -lim else dc1)
+        u2 = lim if dc2 > lim else (-lim if dc2 < -lim else dc2)
+        sat = (abs(dc0) > lim, abs(dc1) > lim, abs(dc2) > lim)
+        du0, du1, du2 = u0 - d0, u1 - d1, u2 - d2
+        (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = B
+        ma0 = dp0 + b00 * du0 + b01 * du1 + b02 * du2
+        ma1 = dp1 + b10 * du0 + b11 * du1 + b12 * du2
+        ma2 = dp2 + b20 * du0 + b21 * du1 + b22 * du2
+        kf0 = ff0 + c[2] * ma0 + c[3] * ma2
+        kf1 = ff1 + c[6] * ma1
+        kf2 = ff2 + c[3] * ma0 + c[9] * ma2
         so, fo = self.slow_obs, self.fast_obs
         # record (one buffer write), then advance the integrators (forward Euler over the tick)
-        self._buf[:] = (rl[0:3] + om_e + pi + omega_c + omega_d + wd_dot + w_e + s_f + list(d_s) + list(d_f)
-                        + m_hat + m_c + m_app + delta_cmd + list(fs) + ff + known_s + known_f
-                        + [so.pi_hat, so.ups_hat, fo.lambda_hat, fo.rho_hat])
+        self._buf[:] = (ac, bc, mc, oe0, oe1, oe2, pi0, pi1, pi2, oc0, oc1, oc2, od0, od1, od2, wd0, wd1, wd2,
+                        we0, we1, we2, sf0, sf1, sf2, ds0, ds1, ds2, df0, df1, df2,
+                        i00 * df0 + i01 * df1 + i02 * df2, i10 * df0 + i11 * df1 + i12 * df2,
+                        i20 * df0 + i21 * df1 + i22 * df2, mc0, mc1, mc2, ma0, ma1, ma2, dc0, dc1, dc2,
+                        fs0, fs1, fs2, ff0, ff1, ff2, ks0, ks1, ks2, kf0, kf1, kf2,
+                        so.pi_hat, so.ups_hat, fo.lambda_hat, fo.rho_hat)
         self.sig["saturated"][:] = sat
-        so.advance(dt, known_s)
-        fo.advance(dt, known_f)
-        if not (g.anti_windup and any(sat)):
-            self._int_s = [i + dt * (g.c1 * e + g.c2 * pe) for i, e, pe in zip(self._int_s, om_e, pw_e)]
-            self._int_f = [i + dt * (g.b1 * e + g.b2 * pe) for i, e, pe in zip(self._int_f, w_e, pw_we)]
-        self._omega_d = [a + dt * b for a, b in zip(omega_d, wd_dot)]
-        self._delta = u
-        return np.array(u)
+        so.advance(dt, (ks0, ks1, ks2))
+        fo.advance(dt, (kf0, kf1, kf2))
+        if not (g.anti_windup and (sat[0] or sat[1] or sat[2])):
+            self._int_s = [is0 + dt * (c1 * oe0 + c2 * pe0), is1 + dt * (c1 * oe1 + c2 * pe1),
+                           is2 + dt * (c1 * oe2 + c2 * pe2)]
+            self._int_f = [if0 + dt * (b1 * we0 + b2 * pw0), if1 + dt * (b1 * we1 + b2 * pw1),
+                           if2 + dt * (b1 * we2 + b2 * pw2)]
+        self._omega_d = [od0 + dt * wd0, od1 + dt * wd1, od2 + dt * wd2]
+        self._delta = [u0, u1, u2]
+        return np.array(self._delta)
 
 
 def _pw(v: float, e: float) -> float:

@@ -32,7 +32,6 @@ import numpy as np
 from mjtestbed.errors import ConfigError
 from mjtestbed.models.base import PlantSpec, as_vector, substeps
 from mjtestbed.models import nsv_aero
-from mjtestbed.models.rotations import euler_to_quat
 from mjtestbed.models.nsv_aero import ALPHA_RANGE_DEG, FixedMachAero, LEFT_ELEVON_SIGN, us76
 
 STATE_NAMES = ("alpha", "beta", "mu", "p", "q", "r")
@@ -433,6 +432,8 @@ class NSVPlant:
         self._cgcx = math.cos(params.gamma) * math.cos(params.chi)
         self._cgsx = math.cos(params.gamma) * math.sin(params.chi)
         self._sg = math.sin(params.gamma)
+        self._q_zy = _qmul((math.cos(params.chi / 2), 0.0, 0.0, math.sin(params.chi / 2)),
+                           (math.cos(params.gamma / 2), 0.0, math.sin(params.gamma / 2), 0.0))
 
     def reset(self, x0=None) -> None:
         """x0 (6,) [alpha, beta, mu, p, q, r]; None: the wings-level trim (NSVModel.trim). ConfigError when alpha
@@ -494,16 +495,15 @@ class NSVPlant:
         stability/wind rotation ([1, 0, 0] in wind axes = [cos a cos b, sin b, sin a cos b] in body axes);
         the rendering rotation is T R_ned<-body T, T = diag(1, -1, -1). Position: NP (1)-(3) with V, gamma, chi
         held: distance V t along the held velocity, altitude h + V sin(gamma) t."""
-        a, b, mu = float(self._x[0]), float(self._x[1]), float(self._x[2])
-        par = self.params
-        # R_wind<-body = Rz(-beta) Ry(alpha); compose quaternions (w-first), then conjugate by T (rotation by pi
-        # about x): (w, x, y, z) -> (w, x, -y, -z)
-        w, x, y, z = _qmul(_qmul(tuple(euler_to_quat(mu, par.gamma, par.chi)),
-                                 (math.cos(-b / 2), 0.0, 0.0, math.sin(-b / 2))),
-                           (math.cos(a / 2), 0.0, math.sin(a / 2), 0.0))
+        a, b, mu = self._x[0:3].tolist()
+        # q = q_z(chi) q_y(gamma) [precomputed] * q_x(mu) * q_z(-beta) * q_y(alpha), then conjugated by T
+        # (rotation by pi about x): (w, x, y, z) -> (w, x, -y, -z)
+        q = _qmul(self._q_zy, (math.cos(mu / 2), math.sin(mu / 2), 0.0, 0.0))
+        q = _qmul(q, (math.cos(b / 2), 0.0, 0.0, -math.sin(b / 2)))
+        w, x, y, z = _qmul(q, (math.cos(a / 2), 0.0, math.sin(a / 2), 0.0))
         quat = np.array([w, x, -y, -z]) if w >= 0 else np.array([-w, -x, y, z])
-        vt = par.velocity * self.t
-        pos = np.array([vt * self._cgcx, -vt * self._cgsx, par.altitude + vt * self._sg])
+        vt = self.params.velocity * self.t
+        pos = np.array([vt * self._cgcx, -vt * self._cgsx, self.params.altitude + vt * self._sg])
         return pos, quat
 
 
