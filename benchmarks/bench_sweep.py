@@ -3,7 +3,7 @@
 same run. Wall times include starting the workers and writing every sample's run directory, summary and plots.
 
     python benchmarks/bench_sweep.py [--samples 8] [--duration 10] [--scenario quadrotor-tuned] [--plant analytic]
-                                     [--dask]
+                                     [--dask] [--repeat 3]
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from mjtestbed.experiments.sweep import plan_sweep, run_sweep
 
 
 def one(base, samples: int, workers: int | None, scheduler: str | None, root: Path, tag: str):
-    """(whole wall s, execution-phase wall s, simulated s, summed per-sample wall s in the workers)."""
+    """(whole wall s, execution-phase wall s, simulated s, summed per-sample wall s and CPU s in the workers)."""
     import csv
 
     sweep = plan_sweep(base, samples=samples, vary=[], base_overrides=[], sweep_seed=0)
@@ -29,8 +29,10 @@ def one(base, samples: int, workers: int | None, scheduler: str | None, root: Pa
     wall = time.perf_counter() - t0
     assert rep.ran == samples, rep
     with open(root / tag / "timing.csv") as f:
-        busy = sum(float(r["wall_time_s"]) for r in csv.DictReader(f))
-    return wall, rep.wall_time_s, rep.simulated_s, busy
+        rows = list(csv.DictReader(f))
+    busy = sum(float(r["wall_time_s"]) for r in rows)
+    cpu = sum(float(r["cpu_time_s"]) for r in rows)
+    return wall, rep.wall_time_s, rep.simulated_s, busy, cpu
 
 
 def main() -> None:
@@ -40,6 +42,9 @@ def main() -> None:
     ap.add_argument("--scenario", default="quadrotor-tuned")
     ap.add_argument("--plant", default="analytic")
     ap.add_argument("--dask", action="store_true", help="also a 2-worker dask.distributed LocalCluster")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="interleave 1- and 2-worker sweeps this many times and keep each one's fastest (a shared "
+                         "machine's load changes between runs)")
     args = ap.parse_args()
     base = dataclasses.replace(get_scenario(args.scenario), plant=args.plant, duration=args.duration)
     print(f"{args.scenario} on {args.plant}, {args.samples} samples x {args.duration:g} s; "
@@ -47,9 +52,15 @@ def main() -> None:
     rows = []
     with tempfile.TemporaryDirectory() as d:
         root = Path(d)
-        r1 = one(base, args.samples, 1, None, root, "w1")
-        rows.append(("local, 1 worker", *r1))
-        rows.append(("local, 2 workers", *one(base, args.samples, 2, None, root, "w2")))
+        best: dict[int, tuple] = {}
+        for k in range(args.repeat):
+            for n in (1, 2):
+                r = one(base, args.samples, n, None, root, f"w{n}-{k}")
+                if n not in best or r[0] < best[n][0]:
+                    best[n] = r
+        r1 = best[1]
+        rows.append(("local, 1 worker", *best[1]))
+        rows.append(("local, 2 workers", *best[2]))
         if args.dask:
             from distributed import LocalCluster
 
@@ -58,13 +69,22 @@ def main() -> None:
                                                                  "dask")))
     print("wall: whole sweep (workers' start, samples, run directories, summary, statistics, plots); exec: the "
           "sample phase only;\nbusy: summed wall time of the samples inside the workers (grows when workers share "
-          "a core);\nefficiency = T(1 worker) / (n T(n workers)), from the whole-sweep wall times")
-    print(f"{'execution':<30}{'wall s':>8}{'exec s':>8}{'busy s':>8}{'simulated s':>13}{'sim s / wall s':>16}"
-          f"{'efficiency':>12}")
-    for name, wall, exe, sim, busy in rows:
+          "a core); cpu: their summed CPU time;\nefficiency = T(1 worker) / (n T(n workers)), from the whole-sweep "
+          "wall times; cpu/busy < 1 means the workers waited for a core (other load)")
+    print(f"{'execution':<30}{'wall s':>8}{'exec s':>8}{'busy s':>8}{'cpu s':>8}{'cpu/busy':>9}{'simulated s':>13}"
+          f"{'sim s / wall s':>16}{'efficiency':>12}")
+    for name, wall, exe, sim, busy, cpu in rows:
         n = 1 if "1 worker" in name else 2
         eff = r1[0] / (n * wall)
-        print(f"{name:<30}{wall:>8.2f}{exe:>8.2f}{busy:>8.2f}{sim:>13.1f}{sim / wall:>16.2f}{eff:>11.0%}")
+        print(f"{name:<30}{wall:>8.2f}{exe:>8.2f}{busy:>8.2f}{cpu:>8.2f}{cpu / busy:>9.2f}{sim:>13.1f}"
+              f"{sim / wall:>16.2f}{eff:>11.0%}")
+    c1, c2 = best[1][4], best[2][4]
+    serial = best[1][0] - best[1][3]
+    print(f"CPU work per sample set: {c1:.2f} s on 1 worker, {c2:.2f} s on 2 (ratio {c2 / c1:.2f}; 1.00: no extra "
+          f"work from running two at once)")
+    t1, t2 = serial + c1, serial + c2 / 2
+    print(f"estimate for an otherwise idle machine with >= 2 cores (serial part = wall - busy of the 1-worker sweep, "
+          f"{serial:.2f} s): T(1) = {t1:.2f} s, T(2) = {t2:.2f} s -> efficiency {t1 / (2 * t2):.0%}")
     print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 

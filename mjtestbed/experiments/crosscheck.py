@@ -708,7 +708,8 @@ def report_markdown(data: dict, names, units) -> str:
         lines += [f"### physics step {key} s", ""]
         if acc:
             lines += [f"Acceptance ({acc['source']}): position error < {acc['limit_m']:g} m in every counted case "
-                      "(issue 3's list: free decay, surge/pitch/yaw steps), at the end of the run or at the last tick inside the plant's envelope (|theta| < 1.45 rad, ...) "
+                      "(issue 3's list: free decay, surge/pitch/yaw steps), at the end of the run or at the last tick "
+                      "inside the plant's envelope (|theta| < 1.45 rad, ...) "
                       f"where a plant leaves it: **{'pass' if acc['pass'] else 'FAIL'}**", ""]
         lines += _open_loop_table(block["cases"], names, acc)
         lines += ["", f"![open-loop errors](openloop_errors_{key.replace('.', 'p')}.png)", ""]

@@ -114,7 +114,7 @@ def execute_sample(task: SampleTask) -> dict:
     out = {"index": task.index, "status": "error", "reason": "", "error": "", "traceback": "", "config": None,
            "metrics": None, "manifest": None, "timeseries": None, "wall_time_s": 0.0, "simulated_s": 0.0,
            "worker": f"{socket.gethostname()}:{os.getpid()}"}
-    wall0 = time.perf_counter()
+    wall0, cpu0 = time.perf_counter(), time.process_time()
     try:
         scn = scenario_for(task)
         out["config"] = scn.to_dict()
@@ -136,6 +136,7 @@ def execute_sample(task: SampleTask) -> dict:
         out["error"] = f"{type(e).__name__}: {e}"
         out["traceback"] = traceback.format_exc()
     out["wall_time_s"] = time.perf_counter() - wall0
+    out["cpu_time_s"] = time.process_time() - cpu0
     return out
 
 
@@ -223,6 +224,7 @@ def write_sample(samples_dir: Path, task: SampleTask, outcome: dict) -> Path:
             "overrides": list(task.overrides),
             "command": task.command,
             "wall_time_s": outcome["wall_time_s"],
+            "cpu_time_s": outcome.get("cpu_time_s"),
             "simulated_s": outcome["simulated_s"],
             "worker": outcome["worker"],
             "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
@@ -373,11 +375,13 @@ def write_summary(out_dir: Path, n_samples: int) -> tuple[list[str], list[dict]]
     done = finished_samples(out_dir / "samples")
     tbuf = io.StringIO()
     tw = csv.writer(tbuf, lineterminator="\n")
-    tw.writerow(["index", "status", "wall_time_s", "simulated_s", "real_time_factor", "worker", "finished_at"])
+    tw.writerow(["index", "status", "wall_time_s", "cpu_time_s", "simulated_s", "real_time_factor", "worker",
+                 "finished_at"])
     for i in sorted(k for k in done if k < n_samples):
         rec = done[i]
         wall, sim = rec.get("wall_time_s") or 0.0, rec.get("simulated_s") or 0.0
-        tw.writerow([i, rec["status"], _cell(wall), _cell(sim), _cell(sim / wall if wall > 0 else None),
+        tw.writerow([i, rec["status"], _cell(wall), _cell(rec.get("cpu_time_s")), _cell(sim),
+                     _cell(sim / wall if wall > 0 else None),
                      rec.get("worker", ""), rec.get("finished_at", "")])
     _write_text_atomic(out_dir / "timing.csv", tbuf.getvalue())
     try:

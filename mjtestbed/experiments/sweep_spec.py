@@ -12,15 +12,16 @@ A variation is ``PATH=DIST``. PATH is a scenario field path as for ``--set`` (``
     list(a, b, ...)    sample i takes the value i mod len (explicit per-sample values, e.g. a grid)
     none               no variation (removes a declared one)
 
-Tuple-valued fields draw every element independently (or one element with ``[i]``); choice/list values are scalars
-and set every element. Every draw comes from ``rng(sample_seed, "vary:" + PATH)``, so a sample's values depend only on
+Tuple-valued fields draw every element independently (or one element with ``[i]``); with the prefix ``same:``
+(``plant_params.inertia=same:pct(10)``) one draw serves every element (a common factor, offset or value);
+choice/list values are scalars and set every element. Every draw comes from ``rng(sample_seed, "vary:" + PATH)``, so a sample's values depend only on
 its seed and on that variation (adding a variation does not change the others). Sampled values reach the scenario as
 ``--set PATH=VALUE`` overrides, written with full precision, so that each sample is exactly reproducible with
 ``mjtestbed run ... --seed S --set ...``. Values a scenario refuses (say a negative mass) make that one sample an
 "error", recorded in the sweep; spec errors (unknown field, empty range, ...) are ConfigErrors before anything runs.
 
-Declared variations: DEFAULT_VARIATIONS below, keyed by scenario name; vehicle modules may add their own with
-``declare_variations(name, specs)``. Scenarios with neither get FALLBACK: +/-10 % on every real-valued plant
+Declared variations: DEFAULT_VARIATIONS below, keyed by scenario name (a variant BASE-X without an entry inherits
+BASE's); vehicle modules may add their own with ``declare_variations(name, specs)``. Scenarios with neither get FALLBACK: +/-10 % on every real-valued plant
 parameter except simulation settings (see `fallback_variations`). ``--vary`` overrides per path; ``--no-default-vary``
 drops the declared set. The seed of every sample differs in any case (sensor noise and seeded scenario draws).
 """
@@ -56,7 +57,14 @@ _QUADROTOR = (
 _UUV = tuple(f"plant_params.{c}=pct(20)" for c in (
     "X_uu", "Y_vv", "Z_ww", "M_qq", "N_rr", "K_pp", "Y_uv", "Z_uw", "M_uw", "N_uv", "Y_ur", "Z_uq", "M_uq", "N_ur",
 )) + tuple(f"plant_params.{c}=pct(10)" for c in ("X_udot", "Y_vdot", "Z_wdot", "M_qdot", "N_rdot"))
+_NSV = (
+    "plant_params.inertia_scale=same:uniform(0.7,1.3)",   # one factor: independent ones break I_xx + I_yy >= I_zz
+    "plant_params.aero_scale=uniform(0.7,1.3)",
+    "setup.disturbance_amplitude=scale(0.5,1.5)",
+    "setup.initial_angles_deg=shift(-1,1)",
+)
 
+# Keys are scenario names; a variant named BASE-SOMETHING (e.g. uuv-s1-tuned) without its own entry inherits BASE's.
 DEFAULT_VARIATIONS: dict[str, tuple[str, ...]] = {
     "quadrotor": _QUADROTOR,
     "quadrotor-tuned": _QUADROTOR,
@@ -68,6 +76,10 @@ DEFAULT_VARIATIONS: dict[str, tuple[str, ...]] = {
     "fahv-uncertain": (),
     "fahv-noisy": (),
     "fahv-nominal": ("setup.uncertainty=uniform(0,0.3)",),
+    # issue 5: +/-30 % on inertia and aerodynamic coefficients (the plant's own scale factors: the controller keeps
+    # its nominal model), disturbance moments, initial attitude offsets.
+    "nsv-nominal": _NSV,
+    "nsv-perturbed": _NSV,
 }
 _DECLARED: dict[str, tuple[str, ...]] = {}
 
@@ -89,6 +101,7 @@ class Variation:
     dist: str
     args: tuple[float, ...]
     text: str
+    same: bool = False      # tuple fields: one draw shared by every element ("same:" prefix)
 
     @property
     def key(self) -> str:
@@ -100,6 +113,15 @@ class Variation:
         if isinstance(nominal, tuple):
             items = list(nominal)
             idx = range(len(items)) if self.index is None else [self.index]
+            if self.same and self.index is None:
+                if self.dist in ("scale", "pct"):
+                    f = self._draw_one(1.0, gen, sample_index, False)
+                    return tuple(float(x * f) for x in items)
+                if self.dist == "shift":
+                    o = self._draw_one(0.0, gen, sample_index, False)
+                    return tuple(float(x + o) for x in items)
+                v = self._draw_one(items[0], gen, sample_index, is_int)
+                return tuple(v for _ in items)
             for i in idx:
                 items[i] = self._draw_one(items[i], gen, sample_index, is_int)
             return tuple(items)
@@ -197,6 +219,12 @@ def parse_variation(text: str, scenario: Scenario) -> Variation:
             raise ConfigError(f"--vary {text!r}: {path} is a single value; drop the [{index}]")
         if not _is_number(value):
             raise ConfigError(f"--vary {text!r}: {path} holds {value!r}, not a number")
+    same = rhs.startswith("same:")
+    if same:
+        rhs = rhs[len("same:"):].strip()
+        if not isinstance(value, tuple) or index is not None:
+            raise ConfigError(f"--vary {text!r}: 'same:' shares one draw between the elements of a tuple field; "
+                              f"{path}{'' if index is None else f'[{index}]'} is a single value")
     if rhs == "none":
         return Variation(path, index, "none", (), text)
     pm = _PCT.match(rhs)
@@ -226,7 +254,7 @@ def parse_variation(text: str, scenario: Scenario) -> Variation:
         raise ConfigError(f"--vary {text!r}: {path} is an integer; use uniform(lo,hi), choice(...) or list(...)")
     if is_int and not all(float(a).is_integer() for a in args_):
         raise ConfigError(f"--vary {text!r}: {path} is an integer; give integer values")
-    return Variation(path, index, dist, args_, text)
+    return Variation(path, index, dist, args_, text, same)
 
 
 def fallback_variations(scenario: Scenario) -> tuple[str, ...]:
@@ -250,10 +278,15 @@ def fallback_variations(scenario: Scenario) -> tuple[str, ...]:
 
 def declared_variations(scenario: Scenario) -> tuple[tuple[str, ...], str]:
     """(spec strings, where they come from) for the scenario."""
-    if scenario.name in _DECLARED:
-        return _DECLARED[scenario.name], "declared by the scenario's module"
-    if scenario.name in DEFAULT_VARIATIONS:
-        return DEFAULT_VARIATIONS[scenario.name], "mjtestbed.experiments.sweep_spec.DEFAULT_VARIATIONS"
+    name = scenario.name
+    while True:
+        if name in _DECLARED:
+            return _DECLARED[name], f"declared by the scenario's module for {name}"
+        if name in DEFAULT_VARIATIONS:
+            return DEFAULT_VARIATIONS[name], f"mjtestbed.experiments.sweep_spec.DEFAULT_VARIATIONS[{name!r}]"
+        if "-" not in name:
+            break
+        name = name.rsplit("-", 1)[0]          # a variant (uuv-s1-tuned) inherits its base scenario's (uuv-s1)
     return fallback_variations(scenario), "fallback: +/-10 % on the plant parameters"
 
 

@@ -62,6 +62,10 @@ def test_spec_parsing_and_drawing(quad):
     e = parse_variation("setup.initial_attitude[1]=shift(-0.1,0.1)", quad)
     new = e.draw((0.6, 0.1, 0.0), gen, 0, False)
     assert new[0] == 0.6 and new[2] == 0.0 and 0.0 <= new[1] <= 0.2
+    same = parse_variation("plant_params.inertia=same:pct(30)", quad).draw((1.0, 2.0, 4.0), gen, 0, False)
+    assert same[1] == 2 * same[0] and same[2] == 4 * same[0] and same[0] != 1.0
+    with pytest.raises(ConfigError, match="'same:' shares one draw"):
+        parse_variation("plant_params.mass=same:pct(10)", quad)
     lst = parse_variation("scheme_params.rbf_nodes=list(4,6,8)", quad)      # an integer field
     assert [lst.draw(6, gen, i, True) for i in range(5)] == [4, 6, 8, 4, 6]
     # --vary replaces the declared variation of the same path; 'none' removes one
@@ -108,15 +112,19 @@ def test_bad_spec_is_refused(quad, spec, needle):
 
 
 def test_declared_variations_parse_for_every_registered_scenario():
+    from mjtestbed.experiments.sweep_spec import declared_variations
+
     names = set(scenario_names())
     checked = 0
-    for name, specs in DEFAULT_VARIATIONS.items():
-        if name in names:
-            scn = get_scenario(name)
-            for s in specs:
-                parse_variation(s, scn)
-            checked += 1
+    for name in names:
+        scn = get_scenario(name)
+        specs, source = declared_variations(scn)
+        for s in specs:
+            parse_variation(s, scn)
+        checked += name in DEFAULT_VARIATIONS
     assert checked >= 2          # at least the two quadrotor scenarios
+    assert "DEFAULT_VARIATIONS['quadrotor']" in declared_variations(dataclasses.replace(
+        get_scenario("quadrotor"), name="quadrotor-faster"))[1]          # a variant inherits its base's
 
 
 def test_fallback_varies_physical_parameters_only(quad):
