@@ -204,10 +204,13 @@ class NSVModel:
         self._mv = self.mass * params.velocity
         self._mgc = self.mass * params.gravity * self._cg
         self._gcv = params.gravity * self._cg / params.velocity
-        # deflection powers of the three sets of controller_terms: [delta_prev, zero, slope at zero]
-        self._dpow3 = np.zeros((3, 3, nsv_aero.NPOW))
-        self._dpow3[1, :, 0] = 1.0
-        self._dpow3[2, :, 1] = 1.0
+        # controller_terms: the fits contracted with zero deflections and with the slope row [0, 1, 0, ...],
+        # stacked, shape (56, 8): one product with the alpha powers gives the fits and their slopes at delta = 0
+        big = self.aero._big.reshape(-1, nsv_aero.NPOW, 3 * nsv_aero.NPOW)
+        zero, slope = np.zeros((3, nsv_aero.NPOW)), np.zeros((3, nsv_aero.NPOW))
+        zero[:, 0] = 1.0
+        slope[:, 1] = 1.0
+        self._p_zero_slope = np.ascontiguousarray(np.concatenate([big @ zero.ravel(), big @ slope.ravel()]))
 
     # -- aerodynamics --------------------------------------------------------------------------------------------
     def _alpha_deg(self, alpha: float) -> float:
@@ -272,12 +275,12 @@ class NSVModel:
         evaluation of the fits: ((D, L, Y, l, m, n) at delta_prev, (l, m, n) at delta = 0, B = d(l, m, n)/d delta
         at delta = 0 as 3 rows of 3 (N m/rad; reference §5.2 with the c.g. transfer)). Python floats."""
         alpha, beta, p, q, r = float(x[0]), float(x[1]), float(x[3]), float(x[4]), float(x[5])
-        dp = self._dpow3
-        dp[0] = np.power(np.asarray(delta_prev, dtype=float)[:, None] / DEG, self.aero._exps)
-        cols = self.aero.evaluate_multi(self._alpha_deg(alpha), dp).T.tolist()
-        fm_prev = self._fm(alpha, self._totals(cols[0], beta, p, q, r, 0.0))
-        fm0 = self._fm(alpha, self._totals(cols[1], beta, p, q, r, 0.0))
-        sl = cols[2]
+        ap = np.power(self._alpha_deg(alpha), self.aero._exps)
+        prev = (self.aero.prepare(np.asarray(delta_prev, dtype=float) / DEG) @ ap).tolist()
+        const = (self._p_zero_slope @ ap).tolist()          # fits at delta = 0 and their slopes at delta = 0
+        fm_prev = self._fm(alpha, self._totals(prev, beta, p, q, r, 0.0))
+        fm0 = self._fm(alpha, self._totals(const[:28], beta, p, q, r, 0.0))
+        sl = const[28:]
         k0, k1, k2, k3, k4, k5 = self._scale_t
         ca, sa = math.cos(alpha), math.sin(alpha)
         qsb, qsc, xq = self._qsb / DEG, self._qsc / DEG, self._xcg * self._qs / DEG
@@ -457,18 +460,18 @@ class NSVPlant:
         """Advance dt s with deflections u (3,) rad and disturbance moments (3,) N m held (zero-order hold).
         ConfigError for non-finite u or |u_i| above the deflection limit (the fits are invalid beyond it: the
         scheme's allocation must saturate)."""
-        u = as_vector(u, 3, "input [delta_a, delta_e, delta_r]")
-        if np.any(np.abs(u) > self._lim + 1e-12):
-            raise ConfigError(f"input: deflections {np.round(u / DEG, 4).tolist()} deg exceed the limit +/-"
+        ul = _checked3(u, "input [delta_a, delta_e, delta_r]")
+        lim = self._lim + 1e-12
+        if not all(-lim <= v <= lim for v in ul):
+            raise ConfigError(f"input: deflections {[round(v / DEG, 4) for v in ul]} deg exceed the limit +/-"
                               f"{self.params.delta_limit_deg} deg")
-        d = self._zero_d if disturbance is None else as_vector(disturbance, 3, "disturbance [d_l, d_m, d_n]")
+        dl = [0.0, 0.0, 0.0] if disturbance is None else _checked3(disturbance, "disturbance [d_l, d_m, d_n]")
         n = self._n_sub.get(dt)
         if n is None:
             n = self._n_sub[dt] = substeps(dt, self.params.timestep)
         h = dt / n
         f = self.model.deriv_list
-        ul, dl = u.tolist(), d.tolist()
-        pre = self.model.aero.prepare(u / DEG)       # deflections held over the tick
+        pre = self.model.aero.prepare(np.array(ul) / DEG)       # deflections held over the tick
         x = self._x.tolist()
         t0 = self.t
         for i in range(n):      # classical RK4 (as models.integrators.rk4_step) on Python floats
@@ -505,6 +508,15 @@ class NSVPlant:
         vt = self.params.velocity * self.t
         pos = np.array([vt * self._cgcx, -vt * self._cgsx, self.params.altitude + vt * self._sg])
         return pos, quat
+
+
+def _checked3(value, name: str) -> list:
+    """value as a list of 3 finite floats, or the ConfigError of as_vector."""
+    arr = np.asarray(value, dtype=float)
+    vals = arr.tolist() if arr.shape == (3,) else None
+    if vals is None or not all(math.isfinite(v) for v in vals):
+        as_vector(value, 3, name)          # raises with the field name and what is allowed
+    return vals
 
 
 def _qmul(p, q):
