@@ -66,11 +66,6 @@ def theorem2_time(v0: float, zeta1: float, margin: float) -> float:
     return math.log((2.0 * zeta1 * math.sqrt(v0) + math.sqrt(2.0) * margin) / (math.sqrt(2.0) * margin)) / zeta1
 
 
-def _pow(v: float, e: float) -> float:
-    """sign(v) |v|^e for one float."""
-    return v ** e if v >= 0.0 else -((-v) ** e)
-
-
 class SlowADO:
     """Slow-loop fuzzy adaptive disturbance observer, eqs. (23)-(25), (30)-(31); channels (3,).
 
@@ -80,6 +75,8 @@ class SlowADO:
     def __init__(self, basis: GaussianFuzzyBasis, *, sigma: float, a1: float, a2: float, gamma1: float,
                  gamma2: float, h1: float, h2: float, pi0: float, ups0: float, theta_rate: float = 0.0,
                  theta_leak: float = 0.0, n: int = 3):
+        if n != 3:
+            raise ConfigError(f"slow observer: three channels (alpha, beta, mu) are implemented, got n = {n}")
         self.basis = basis
         self.sigma, self.a1, self.a2 = sigma, a1, a2
         self.gamma1, self.gamma2, self.h1, self.h2 = gamma1, gamma2, h1, h2
@@ -87,9 +84,9 @@ class SlowADO:
         self.theta_rate, self.theta_leak = theta_rate, theta_leak
         self.theta = np.zeros((basis.r, n))
         self.pi_hat, self.ups_hat = pi0, ups0
-        self._mu = [0.0] * n
-        self._w = [0.0] * n
-        self._d = [0.0] * n
+        self._mu = (0.0,) * n
+        self._w = (0.0,) * n
+        self._d = (0.0,) * n
         self._vn = self._xn = 0.0
         self._xi = None
         self.varpi, self.d_hat, self.chi_eps, self.chi_theta = (np.zeros(n) for _ in range(4))
@@ -100,7 +97,7 @@ class SlowADO:
 
     def reset(self, x) -> None:
         """mu_s = Omega (zero observation error), bounds at their initial values, theta0 = 0."""
-        self._mu = [float(v) for v in x]
+        self._mu = tuple(float(v) for v in x)
         self.theta[:] = 0.0
         self.pi_hat, self.ups_hat = self.pi0, self.ups0
         self.measure(np.asarray(x, dtype=float), np.asarray(x, dtype=float))
@@ -108,20 +105,25 @@ class SlowADO:
     def update(self, x, xn: float, fuzzy=(0.0, 0.0, 0.0)):
         """Observation error varpi_s = x - mu_s, chi_eps (24), chi_theta (25) and d_s = theta0^T xi + chi_theta +
         chi_eps for the measured slow state x (3 floats), ||xi|| = xn and theta0^T xi = fuzzy."""
-        w = self._w = [a - b for a, b in zip(x, self._mu)]
-        vn = self._vn = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+        m0, m1, m2 = self._mu
+        w0, w1, w2 = x[0] - m0, x[1] - m1, x[2] - m2
+        self._w = (w0, w1, w2)
+        vn = self._vn = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
         self._xn = xn
         p, u = self.pi_hat, self.ups_hat
         ke = p * p / (p * vn + self.a1)
         kt = u * u * xn * xn / (u * vn * xn + self.a2)
         self._ke, self._kt = ke, kt
-        d = self._d = [f + (ke + kt) * wi for f, wi in zip(fuzzy, w)]
+        k = ke + kt
+        d = self._d = (fuzzy[0] + k * w0, fuzzy[1] + k * w1, fuzzy[2] + k * w2)
         return d
 
     def advance(self, dt: float, known) -> None:
         """Advance by dt: known = f_s + g_s omega (3 floats), the model part of (23); (30), (31)."""
-        s, w, d = self.sigma, self._w, self._d
-        self._mu = [m + dt * (s * wi + k + di) for m, wi, k, di in zip(self._mu, w, known, d)]
+        s, w = self.sigma, self._w
+        (m0, m1, m2), (w0, w1, w2), (d0, d1, d2) = self._mu, w, self._d
+        self._mu = (m0 + dt * (s * w0 + known[0] + d0), m1 + dt * (s * w1 + known[1] + d1),
+                    m2 + dt * (s * w2 + known[2] + d2))
         vn, xn = self._vn, self._xn
         self.pi_hat += dt * self.gamma1 * (vn - self.h1 * (self.pi_hat - self.pi0))
         self.ups_hat += dt * self.gamma2 * (vn * xn - self.h2 * (self.ups_hat - self.ups0))
@@ -152,6 +154,8 @@ class FastADO:
                  r2: float, w1: float, w2: float, k1: float, k2: float, lambda0: float, rho0: float,
                  theta_rate: float = 0.0, theta_leak: float = 0.0, n: int = 3):
         check_odd_ratio("fast observer", "tau/delta", tau, delta)
+        if n != 3:
+            raise ConfigError(f"fast observer: three channels (p, q, r) are implemented, got n = {n}")
         self.basis = basis
         self.alpha, self.beta, self.tau, self.delta = alpha, beta, tau, delta
         self._e = tau / delta
@@ -160,10 +164,10 @@ class FastADO:
         self.theta_rate, self.theta_leak = theta_rate, theta_leak
         self.theta = np.zeros((basis.r, n))
         self.lambda_hat, self.rho_hat = lambda0, rho0
-        self._mu = [0.0] * n
-        self._w = [0.0] * n
-        self._wp = [0.0] * n
-        self._d = [0.0] * n
+        self._mu = (0.0,) * n
+        self._w = (0.0,) * n
+        self._wp = (0.0,) * n
+        self._d = (0.0,) * n
         self._nn = self._xn = 0.0
         self._xi = None
         self.varpi, self.varpi_pow, self.s, self.d_hat, self.th_eps, self.th_theta = (np.zeros(n) for _ in range(6))
@@ -173,7 +177,7 @@ class FastADO:
         return np.array(self._mu)
 
     def reset(self, w) -> None:
-        self._mu = [float(v) for v in w]
+        self._mu = tuple(float(v) for v in w)
         self.theta[:] = 0.0
         self.lambda_hat, self.rho_hat = self.lambda0, self.rho0
         self.measure(np.asarray(w, dtype=float), np.asarray(w, dtype=float))
@@ -182,23 +186,28 @@ class FastADO:
         """varpi = w - mu_f, sig(varpi)^(tau/delta), s = varpi + sig(varpi)^(tau/delta), N, th_eps (42),
         th_theta (43) and d_f = theta^T zeta + th_theta + th_eps (3 floats)."""
         e = self._e
-        v = self._w = [a - b for a, b in zip(w, self._mu)]
-        vp = self._wp = [_pow(x, e) for x in v]
-        nn = self._nn = (math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-                         + math.sqrt(vp[0] * vp[0] + vp[1] * vp[1] + vp[2] * vp[2]))
+        m0, m1, m2 = self._mu
+        v0, v1, v2 = w[0] - m0, w[1] - m1, w[2] - m2
+        p0 = v0 ** e if v0 >= 0.0 else -((-v0) ** e)
+        p1 = v1 ** e if v1 >= 0.0 else -((-v1) ** e)
+        p2 = v2 ** e if v2 >= 0.0 else -((-v2) ** e)
+        self._w, self._wp = (v0, v1, v2), (p0, p1, p2)
+        nn = self._nn = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2) + math.sqrt(p0 * p0 + p1 * p1 + p2 * p2)
         self._xn = xn
         lam, rho = self.lambda_hat, self.rho_hat
         ke = lam * lam / (lam * nn + self.r1)
         kt = rho * rho * xn * xn / (rho * nn * xn + self.r2)
         self._ke, self._kt = ke, kt
-        d = self._d = [f + (ke + kt) * (a + b) for f, a, b in zip(fuzzy, v, vp)]
+        k = ke + kt
+        d = self._d = (fuzzy[0] + k * (v0 + p0), fuzzy[1] + k * (v1 + p1), fuzzy[2] + k * (v2 + p2))
         return d
 
     def advance(self, dt: float, known) -> None:
         """Advance by dt: known = f_f + g_f u (3 floats) with u the applied control, (38); (40), (41)."""
         al, be = self.alpha, self.beta
-        self._mu = [m + dt * (al * a + be * b + k + di)
-                    for m, a, b, k, di in zip(self._mu, self._w, self._wp, known, self._d)]
+        (m0, m1, m2), (v0, v1, v2), (p0, p1, p2), (d0, d1, d2) = self._mu, self._w, self._wp, self._d
+        self._mu = (m0 + dt * (al * v0 + be * p0 + known[0] + d0), m1 + dt * (al * v1 + be * p1 + known[1] + d1),
+                    m2 + dt * (al * v2 + be * p2 + known[2] + d2))
         nn, xn = self._nn, self._xn
         self.lambda_hat += dt * self.w1 * (nn - self.k1 * (self.lambda_hat - self.lambda0))
         self.rho_hat += dt * self.w2 * (nn * xn - self.k2 * (self.rho_hat - self.rho0))
