@@ -39,7 +39,8 @@ def main() -> None:
     ap.add_argument("--paper", action="store_true")
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
-    names = ["fahv-nominal-tuned", "fahv-uncertain-tuned", "fahv-noisy-tuned"]
+    names = ["fahv-nominal-tuned", "fahv-uncertain-tuned", "fahv-noisy-tuned", "fahv-nominal-m148",
+             "fahv-uncertain-m148"]
     if args.paper:
         names += ["fahv-nominal", "fahv-uncertain", "fahv-noisy"]
     dt = get_scenario(names[0]).dt

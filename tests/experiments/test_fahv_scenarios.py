@@ -28,7 +28,7 @@ def _run(name, scheme, **changes):
 def test_scenarios_are_registered_and_declare_units_and_schemes():
     names = scenario_names()
     for n in NAMES:
-        assert n in names and n + "-tuned" in names
+        assert n in names and n + "-tuned" in names and n + "-m148" in names
         scn = get_scenario(n)
         assert scn.schemes == SCHEMES and scn.dt == 0.01 and scn.duration == 100.0
     case = build_case(get_scenario("fahv-noisy"))
@@ -72,6 +72,24 @@ def test_closed_loop_tracking_errors_settle_within_the_stated_bound(name, scheme
     assert set(ex) >= {"input_range", "time_at_limit_s", "eta_amplitude", "after_transient"}
     assert ex["after_transient"]["h_max_abs_error"] <= 5.0
     assert res.case.analysis.events(ts) == {}
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_paper_gains_work_on_the_unverified_fahv_mass_variant(scheme):
+    """With RS §10's unverified mass/inertia (trim alpha 0.031 rad, g_gamma 0.14 1/s) TP's own gains, from TP Table 1,
+    track: stated bounds after 10 s: nominal |e_V| <= 5 ft/s, |e_h| <= 5 ft; uncertain |e_V| <= 15 ft/s, |e_h| <= 10 ft."""
+    for name, bV, bh in (("fahv-nominal-m148", 5.0, 5.0), ("fahv-uncertain-m148", 15.0, 10.0)):
+        scn, res = _run(name, scheme)
+        assert scn.scheme_params == get_scenario("fahv-nominal").scheme_params   # TP's gains
+        assert res.status == "ok", res.reason
+        ts = res.timeseries
+        m = ts["t"] >= scn.transient
+        assert np.max(np.abs(ts["x"][m, 0] - ts["r"][m, 0])) <= bV
+        assert np.max(np.abs(ts["x"][m, 1] - ts["r"][m, 2])) <= bh
+    from mjtestbed.models.fahv import trim
+    from mjtestbed.models.fahv_params import TABLE1_ETA
+    tr = trim(7846.4, 85000.0, scn.plant_params)
+    assert np.allclose(tr.eta, TABLE1_ETA, rtol=1e-6)
 
 
 def test_same_seed_gives_bit_identical_timeseries_and_seed_changes_the_draws():

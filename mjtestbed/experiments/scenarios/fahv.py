@@ -316,4 +316,44 @@ def fahv_noisy_tuned() -> Scenario:
     return _tuned(fahv_noisy())
 
 
+# --- plant variant: the unverified FAHV mass and inertia of RS §10 (labelled; not sourced data) ---
+FAHV_MASS_LEAD = dict(mass=147.9, Iyy=86723.0)   # slug/ft, slug ft^2/ft: RS §10 "unverified leads"
+
+
+def fahv_mass_params(base: FahvParams = FahvParams()) -> FahvParams:
+    """base with RS §10's unverified mass/inertia and the modal loads recalibrated (calibrate_modal_loads, two
+    fixed-point passes) so the trim at Table 1's V, h again has eta = Table 1."""
+    from mjtestbed.models.fahv import calibrate_modal_loads
+
+    p = dataclasses.replace(base, **FAHV_MASS_LEAD)
+    for _ in range(2):
+        p = dataclasses.replace(p, modal_load_per_CL=tuple(float(v) for v in calibrate_modal_loads(p)))
+    return p
+
+
+def _mass_variant(base: Scenario) -> Scenario:
+    return dataclasses.replace(
+        base, name=base.name + "-m148",
+        description=base.description + " [plant variant: m = 147.9 slug/ft, Iyy = 86 723 slug ft^2/ft (RS §10, "
+                    "unverified), modal loads recalibrated; TP's gains unchanged]",
+        source=base.source + "; plant variant with RS §10's unverified FAHV mass/inertia",
+        plant_params=fahv_mass_params(base.plant_params),
+    )
+
+
+@register_scenario("fahv-nominal-m148")
+def fahv_nominal_m148() -> Scenario:
+    return _mass_variant(fahv_nominal())
+
+
+@register_scenario("fahv-uncertain-m148")
+def fahv_uncertain_m148() -> Scenario:
+    return _mass_variant(fahv_uncertain())
+
+
+@register_scenario("fahv-noisy-m148")
+def fahv_noisy_m148() -> Scenario:
+    return _mass_variant(fahv_noisy())
+
+
 __all__ = ["FahvSetup", "filtered_step", "uncertainty_deltas", "SCHEMES", "REFERENCE_NAMES"]
