@@ -226,13 +226,6 @@ class FixedMachAero:
         big = self._big.reshape(-1, NPOW, 3 * NPOW)                                     # [k, a, (s, b)]
         return big @ dp.ravel()                                                         # (28, 8)
 
-    def evaluate_multi(self, alpha_deg: float, dpow: np.ndarray) -> np.ndarray:
-        """All fits for k deflection sets at once: dpow (k, 3, 8) = powers 0..7 of each surface's deflection per
-        set (a row [0, 1, 0, ...] gives the fits' slopes d/d(delta) at delta = 0); returns (28, k)."""
-        ap = np.power(alpha_deg, self._exps)
-        x = ap[:, None, None, None] * dpow.transpose(1, 2, 0)[None]
-        return self._big @ x.reshape(-1, dpow.shape[0])
-
     def evaluate(self, alpha_deg: float, delta_deg: np.ndarray):
         v = self.evaluate_flat(alpha_deg, np.asarray(delta_deg, dtype=float))
         ns, ne = self._ns, self._ne

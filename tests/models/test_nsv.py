@@ -150,6 +150,24 @@ def test_trim_is_an_equilibrium_at_the_flight_condition():
     np.testing.assert_allclose(plant.state(), x, atol=1e-9)
 
 
+def test_plant_step_is_classical_rk4_of_the_model():
+    """NSVPlant.step (RK4 on Python floats, deflection part of the fits contracted once per tick) equals
+    models.integrators.rk4_step on NSVModel.derivative, with perturbation and the time-varying factor on."""
+    from mjtestbed.models.integrators import rk4_step
+
+    par = NSVParams(aero_scale=(0.7, 1.3, 1.3, 0.7, 1.3, 0.7), aero_sin_amplitude=0.2, timestep=0.005)
+    plant = NSVPlant(par)
+    x = np.array([3 * DEG, 1 * DEG, 5 * DEG, 0.05, -0.02, 0.03])
+    u, d = np.array([-12 * DEG, -9 * DEG, 4 * DEG]), np.array([1e5, -2e5, 3e5])
+    plant.reset(x)
+    plant.t = 0.37
+    plant.step(u, 0.01, d)
+    f = lambda t, xx: plant.model.derivative(t, xx, u, d)  # noqa: E731
+    ref = rk4_step(f, 0.375, rk4_step(f, 0.37, x, 0.005), 0.005)
+    np.testing.assert_allclose(plant.state(), ref, rtol=1e-12, atol=1e-15)
+    assert plant.t == pytest.approx(0.38)
+
+
 def test_open_loop_is_unstable_in_pitch():
     """A physical fact of this configuration: c.g. aft of the mrc -> unstable short period (finite eigenvalue
     with positive real part of the numerical Jacobian at trim)."""
