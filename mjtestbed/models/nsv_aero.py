@@ -210,6 +210,7 @@ class FixedMachAero:
         big[ns + ne:ns + 2 * ne, :, 1, :] = k_el
         big[ns + 2 * ne:, :, 2, :] = _reduce(RUDDER_FITS, mach)
         self._big = np.ascontiguousarray(big.reshape(big.shape[0], -1))
+        self._big2 = np.ascontiguousarray(big.reshape(-1, 3 * NPOW))       # [(k, a), (s, b)] for prepare()
         self._exps = np.arange(NPOW, dtype=float)
 
     def evaluate_flat(self, alpha_deg: float, delta_deg: np.ndarray) -> np.ndarray:
@@ -223,8 +224,7 @@ class FixedMachAero:
         """Contract the fit matrix with fixed deflections (deg, (3,)): (28, 8) matrix P with fits = P @ alpha^0..7.
         Used when the deflections are held over several evaluations (the RK4 stages of a tick)."""
         dp = np.power(np.asarray(delta_deg, dtype=float)[:, None], self._exps)        # (3, 8): [s, b]
-        big = self._big.reshape(-1, NPOW, 3 * NPOW)                                     # [k, a, (s, b)]
-        return big @ dp.ravel()                                                         # (28, 8)
+        return (self._big2 @ dp.ravel()).reshape(-1, NPOW)                              # (28, 8)
 
     def evaluate(self, alpha_deg: float, delta_deg: np.ndarray):
         v = self.evaluate_flat(alpha_deg, np.asarray(delta_deg, dtype=float))
