@@ -57,6 +57,7 @@ from mjtestbed.experiments.sweep_spec import (
 
 SAMPLE_RE = re.compile(r"^sample-(\d{5,})$")
 FORMAT_VERSION = 1
+SUMMARY_REFRESH_S = 60.0     # summary.csv is also rewritten at most this often while samples are running
 # sweep.json fields that must match on restart (everything but the number of samples and how it is executed).
 _IDENTITY = ("scenario", "plant", "scheme", "duration", "overrides", "sweep_seed", "variations", "timeseries")
 
@@ -638,9 +639,13 @@ def run_sweep(sweep: Sweep, out_dir: Path, *, workers: int | None = None, schedu
                 bar = tqdm(total=len(todo), unit="sample", desc=sweep.definition["scenario"], file=sys.stderr,
                            dynamic_ncols=True, mininterval=0.5)
             counts = {"ok": 0, "diverged": 0, "error": 0}
+            last_summary = time.monotonic()
             try:
                 for task, outcome in results:
                     write_sample(samples_dir, task, outcome)
+                    if time.monotonic() - last_summary > SUMMARY_REFRESH_S:   # watchable while a long sweep runs
+                        write_summary(out_dir, n)
+                        last_summary = time.monotonic()
                     simulated += outcome["simulated_s"]
                     counts[outcome["status"]] = counts.get(outcome["status"], 0) + 1
                     if bar is not None:
