@@ -394,7 +394,9 @@ def write_summary(out_dir: Path, n_samples: int) -> tuple[list[str], list[dict]]
         data = {}
         for c in columns:
             vals = [r.get(c) for r in rows]
-            if all(v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)) for v in vals):
+            if all(v is None or (isinstance(v, int) and not isinstance(v, bool)) for v in vals):
+                data[c] = pa.array(vals, type=pa.int64())
+            elif all(v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)) for v in vals):
                 data[c] = pa.array([None if v is None else float(v) for v in vals], type=pa.float64())
             else:
                 data[c] = pa.array([None if v is None else str(v) for v in vals], type=pa.string())

@@ -206,6 +206,13 @@ def test_errors_are_recorded_and_retried_on_request(tmp_path, capsys):
     assert [r["status"] for r in rows] == ["ok", "error"]
     assert "ConfigError: plant_params.inertia" in rows[1]["error"]
     assert "Traceback" in json.loads((out / "samples" / "sample-00001" / "sample.json").read_text())["traceback"]
+    try:
+        import pyarrow.parquet as pq
+    except ImportError:
+        pq = None
+    if pq is not None:                                       # Parquet beside the CSV when pyarrow is installed
+        table = pq.read_table(out / "summary.parquet").to_pylist()
+        assert [r["status"] for r in table] == ["ok", "error"] and table[1]["index"] == 1
     ok_mtime = (out / "samples" / "sample-00000" / "sample.json").stat().st_mtime_ns
     capsys.readouterr()
     assert main(argv + ["--retry-failed"]) == 1
