@@ -174,18 +174,25 @@ class FahvCfbScheme:
         self.approx: list = []
         if estimator == "it2":
             self._build_fuzzy(rng if rng is not None else np.random.default_rng(0))
-        self._sig = {
-            "x_hat": np.zeros(2),        # [gamma_hat, alpha_hat] rad
-            "errors": np.zeros(5),       # [e_V ft/s, e_h ft, e_gamma, e_alpha rad, e_q rad/s]
-            "errors_bar": np.zeros(3),   # [ebar_gamma, ebar_alpha, ebar_q]
-            "xi": np.zeros(3),           # compensating signals [xi_gamma, xi_alpha, xi_q]
-            "virtual": np.zeros(3),      # [gamma_d, alpha_d, q_d]
-            "F_hat": np.zeros(4),        # [F_V ft/s^2, F_gamma, F_alpha rad/s, F_q rad/s^2]
-            "theta_norm": np.zeros(4),   # ||theta_k|| (normalised units), k = V, gamma, alpha, q
-            "u_cmd": np.zeros(2),        # [phi, delta_e] before saturation
-            "hdot_hat": np.zeros(1),     # ft/s
-            "g": np.zeros(3),            # [g_V, g_gamma, g_q]
-        }
+        # signals: views into one flat buffer, written with one assignment per tick
+        layout = (
+            ("x_hat", 2),        # [gamma_hat, alpha_hat] rad
+            ("errors", 5),       # [e_V ft/s, e_h ft, e_gamma, e_alpha rad, e_q rad/s]
+            ("errors_bar", 3),   # [ebar_gamma, ebar_alpha, ebar_q]
+            ("xi", 3),           # compensating signals [xi_gamma, xi_alpha, xi_q]
+            ("virtual", 3),      # [gamma_d, alpha_d, q_d]
+            ("F_hat", 4),        # [F_V ft/s^2, F_gamma, F_alpha rad/s, F_q rad/s^2]
+            ("u_cmd", 2),        # [phi, delta_e] before saturation
+            ("hdot_hat", 1),     # ft/s
+            ("g", 3),            # [g_V, g_gamma, g_q]
+            ("theta_norm", 4),   # ||theta_k|| (normalised units), k = V, gamma, alpha, q (zeros for the baseline)
+        )
+        self._flat = np.zeros(sum(n for _, n in layout))
+        self._sig, k = {}, 0
+        for name, n in layout:
+            self._sig[name] = self._flat[k:k + n]
+            k += n
+        self._n_scalar = k - 4
         self._u = np.zeros(2)
         sf = gains.sensor_filter
         self._lp = None if sf is None else [math.exp(-w * self.dt) for w in sf]
@@ -233,8 +240,7 @@ class FahvCfbScheme:
         if self.approx:
             self.fz_V.theta[:] = self._theta0[0]
             self.fz_bank.theta[:] = np.array(self._theta0[1:])
-        for v in self._sig.values():
-            v[:] = 0.0
+        self._flat[:] = 0.0
 
     def signals(self):
         return self._sig
@@ -304,20 +310,12 @@ class FahvCfbScheme:
         de = min(max(de_cmd, -self.de_max), self.de_max)
         self._u[0], self._u[1] = phi, de
 
-        sig = self._sig
-        sig["x_hat"][:] = (gh, ah)
-        sig["errors"][:] = (e_V, e_h, e_g, e_a, e_q)
-        sig["errors_bar"][:] = (eb_g, eb_a, eb_q)
-        sig["xi"][:] = (self.xi_g, self.xi_a, self.xi_q)
-        sig["virtual"][:] = (gam_d, a_d, q_d)
-        sig["F_hat"][:] = (FV, Fg, Fa, Fq)
+        self._flat[:self._n_scalar] = (gh, ah, e_V, e_h, e_g, e_a, e_q, eb_g, eb_a, eb_q, self.xi_g, self.xi_a,
+                                       self.xi_q, gam_d, a_d, q_d, FV, Fg, Fa, Fq, phi_cmd, de_cmd, hdot, gV, gg, gq)
         if self.approx:
-            tn = sig["theta_norm"]
+            tn = self._sig["theta_norm"]
             tn[0] = math.sqrt(float(np.dot(self.fz_V.theta, self.fz_V.theta)))
             tn[1:] = self.fz_bank.norms()
-        sig["u_cmd"][:] = (phi_cmd, de_cmd)
-        sig["hdot_hat"][0] = hdot
-        sig["g"][:] = (gV, gg, gq)
 
         # advance internal states over the tick
         obs.step(dt, Fg, Fa, gg, ga, q, nu)
