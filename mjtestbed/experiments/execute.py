@@ -84,7 +84,8 @@ def run_to_directory(scenario: Scenario, out_dir: Path, *, video: bool = False, 
             callback, closer = _video(scenario, case, tmp / "video.mp4", fps, size, camera, extra_manifest)
 
         try:
-            result = simulate(scenario, case=case, progress=progress, frame_callback=callback, frame_dt=1.0 / fps)
+            result = simulate(scenario, case=case, progress=progress, frame_callback=callback,
+                              frame_dt=1.0 / fps if video else None)
         finally:
             if closer is not None:
                 closer()

@@ -89,15 +89,22 @@ def plot_path3d(actual, reference, path: Path, title: str = "3-D path"):
     return _save(fig, path)
 
 
+def _norm_signals(ts: dict) -> list[str]:
+    """Recorded adaptive-parameter norms: signals named norm_* or *_norm (e.g. norm_w, theta_norm)."""
+    return [k for k in ts if k.startswith("sig/norm_") or (k.startswith("sig/") and k.endswith("_norm"))]
+
+
 def plot_norms(t, ts: dict, path: Path):
-    """Adaptive-parameter norms: every recorded signal named norm_*."""
-    names = [k for k in ts if k.startswith("sig/norm_")]
+    """Adaptive-parameter norms: every recorded signal named norm_* or *_norm."""
+    names = _norm_signals(ts)
     fig, axes = _grid(len(names))
     for ax, k in zip(axes, names):
         ax.plot(t, ts[k], lw=0.8)
         ax.set_ylabel(k[4:])
         ax.grid(alpha=0.3)
     axes[0].set_title("Adaptive parameter norms (one line per channel)")
+    for ax in list(axes)[max(0, len(names) - 2):len(names)]:
+        ax.set_xlabel("t [s]")
     return _save(fig, path)
 
 
@@ -122,7 +129,7 @@ def write_plots(result, out_dir: Path) -> list[Path]:
     p3 = analysis.path3d(ts)
     if p3 is not None:
         written.append(plot_path3d(p3[0], p3[1], out_dir / "path3d.png", f"{scn.name}: 3-D path ({scn.plant})"))
-    if any(k.startswith("sig/norm_") for k in ts):
+    if _norm_signals(ts):
         written.append(plot_norms(t, ts, out_dir / "adaptive.png"))
     written.extend(Path(p) for p in analysis.plots(ts, scn, out_dir))
     return written

@@ -54,9 +54,9 @@ def render_frames(ts: dict, info, *, width: int = 640, height: int = 480, camera
 
     path: MP4 to write (frames are then not kept unless keep="last"). until: last simulated time to render (s).
     keep: "all" (frames list), "last" (a one-element list with the final frame) or "none"."""
-    from mjtestbed.render.video import VideoSession, frame_ticks, sample_at
+    from mjtestbed.render.video import VideoSession, check_fps, frame_ticks, sample_at
 
-    ticks = frame_ticks(ts["t"], 1.0 / fps)
+    ticks = frame_ticks(ts["t"], 1.0 / check_fps(fps))
     if until is not None:
         ticks = [k for k in ticks if ts["t"][k] <= until + 1e-12] or ticks[:1]
     session = VideoSession(info, width=width, height=height, camera=camera, path=path, fps=fps)

@@ -59,6 +59,12 @@ def frame_ticks(t: np.ndarray, frame_dt: float) -> list[int]:
     return ticks
 
 
+def check_fps(fps: float) -> float:
+    if not (isinstance(fps, (int, float)) and np.isfinite(fps) and fps > 0):
+        raise ConfigError(f"--fps: must be a positive number of frames per simulated second, got {fps}")
+    return float(fps)
+
+
 def check_size(width: int, height: int) -> None:
     if width % 16 or height % 16 or width <= 0 or height <= 0:
         raise ConfigError(f"--size: width and height must be positive multiples of 16 for H.264, got {width}x{height}")
@@ -220,8 +226,7 @@ class VideoSession:
 
     def __init__(self, info: RunInfo, *, width: int = 640, height: int = 480, camera: str | None = None,
                  path: Path | None = None, fps: float = 30.0, trail: int = 900, scene: Scene | None = None):
-        if not (np.isfinite(fps) and fps > 0):
-            raise ConfigError(f"--fps: must be a positive number, got {fps}")
+        check_fps(fps)
         self.info = info
         self.scene = scene or build_scene(info.vehicle, info=info)
         self.view = self.scene.view
