@@ -33,6 +33,33 @@ def bare_plant(duration: float, dt: float) -> float:
     return time.perf_counter() - t0
 
 
+class _HoldTrim:
+    """A scheme that holds the trim input: runner + plant cost without any control law."""
+
+    def __init__(self, u):
+        self.u = u
+
+    def reset(self, t0, y0):
+        pass
+
+    def step(self, t, y, ref):
+        return self.u.copy()
+
+    def signals(self):
+        return {}
+
+
+def runner_and_plant(duration: float) -> float:
+    """Wall time of the closed-loop runner with the plant and a hold-trim scheme (no control law)."""
+    from mjtestbed.experiments.registry import build_case
+
+    scn = dataclasses.replace(get_scenario("fahv-nominal-tuned"), duration=duration)
+    case = build_case(scn)
+    case.scheme = _HoldTrim(trim(7846.4, 85000.0, scn.plant_params).u)
+    case.x0 = trim(7846.4, 85000.0, scn.plant_params).x
+    return simulate(scn, case=case).wall_time_s
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--duration", type=float, default=100.0)
@@ -47,6 +74,8 @@ def main() -> None:
     bare = min(bare_plant(args.duration, dt) for _ in range(args.repeat))
     print(f"bare plant (RK4, {FahvParams().timestep * 1e3:.0f} ms substeps) over {args.duration:.0f} s: "
           f"{bare:.3f} s ({args.duration / bare:.0f}x real time)")
+    held = min(runner_and_plant(args.duration) for _ in range(args.repeat))
+    print(f"runner + plant, input held at trim (no control law): {held:.3f} s ({args.duration / held:.0f}x real time)")
     print(f"{'scenario':<24}{'scheme':<20}{'status':<10}{'sim s':>7}{'wall s':>9}{'RTF':>9}{'loop/bare':>11}")
     metrics = []
     for name in names:
