@@ -640,6 +640,12 @@ def run_crosscheck(vehicle: str, out_dir: Path, *, seed: int = 0, closed_loop_du
     if seed < 0:
         raise ConfigError(f"--seed: must be a non-negative integer, got {seed}")
     entry = ENTRIES[vehicle]
+    if scenarios:
+        from mjtestbed.experiments.registry import get_scenario
+
+        for name in scenarios:
+            if get_scenario(name).vehicle != vehicle:      # unknown names: ConfigError listing the known ones
+                raise ConfigError(f"--scenario: {name!r} is a {get_scenario(name).vehicle} scenario, not {vehicle}")
     cases = entry.cases(seed)
     study_cases = entry.study(seed)
     if open_loop_duration is not None:

@@ -80,6 +80,10 @@ def test_torpedo_agrees_with_its_fossen_twin_within_the_uuv_tolerance(tmp_path):
 def test_bad_crosscheck_input_exits_2(tmp_path, capsys):
     assert main(["crosscheck", "quadrotor", "--open-loop-duration", "-1", "--out", str(tmp_path / "x")]) == 2
     assert "--open-loop-duration: must be a positive" in capsys.readouterr().err
+    assert main(["crosscheck", "quadrotor", "--scenario", "nope", "--out", str(tmp_path / "x")]) == 2
+    assert "unknown scenario 'nope'" in capsys.readouterr().err
+    assert main(["crosscheck", "quadrotor", "--scenario", "uuv-s1", "--out", str(tmp_path / "x")]) == 2
+    assert "is a uuv scenario, not quadrotor" in capsys.readouterr().err
     with pytest.raises(SystemExit) as e:
         main(["crosscheck", "submarine"])
     assert e.value.code == 2
