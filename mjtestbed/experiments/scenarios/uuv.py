@@ -21,6 +21,10 @@ SCHEMES = ("nn-observer-ppc-etc", "state-feedback-ppc-etc")
 _THREE = tuple[float, float, float]
 _SIX = tuple[float, float, float, float, float, float]
 STEADY_STATE_T = 10.0        # s: Table 2/3 "steady state" is t >= 10 s (Sec. 4)
+# Both plants at the paper's 10 ms: the twin with RK4 (the paper's integrator), the MuJoCo body with the plant's
+# second-order step (two MuJoCo dynamics evaluations per step, as costly as implicitfast at 5 ms and ~0.1 mm from the
+# twin after 20 s instead of ~7 cm); implicitfast: --set plant_params.integrator=implicitfast (docs/assumptions/uuv.md)
+SCENARIO_PLANT = UUVParams(timestep=0.01, integrator="heun")
 AXES = ("x", "y", "z")
 VEL = ("u", "v", "w", "p", "q", "r")
 
@@ -353,7 +357,7 @@ def _scenario(name: str) -> Scenario:
         dt=0.01,
         transient=STEADY_STATE_T,
         seed=0,
-        plant_params=UUVParams(),
+        plant_params=SCENARIO_PLANT,
         scheme_params=UUVPPCGains(**_FUNNELS[name]),
         setup=_SETUPS[name],
         paper=_PAPER[name],
