@@ -183,18 +183,37 @@ class PoseRenderer:
         self.renderer.close()
 
 
+_FONTS: dict[int, object] = {}
+
+
+def _font(height: int):
+    """PIL's built-in font, scaled with the frame height (FreeType when Pillow has it, else the bitmap font)."""
+    from PIL import ImageFont
+
+    size = max(10, int(round(height / 34)))
+    if size not in _FONTS:
+        try:
+            _FONTS[size] = ImageFont.load_default(size=size)
+        except (TypeError, OSError, ImportError):        # Pillow < 10.1 or no FreeType
+            _FONTS[size] = ImageFont.load_default()
+    return _FONTS[size]
+
+
 def overlay(img: np.ndarray, text: str) -> np.ndarray:
-    """Text burnt into the top-left corner on a dark box (PIL's default bitmap font)."""
+    """Text burnt into the top-left corner on a dark box."""
     from PIL import Image, ImageDraw
 
     im = Image.fromarray(img)
     draw = ImageDraw.Draw(im)
+    font = _font(img.shape[0])
     lines = text.split("\n")
-    h = 12 * len(lines) + 6
-    w = 6 + 6 * max(len(s) for s in lines)
-    draw.rectangle((3, 3, 3 + w, 3 + h), fill=(0, 0, 0))
+    pad = 3
+    boxes = [draw.textbbox((0, 0), s, font=font) for s in lines]
+    line_h = max(b[3] for b in boxes) + 2
+    w = max(b[2] for b in boxes) + 2 * pad
+    draw.rectangle((3, 3, 3 + w, 3 + line_h * len(lines) + 2 * pad), fill=(0, 0, 0))
     for i, s in enumerate(lines):
-        draw.text((6, 5 + 12 * i), s, fill=(255, 255, 255))
+        draw.text((3 + pad, 3 + pad + line_h * i), s, fill=(255, 255, 255), font=font)
     return np.asarray(im)
 
 

@@ -24,6 +24,17 @@ CASES = {
 }
 
 
+def _codec(path) -> str:
+    """ffmpeg's description of the first video stream (the ffmpeg binary that imageio-ffmpeg ships)."""
+    import subprocess
+
+    import imageio_ffmpeg
+
+    err = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-i", str(path)], capture_output=True,
+                         text=True).stderr
+    return next((line.strip() for line in err.splitlines() if "Video:" in line), err)
+
+
 def _frames(path):
     reader = imageio.get_reader(str(path))
     try:
@@ -50,6 +61,7 @@ def test_in_loop_video_has_the_expected_frames_not_blank_and_moving(run):
     ts, info, manifest = load_run(out)
     expected = len(frame_ticks(ts["t"], 1.0 / fps))
     frames = _frames(out / "video.mp4")
+    assert "Video: h264" in _codec(out / "video.mp4") and "yuv420p" in _codec(out / "video.mp4")
     assert len(frames) == expected == manifest["video"]["frames"]
     assert expected >= 9
     assert frames[0].shape == (240, 320, 3)
