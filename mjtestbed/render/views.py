@@ -242,9 +242,11 @@ VIEWS: dict[str, VehicleView] = {
     "quadrotor": VehicleView(
         asset=("mjtestbed.models", "assets/quadrotor.xml"), arena="ground", camera="quadrotor/chase", length=0.9,
         extent=12.0, deck_cell=1.0, fixed_camera=((-7.0, -7.0, 6.0), (0.0, 0.0, 1.5)),
-        cameras=(("chase", (-1.6, -1.9, 1.1), (0.0, 0.0, 0.0)),), reference=_quad_reference, caption=_pos_error_caption),
+        cameras=(("chase", (-1.6, -1.9, 1.1), (0.0, 0.0, 0.0)), ("side", (0.0, -3.2, 0.3), (0.0, 0.0, 0.0))),
+        reference=_quad_reference, caption=_pos_error_caption),
     "uuv": VehicleView(
-        asset=("mjtestbed.models", "assets/torpedo.xml"), arena="sea", camera="uuv/track", length=1.6,
+        asset=("mjtestbed.models", "assets/torpedo.xml"), arena="sea", camera="uuv/chase", length=1.6,
+        cameras=(("chase", (-2.6, -2.4, 1.1), (-0.2, 0.0, 0.0)), ("side", (0.0, -3.6, 0.2), (0.0, 0.0, 0.0))),
         floor_z=-12.0, floor=_uuv_floor, deck_cell=4.0, extent=30.0,
         fixed_camera=((10.0, -38.0, 0.0), (36.0, 0.0, -12.0)), reference=_uuv_reference, estimate=_uuv_estimate, caption=_pos_error_caption),
     "fahv": VehicleView(
