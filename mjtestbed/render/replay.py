@@ -1,11 +1,11 @@
 """Re-render a saved run from its timeseries.npz, for any plant, without simulating again.
 
-`mjtestbed render RUN_DIR [--camera NAME] [--size WxH] [--fps N] [--out FILE]`: frames are taken at the ticks the
-loop would have taken (video.frame_ticks) and drawn from the recorded values of those ticks through the same
-VideoSession, so for the same camera, size and frame rate the frames equal those of `mjtestbed run --video`.
+`mjtestbed render RUN_DIR [--camera NAME] [--size WxH] [--fps N] [--out FILE] [--still T]`: frames are taken at the
+ticks the loop would have taken (video.frame_ticks) and drawn from the recorded values of those ticks through the
+same VideoSession, so for the same camera, size and frame rate the frames equal those of `mjtestbed run --video`.
 Defaults: the run's own video settings when it has a video, else 30 fps, 640x480 and the vehicle's default camera.
-The output (default RUN_DIR/video-<camera>.mp4) is written to a temporary name and renamed; beside it a JSON file
-records the GL vendor/renderer, frame count and render time.
+The output (default RUN_DIR/video-<camera>-<W>x<H>.mp4) is written to a temporary name and renamed; beside it a JSON
+file records the GL vendor/renderer, frame count and render time. --still T writes the frame at time T as a PNG.
 """
 
 from __future__ import annotations
