@@ -75,9 +75,9 @@ def fossen_steps(n: int, timestep: float) -> float:
     return time.perf_counter() - t0
 
 
-def open_loop_rtf(plant_cls, duration: float, timestep: float, dt: float = 0.01) -> float:
+def open_loop_rtf(plant_cls, duration: float, timestep: float, dt: float = 0.01, **kw) -> float:
     """The plant alone: duration seconds with a held input, stepped per control tick."""
-    plant = plant_cls(UUVParams(timestep=timestep))
+    plant = plant_cls(UUVParams(timestep=timestep, **kw))
     plant.reset(X0)
     u = np.array([3.86, 0.1, 0.1])
     t0 = time.perf_counter()
@@ -106,7 +106,9 @@ def main() -> None:
         ("mj_step1 + mj_step2", _best(lambda: split_steps(n, ts), args.repeat) / n),
         ("plant step, no added mass (drag, lift, qfrc_applied)",
          _best(lambda: plant_steps(n, ts, added_mass=False), args.repeat) / n),
-        ("plant step, exact added mass (full)", _best(lambda: plant_steps(n, ts), args.repeat) / n),
+        ("plant step, exact added mass (full), implicitfast", _best(lambda: plant_steps(n, ts), args.repeat) / n),
+        ("plant step, exact added mass, heun (2 evaluations)",
+         _best(lambda: plant_steps(n, ts, integrator="heun"), args.repeat) / n),
         ("Fossen twin RK4 step", _best(lambda: fossen_steps(n // 4, ts), args.repeat) / (n // 4)),
     ]
     print(f"   {'variant':<56}{'us/step':>9}{'x bare mj_step':>16}")
@@ -117,12 +119,14 @@ def main() -> None:
           f"= {am / bare:.1f} bare mj_steps")
 
     print(f"\n2. the plants alone, {args.duration:g} s with a held input (10 ms ticks)")
-    for name, cls in (("mujoco", TorpedoMujoco), ("fossen", TorpedoFossen)):
+    for name, cls, kw in (("mujoco", TorpedoMujoco, {}), ("mujoco heun", TorpedoMujoco, {"integrator": "heun"}),
+                          ("fossen", TorpedoFossen, {})):
         for step in sorted({0.001, ts, 0.01}):
-            print(f"   {name:<8} timestep {step * 1e3:>4g} ms: {open_loop_rtf(cls, args.duration, step):8.1f}x real time")
+            rtf = open_loop_rtf(cls, args.duration, step, **kw)
+            print(f"   {name:<12} timestep {step * 1e3:>4g} ms: {rtf:8.1f}x real time")
 
     print(f"\n3. closed loop, {args.scenario} family, {args.duration:g} s, dt {base.dt * 1e3:g} ms, "
-          f"plant timestep {ts * 1e3:g} ms")
+          f"plant timestep {ts * 1e3:g} ms, MuJoCo integrator {base.plant_params.integrator}")
     print(f"   {'plant':<8}{'scenario / scheme':<52}{'status':>9}{'wall s':>8}{'RTF':>8}")
     for plant in ("mujoco", "fossen"):
         for name, scheme in ((f"{args.scenario}-tuned", "nn-observer-ppc-etc"),

@@ -149,6 +149,8 @@ class UUVPPCETC:
         self.k21, self.k22 = self.kappa2[[0, 4, 5]], self.kappa2[1:4]
         self.phi1, self.phi2 = arr(g.phi1), arr(g.phi2)
         self.mu = np.array([g.mu1, 0.0, 0.0])
+        self._rho_inf, self._neg_g = arr(g.rho_inf), -arr(g.g)
+        self._rho_span = arr(g.rho0) - self._rho_inf
         n_obs = self.obs.size
         self.nz = n_obs + 3                      # + tau_1..3
         self.z = np.zeros(self.nz)
@@ -168,6 +170,7 @@ class UUVPPCETC:
             "outside": np.zeros(3, dtype=bool), "trigger_E": np.zeros(1), "trigger_threshold": np.zeros(1),
             "varpi": self.varpi, "norm_phi_hat": np.zeros(1),
         }
+        self._idx = np.array([0, 4, 5])
         self._started = False
 
     # --------------------------------------------------------------------------------------------------------------
@@ -230,7 +233,8 @@ class UUVPPCETC:
         c2h = z[6:12]
         # --- prescribed performance (14)-(19) ---
         gamma = chi1[0:3] - bd
-        rho, rho_dot = g.rho(t - self.t0)
+        ex = self._rho_span * np.exp(self._neg_g * (t - self.t0))
+        rho, rho_dot = ex + self._rho_inf, self._neg_g * ex
         if not self._started:
             g.check_funnel(gamma, 0.0)
         e = gamma / rho
@@ -277,10 +281,10 @@ class UUVPPCETC:
         tau = z[n:n + 3]
         U = np.array([self.sbar[0], tau[0], tau[1], tau[2], self.sbar[1], self.sbar[2]])
         Y2 = c2h - U
-        s = Y2[[0, 4, 5]]
+        s = Y2[self._idx]
         Udot = np.array([sbar_dot[0], k1[n], k1[n + 1], k1[n + 2], sbar_dot[1], sbar_dot[2]])
         Mv, MU = self.M @ varrho, self.M @ Udot
-        idx = [0, 4, 5]
+        idx = self._idx
         eta_check = (-self.k21 * s - Mv[idx] + MU[idx] - KO.T @ Y1 - g.A1 * Y2[idx]
                      - g.A2 * np.tanh(s / g.vartheta)) / om                                       # (27)
         # --- triggering law (26), checked once per tick; the first tick transmits ---
@@ -300,7 +304,7 @@ class UUVPPCETC:
         sig["nu_hat"][:] = c2h / om
         sig["Omega"][0] = om
         sig["nn"][:] = 0.0 if self.state_feedback else obs.nn_out
-        sig["norm_phi_hat"][0] = 0.0 if self.state_feedback else float(np.linalg.norm(obs.phi_hat))
+        sig["norm_phi_hat"][0] = 0.0 if self.state_feedback else math.sqrt(float(np.vdot(obs.phi_hat, obs.phi_hat)))
         sig["gamma"][:] = chi1[0:3] - bd
         sig["rho"][:] = rho
         sig["Y1"][:] = Y1

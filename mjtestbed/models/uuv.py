@@ -28,7 +28,7 @@ import numpy as np
 from mjtestbed.errors import ConfigError
 from mjtestbed.models.base import PlantSpec, as_vector, substeps
 from mjtestbed.models.hydrodynamics import Restoring, TorpedoHydrodynamics, coriolis_force
-from mjtestbed.models.rotations import body_rates_to_euler_rates, euler_to_matrix, euler_to_quat, quat_to_euler
+from mjtestbed.models.rotations import euler_to_matrix, euler_to_quat, quat_to_euler
 from mjtestbed.models.uuv_params import UUVParams
 
 __all__ = ["UUVParams", "TorpedoMujoco", "TorpedoFossen", "ned_to_zup", "STATE_NAMES", "INPUT_NAMES",
@@ -113,24 +113,31 @@ class TorpedoFossen(_TorpedoBase):
         self._mrb = tuple(tuple(float(v) for v in row) for row in params.rigid_body_mass_matrix())
         self.restoring = Restoring(params)
         self._x = np.zeros(12)
+        self._f = np.zeros(6)
 
     def reset(self, x0=None) -> None:
         self._x = _initial_state(x0).copy()
         self.t = 0.0
 
     def derivative(self, x: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """(12,) state, (6,) tau -> (12,) state derivative."""
-        phi, th, psi = float(x[3]), float(x[4]), float(x[5])
-        u, v, w, p, q, r = (float(a) for a in x[6:12])
+        """(12,) state, (6,) tau -> (12,) state derivative: [R(Theta) v, T(Theta) omega, M^-1 (tau + forces)].
+
+        R and T written out (the same ZYX matrices as models.rotations, tested there); plain floats for speed."""
+        phi, th, psi, u, v, w, p, q, r = x[3:12].tolist()
         hf = self.hydro.force(u, v, w, p, q, r)
         cf = coriolis_force(self._mrb, u, v, w, p, q, r)
         gf = self.restoring.force(phi, th)
-        f = np.array([tau[i] + hf[i] + cf[i] + gf[i] for i in range(6)])
-        out = np.empty(12)
-        out[0:3] = euler_to_matrix(phi, th, psi) @ x[6:9]
-        out[3:6] = body_rates_to_euler_rates(phi, th, x[9:12])
-        out[6:12] = self.Minv @ f
-        return out
+        f = self._f
+        for i in range(6):
+            f[i] = tau[i] + hf[i] + cf[i] + gf[i]
+        acc = (self.Minv @ f).tolist()
+        sf, cfi, st, ct, ss, cs = math.sin(phi), math.cos(phi), math.sin(th), math.cos(th), math.sin(psi), math.cos(psi)
+        a, b = st * cs, st * ss
+        xd = ct * cs * u + (a * sf - ss * cfi) * v + (a * cfi + ss * sf) * w
+        yd = ct * ss * u + (b * sf + cs * cfi) * v + (b * cfi - cs * sf) * w
+        zd = -st * u + ct * sf * v + ct * cfi * w
+        qs = q * sf + r * cfi
+        return np.array([xd, yd, zd, p + qs * st / ct, q * cfi - r * sf, qs / ct] + acc)
 
     def step(self, u, dt: float, disturbance=None) -> None:
         """Advance dt seconds with u (and the disturbance) held (zero-order hold)."""

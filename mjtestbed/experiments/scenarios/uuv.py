@@ -142,7 +142,9 @@ def _analysis(gains: UUVPPCGains) -> Analysis:
                                          for i, ax in enumerate(AXES)},
             "omega_final": float(ts["sig/Omega"][-1, 0]),
             "max_abs_input": {name: float(np.max(np.abs(ts["u"][:, i]))) for i, name in enumerate(("X", "M", "N"))},
+            "position_mse_ss_paper": paper.get(key),
             "position_mse_ss_over_paper": ratio,
+            "events_paper": paper.get("events"),
         }
         if scn.scheme == "nn-observer-ppc-etc" and "table3" in paper:
             out["velocity_mse_transformed_over_paper"] = {
