@@ -57,13 +57,24 @@ class Acceptance:
 
 
 @dataclass(frozen=True)
+class PlantConfig:
+    """One open-loop configuration: label (report key), physics step (s), further plant_params fields, acceptance."""
+
+    label: str
+    timestep: float
+    options: dict = dataclasses.field(default_factory=dict)
+    acceptance: Acceptance | None = None
+
+
+@dataclass(frozen=True)
 class CrosscheckEntry:
     """What the cross-check of one vehicle needs.
 
-    plants(timestep) -> (mujoco plant, analytic plant) built with that physics step.
+    plants(timestep, options) -> (mujoco plant, analytic plant) built with that physics step and plant_params.
     cases(seed) -> standard input cases; study(seed) -> attitude-amplitude cases (may be empty).
     floors: (nx,) normalisation floors in state units; tolerance: normalised-error threshold of the horizon.
-    timesteps: ((physics step s, Acceptance or None), ...): the open loop runs once per step.
+    configs: the plant configurations the open loop runs with, each a PlantConfig (label, physics step, further
+    plant_params fields such as the MuJoCo integrator, Acceptance or None); plants(timestep, options) builds them.
     closed_loop: scenario names (those registered are run; plant names: mujoco and the scenario's other plant).
     """
 
@@ -74,7 +85,7 @@ class CrosscheckEntry:
     cases: Callable[[int], list[InputCase]]
     floors: tuple[float, ...]
     tolerance: float
-    timesteps: tuple[tuple[float, Acceptance | None], ...]
+    configs: tuple[PlantConfig, ...]
     closed_loop: tuple[str, ...]
     study: Callable[[int], list[InputCase]] = lambda seed: []
     notes: tuple[str, ...] = ()
@@ -203,10 +214,10 @@ def _chirp(t: float, f0: float, f1: float, duration: float, phase: float = 0.0) 
     return math.sin(2.0 * math.pi * (f0 * t + 0.5 * (f1 - f0) * t * t / duration) + phase)
 
 
-def _quadrotor_plants(timestep: float):
+def _quadrotor_plants(timestep: float, options: dict):
     from mjtestbed.models.quadrotor import QuadrotorAnalytic, QuadrotorMujoco, QuadrotorParams
 
-    p = dataclasses.replace(QuadrotorParams(), timestep=timestep)
+    p = dataclasses.replace(QuadrotorParams(), timestep=timestep, **options)
     return QuadrotorMujoco(p), QuadrotorAnalytic(p)
 
 
@@ -289,10 +300,10 @@ def _quadrotor_study(seed: int) -> list[InputCase]:
     return out
 
 
-def _uuv_plants(timestep: float):
+def _uuv_plants(timestep: float, options: dict):
     from mjtestbed.models.uuv import TorpedoFossen, TorpedoMujoco, UUVParams
 
-    p = dataclasses.replace(UUVParams(), timestep=timestep)
+    p = dataclasses.replace(UUVParams(), timestep=timestep, **options)
     return TorpedoMujoco(p), TorpedoFossen(p)
 
 
@@ -344,7 +355,7 @@ ENTRIES: dict[str, CrosscheckEntry] = {
                     "body rates) against QuadrotorAnalytic (the paper's eq. (1): Euler-angle rates in place of body "
                     "rates)",
         plants=_quadrotor_plants, dt=0.01, cases=_quadrotor_cases, study=_quadrotor_study,
-        floors=_QUAD_FLOORS, tolerance=0.05, timesteps=((0.001, None),),
+        floors=_QUAD_FLOORS, tolerance=0.05, configs=(PlantConfig("0.001", 0.001),),
         closed_loop=("quadrotor-tuned", "quadrotor"),
         notes=("The two models coincide only where Euler rates equal body rates (small angles): eq. (1) is not "
                "MuJoCo's rigid body, so no agreement limit is asserted; the attitude study measures the gap.",)),
@@ -353,8 +364,14 @@ ENTRIES: dict[str, CrosscheckEntry] = {
         description="TorpedoMujoco (MuJoCo free body, added mass in the mass matrix, implicitfast) against "
                     "TorpedoFossen (Fossen 6-DOF, RK4): the same physics",
         plants=_uuv_plants, dt=0.01, cases=_uuv_cases, floors=_UUV_FLOORS, tolerance=0.05,
-        timesteps=((0.001, Acceptance(0.01, "issue 3: position error after 20 s below 1 cm at a 1 ms step")),
-                   (0.01, Acceptance(0.05, "issue 3: below 5 cm at a 10 ms step"))),
+        configs=(
+            PlantConfig("0.001", 0.001, {}, Acceptance(0.01, "issue 3: position error after 20 s below 1 cm at a "
+                                                              "1 ms step")),
+            PlantConfig("0.01", 0.01, {}, Acceptance(0.05, "issue 3: below 5 cm at a 10 ms step")),
+            # what the uuv scenarios run: 10 ms, the plant's own second-order (heun) step
+            PlantConfig("0.01-heun", 0.01, {"integrator": "heun"}, Acceptance(0.05, "issue 3: below 5 cm at a 10 ms "
+                                                                                   "step")),
+        ),
         closed_loop=("uuv-s1", "uuv-s2", "uuv-s3")),
 }
 
@@ -658,23 +675,26 @@ def run_crosscheck(vehicle: str, out_dir: Path, *, seed: int = 0, closed_loop_du
     with run_directory(out_dir) as tmp:
         figures = []
         all_pass = True
-        for timestep, acc in entry.timesteps:
-            mj, an = entry.plants(timestep)
+        for cfg in entry.configs:
+            timestep, acc = cfg.timestep, cfg.acceptance
+            mj, an = entry.plants(timestep, dict(cfg.options))
             names, units = mj.spec.state_names, mj.spec.state_units
-            log(f"open loop, physics step {timestep:g} s: {len(cases)} cases")
+            what = f"physics step {timestep:g} s" + "".join(f", {k} {v}" for k, v in cfg.options.items())
+            log(f"open loop, {what}: {len(cases)} cases")
             results = [simulate_open_loop(mj, an, c, entry.dt) for c in cases]
             ms = [open_loop_metrics(r, names, units, entry.floors, entry.tolerance, acc, mj.spec.envelope)
                   for r in results]
             passed = None if acc is None else all(m["pass"] for m, c in zip(ms, cases) if c.accept)
             all_pass = all_pass and passed is not False
-            key = f"{timestep:g}"
-            data["open_loop"][key] = {"timestep_s": timestep, "cases": ms,
+            key = cfg.label
+            data["open_loop"][key] = {"timestep_s": timestep, "options": dict(cfg.options), "what": what,
+                                      "cases": ms,
                                       "acceptance": None if acc is None else
                                       {"limit_m": acc.limit_m, "source": acc.source, "pass": passed}}
             tag = key.replace(".", "p")
             figures.append(plot_open_loop(results, ms, units, entry.tolerance, tmp / f"openloop_errors_{tag}.png",
-                                          f"{vehicle}: open loop, physics step {timestep:g} s"))
-            if timestep == entry.timesteps[0][0]:
+                                          f"{vehicle}: open loop, {what}"))
+            if cfg is entry.configs[0]:
                 figures.append(plot_trajectories(results[-3:], names, tmp / "openloop_trajectories.png",
                                                  (0, 1, 3, 4, 5)))
                 if study_cases:
@@ -711,7 +731,7 @@ def report_markdown(data: dict, names, units) -> str:
     lines += ["## Open loop", ""]
     for key, block in data["open_loop"].items():
         acc = block["acceptance"]
-        lines += [f"### physics step {key} s", ""]
+        lines += [f"### {block.get('what', key)}", ""]
         if acc:
             lines += [f"Acceptance ({acc['source']}): position error < {acc['limit_m']:g} m in every counted case "
                       "(issue 3's list: free decay, surge/pitch/yaw steps), at the end of the run or at the last tick "
@@ -759,7 +779,7 @@ def cmd_crosscheck(args) -> int:
                           with_closed_loop=not args.no_closed_loop, open_loop_duration=args.open_loop_duration)
     for key, block in data["open_loop"].items():
         acc = block["acceptance"]
-        print(f"open loop at {key} s: " + ", ".join(
+        print(f"open loop, {block['what']}: " + ", ".join(
             f"{m['case']} max NRMS {m['max_nrms']:.2g}, |dp(T)| {m['final_position_error_m']:.2g} m"
             for m in block["cases"]) + ("" if acc is None else f"; acceptance {'pass' if acc['pass'] else 'FAIL'}"))
     if data["attitude_study"]:

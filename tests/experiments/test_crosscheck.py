@@ -20,7 +20,7 @@ def test_study_input_makes_eq1_follow_the_sinusoids():
 
     entry = ENTRIES["quadrotor"]
     case = [c for c in entry.study(0) if c.amplitude == 0.1][0]
-    mj, an = entry.plants(0.001)
+    mj, an = entry.plants(0.001, {})
     res = simulate_open_loop(mj, an, case, entry.dt)
     for i, f in zip((3, 4, 5), (0.5, 0.4, 0.3)):
         want = 0.1 * np.sin(2 * math.pi * f * res.t)
@@ -63,7 +63,8 @@ def test_torpedo_agrees_with_its_fossen_twin_within_the_uuv_tolerance(tmp_path):
         pytest.skip("the UUV plants (mjtestbed/models/uuv.py: TorpedoMujoco, TorpedoFossen) do not exist yet")
     out = tmp_path / "cu"
     data = run_crosscheck("uuv", out, closed_loop_duration=0.5, log=lambda *a: None)
-    assert {"report.md", "crosscheck.json", "openloop_errors_0p001.png", "openloop_errors_0p01.png"} <= _files(out)
+    assert {"report.md", "crosscheck.json", "openloop_errors_0p001.png", "openloop_errors_0p01.png",
+            "openloop_errors_0p01-heun.png"} <= _files(out)
     fine = data["open_loop"]["0.001"]
     assert fine["acceptance"]["pass"], [(m["case"], m["position_error_at_check_m"]) for m in fine["cases"]]
     counted = [m for m in fine["cases"] if m["counted_in_acceptance"]]
@@ -74,6 +75,9 @@ def test_torpedo_agrees_with_its_fossen_twin_within_the_uuv_tolerance(tmp_path):
     for m in counted:
         ratio = coarse[m["case"]]["position_error_at_check_m"] / m["position_error_at_check_m"]
         assert 5.0 < ratio < 20.0, (m["case"], ratio)
+    # what the uuv scenarios run (10 ms, the plant's second-order heun step) meets issue 3's 10 ms limit
+    heun = data["open_loop"]["0.01-heun"]
+    assert heun["acceptance"]["pass"] and heun["options"] == {"integrator": "heun"}
     assert "## Open loop" in (out / "report.md").read_text()
 
 
