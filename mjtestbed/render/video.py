@@ -43,6 +43,27 @@ def gl_info() -> dict:
     return info
 
 
+_BACKENDS = {"egl": "mujoco.egl", "osmesa": "mujoco.osmesa", "glfw": "mujoco.glfw"}
+
+
+def align_gl_backend() -> None:
+    """Make mujoco's classic renderer use the backend MUJOCO_GL names. mujoco picks its GL context class when it is
+    first imported; a script that imports mujoco before mjtestbed (which sets MUJOCO_GL=egl when unset) would otherwise
+    get GLFW, which needs a display."""
+    import importlib
+
+    from mujoco.rendering.classic import gl_context
+
+    module = _BACKENDS.get(os.environ.get("MUJOCO_GL", "").lower())
+    if module is None or gl_context.GLContext is None or gl_context.GLContext.__module__ == module:
+        return
+    try:
+        gl_context.GLContext = importlib.import_module(module).GLContext
+    except ImportError as e:
+        raise ConfigError(f"MUJOCO_GL={os.environ['MUJOCO_GL']}: cannot load {module} ({e}); "
+                          "headless machines need libegl1, libegl-mesa0, libgl1-mesa-dri") from None
+
+
 def is_software(info: dict) -> bool:
     r = str(info.get("renderer", "")).lower()
     return any(s in r for s in ("llvmpipe", "softpipe", "swrast", "software"))
@@ -79,6 +100,7 @@ class PoseRenderer:
     def __init__(self, scene: Scene | mujoco.MjModel | str, *, width: int = 640, height: int = 480,
                  camera: str | None = None):
         check_size(width, height)
+        align_gl_backend()
         if isinstance(scene, str):
             scene = build_scene(scene)
         if isinstance(scene, mujoco.MjModel):

@@ -163,3 +163,18 @@ def test_deck_and_sea_floor_follow_the_vehicle_and_stay_world_fixed(vehicle):
         assert np.abs(r.render().astype(int) - imgs[0]).mean() > 1.0
     finally:
         r.close()
+
+
+def test_renders_headless_even_when_mujoco_was_imported_before_mjtestbed():
+    """mujoco picks GLFW when imported with MUJOCO_GL unset; the renderer switches to the backend MUJOCO_GL names."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("import mujoco\nimport numpy as np\nfrom mjtestbed.render.video import PoseRenderer\n"
+            "r = PoseRenderer('quadrotor', width=160, height=128)\nr.set_state(np.array([0, 0, 1.0, 1, 0, 0, 0]))\n"
+            "r.update_scene()\nprint(float(r.render().std()))\n")
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY")}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert float(out.stdout.strip().splitlines()[-1]) > 10
