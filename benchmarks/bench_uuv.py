@@ -119,7 +119,8 @@ def main() -> None:
           f"= {am / bare:.1f} bare mj_steps")
 
     print(f"\n2. the plants alone, {args.duration:g} s with a held input (10 ms ticks)")
-    for name, cls, kw in (("mujoco", TorpedoMujoco, {}), ("mujoco heun", TorpedoMujoco, {"integrator": "heun"}),
+    for name, cls, kw in (("mujoco", TorpedoMujoco, {}),
+                          ("mujoco heun", TorpedoMujoco, {"integrator": "heun"}),
                           ("fossen", TorpedoFossen, {})):
         for step in sorted({0.001, ts, 0.01}):
             rtf = open_loop_rtf(cls, args.duration, step, **kw)

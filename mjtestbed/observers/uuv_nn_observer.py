@@ -8,7 +8,8 @@ The observer (6):
                 + Omega M^-1 eta,                                   chi1_tilde = chi_1 - chi1_hat
 with the adaptation (7), per network j = 1..6 (Theta_j: the basis of network j, n nodes; chi1_tilde_j its j-th entry):
     Phi_hat_j = delta (Omega Theta_j(x_hat) chi1_tilde_j + Gamma_j)
-    Gamma_j'  = -Omega Theta_j' chi1_tilde_j - Omega' Theta_j chi1_tilde_j + Omega L1 Theta_j chi1_tilde_j - sigma Phi_hat_j
+    Gamma_j'  = -Omega Theta_j' chi1_tilde_j - Omega' Theta_j chi1_tilde_j + Omega L1 Theta_j chi1_tilde_j
+                - sigma Phi_hat_j
 which realises Phi_hat_j' = delta (Theta_j (R chi2_tilde)_j - sigma Phi_hat_j) without the unmeasured chi2_tilde
 (the printed (7) writes the outer product Theta_j chi1_tilde^T; docs/assumptions/uuv.md). Theta_j' is the exact time
 derivative of the Gaussian basis along x_hat' (the observer's own right-hand side).
@@ -29,7 +30,8 @@ from mjtestbed.errors import ConfigError
 
 def rotation_matrix(phi: float, theta: float, psi: float) -> np.ndarray:
     """R1(zeta) of eq. (1): body (FRD) -> NED rotation, ZYX Euler angles, (3, 3)."""
-    cf, sf, ct, st, cs, ss = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
+    cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
+    cs, ss = math.cos(psi), math.sin(psi)
     return np.array([[ct * cs, st * cs * sf - ss * cf, st * cs * cf + ss * sf],
                      [ct * ss, st * ss * sf + cs * cf, st * ss * cf - cs * sf],
                      [-st, ct * sf, ct * cf]])

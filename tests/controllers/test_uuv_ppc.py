@@ -193,7 +193,8 @@ def test_initial_error_outside_funnel_refused():
 
 @pytest.mark.parametrize("override,match", [
     ("scheme_params.rho0=2,15,15", "rho0"), ("scheme_params.phi1=1.5,1,1", "phi1"), ("scheme_params.mu1=0", "mu1"),
-    ("scheme_params.sigma=2.5", "sigma"), ("scheme_params.kappa2=1,2,3", "kappa2"), ("scheme_params.omega0=-1", "omega0"),
+    ("scheme_params.sigma=2.5", "sigma"), ("scheme_params.kappa2=1,2,3", "kappa2"),
+    ("scheme_params.omega0=-1", "omega0"),
     ("scheme_params.observer_init=exact", "observer_init"), ("scheme_params.L1=0", "L1"),
 ])
 def test_bad_gains(override, match):

@@ -269,3 +269,17 @@ def test_heun_matches_implicitfast_accelerations():
         plant.step([5.0, 0.3, -0.2], 1e-4)
         out.append((plant.state()[6:] - np.asarray(x0[6:])) / 1e-4)
     np.testing.assert_allclose(out[0], out[1], rtol=5e-3, atol=5e-3)
+
+
+def test_frame_correction_rotational_rows_needed():
+    """The correction M_A[:, :3] (omega x v) needs its moment rows too when M_A couples sway-yaw and heave-pitch
+    (Y_rdot, Z_qdot != 0): with only the force rows (mujoco_notes.md §3.2 as written) the plant is ~1 m off."""
+    x0, u = [0, 0, 0, 0, 0, 0, 1.0, 0.1, 0.1, 0.3, 0.05, 0.05], [3.86, 0.0, 0.5]
+    ref = np.array(_run(TorpedoFossen(UUVParams(timestep=0.001)), x0, u))
+    full = _run(TorpedoMujoco(UUVParams(timestep=0.01, integrator="heun")), x0, u)
+    part_plant = TorpedoMujoco(UUVParams(timestep=0.01, integrator="heun"))
+    orig = part_plant.hydro.frame_correction
+    part_plant.hydro.frame_correction = lambda *a: tuple(orig(*a)[:3]) + (0.0, 0.0, 0.0)
+    part = _run(part_plant, x0, u)
+    assert np.linalg.norm(full[:3] - ref[:3]) < 2e-3
+    assert np.linalg.norm(part[:3] - ref[:3]) > 0.2
