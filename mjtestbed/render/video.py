@@ -137,6 +137,7 @@ class PoseRenderer:
         mujoco.mj_camlight(self.model, d)
 
     def _add_polyline(self, points: np.ndarray, rgba, width: float) -> None:
+        points = decimate(points)
         scn = self.renderer.scene
         rgba = np.asarray(rgba, dtype=np.float32)
         z3, z9 = np.zeros(3), np.zeros(9)
@@ -219,6 +220,17 @@ def _font(height: int):
         except (TypeError, OSError, ImportError):        # Pillow < 10.1 or no FreeType
             _FONTS[size] = ImageFont.load_default()
     return _FONTS[size]
+
+
+def decimate(points: np.ndarray, recent: int = 200, total: int = 400) -> np.ndarray:
+    """A polyline of at most ~`total` points: the last `recent` at full density, older ones thinned evenly (the
+    Python cost of adding segments is ~2.5 us each, noticeable against a GPU frame)."""
+    n = len(points)
+    if n <= total:
+        return points
+    older = points[: n - recent]
+    step = int(np.ceil(len(older) / (total - recent)))
+    return np.concatenate([older[::step], points[n - recent - 1:]])
 
 
 def overlay(img: np.ndarray, text: str) -> np.ndarray:
