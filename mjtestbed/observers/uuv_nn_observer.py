@@ -77,6 +77,11 @@ class NNVelocityObserver:
         self._diag = self.centres[:, 0].copy() if diag else None
         self._c2 = None if self._diag is None else 12.0 * self._diag**2
         self.minv_eta = np.zeros(6)
+        self._v = np.zeros(12)
+        self._Ra = np.zeros((6, 12))
+        self._Rb = np.zeros((6, 12))
+        self._Rt = np.eye(6)
+        self.r2, self.lam = 6.0, L2 + 1.5
         # per-evaluation outputs (views refreshed by rhs)
         self.theta = np.zeros(self.n)
         self.phi_hat = np.zeros((6, self.n))
@@ -96,11 +101,19 @@ class NNVelocityObserver:
         return z
 
     def set_rotation(self, zeta: np.ndarray, R1: np.ndarray) -> float:
-        """R = diag(R1, R2) at the measured angles; returns ||R||^2 (Frobenius, docs/assumptions/uuv.md)."""
+        """R = diag(R1, R2) at the measured angles (held until the next call); returns ||R||^2 (Frobenius,
+        docs/assumptions/uuv.md): ||R1||^2 = 3, ||R2||^2 = 2 + tan^2 theta + 1/cos^2 theta."""
         R = self.R
         R[0:3, 0:3] = R1
         R[3:6, 3:6] = euler_rate_matrix(float(zeta[0]), float(zeta[1]))
-        self.r2 = float(np.sum(R * R))
+        ct, tt = math.cos(float(zeta[1])), math.tan(float(zeta[1]))
+        self.r2 = 5.0 + tt * tt + 1.0 / (ct * ct)
+        self.lam = self.L2 + 0.25 * self.r2
+        # chi1_hat' = A1 v / Omega + L1 tilde,  varrho = A2 v / Omega + Rt nn - lam chi2_hat + varpi, v = [chi2_hat, tilde]
+        Rt = R.T
+        self._Ra[:, 0:6] = R
+        self._Rb[:, 6:12] = Rt
+        self._Rt = Rt.copy()
         return self.r2
 
     def basis(self, xhat: np.ndarray) -> np.ndarray:
@@ -134,22 +147,24 @@ class NNVelocityObserver:
         """Write dz/dt of (6), (7) and Omega into out[:size]; also sets self.varrho = the input-free part of
         chi2_hat' (the varrho of (24)), self.nn_out = Phi_hat^T Theta, self.phi_hat. R (set_rotation) and eta
         (set_input) are held."""
-        R, Rt = self.R, self.R.T
-        c2h, om = z[6:12], float(z[12])
-        gam = z[13:].reshape(6, self.n)
-        tilde = chi1 - z[0:6]
+        v = self._v
+        v[0:6] = z[6:12]
+        np.subtract(chi1, z[0:6], out=v[6:12])
+        tilde = v[6:12]
+        om = z[12]
+        inv_om = 1.0 / om
         th = self.basis(z[0:12])
         phi_hat = self.phi_hat
         np.multiply(tilde[:, None], om * th, out=phi_hat)
-        phi_hat += gam
+        phi_hat += z[13:].reshape(6, self.n)
         phi_hat *= self.delta                                        # (7)
         nn = np.dot(phi_hat, th, out=self.nn_out)                   # Phi_hat_j^T Theta_j
-        lam = self.L2 + 0.25 * self.r2
-        out[0:6] = R @ (c2h / om) + self.L1 * tilde                 # (6), first line
+        lam = self.lam
+        out[0:6] = inv_om * (self._Ra @ v) + self.L1 * tilde        # (6), first line
         vr = self.varrho
-        vr[:] = Rt @ (nn + tilde / om) - lam * c2h + varpi          # (6) without the input term
+        vr[:] = inv_om * (self._Rb @ v) + self._Rt @ nn - lam * v[0:6] + varpi   # (6) without the input term
         out[6:12] = vr + om * self.minv_eta
-        dom = -lam * om + self.L3
+        dom = self.L3 - lam * om
         out[12] = dom
         thdot = self.basis_rate(out[0:12])                          # Theta' along x_hat' (exact)
         dgam = out[13:].reshape(6, self.n)
