@@ -219,3 +219,41 @@ def test_filter_derivative_tracks_a_ramp():
         sbar = s - slope + (sbar - s_prev + slope) * math.exp(-h / a)
         s_prev = s
     assert (s - sbar) / a == pytest.approx(c, rel=1e-6)
+
+
+def test_coupling_term_biases_the_estimate_as_predicted():
+    """The finding behind the tuned variants: a varpi in the observer (6) shifts the quasi-static body-velocity
+    estimate by varpi Omega L1 / (1 + lambda Omega^2 L1) (the error dynamics (8) at equilibrium; the NN's extra
+    damping takes a few per cent off), i.e. by ~L1 H Y1 ~ 10 m/s for the varpi = W^T Y1 of (36) early in the
+    scenarios. Checked on surge with a constant varpi."""
+    def run(varpi1):
+        plant = TorpedoFossen(P)
+        plant.reset([0, 0, 0, 0, 0, 0, 1.5, 0, 0, 0, 0, 0])
+        obs = _observer()
+        y = plant.output()
+        r2 = obs.set_rotation(y[3:6], rotation_matrix(*y[3:6]))
+        z = obs.initial_state(y[:6], 0.1 / (1.7 + r2 / 4))
+        varpi = np.array([varpi1, 0, 0, 0, 0, 0.0])
+        eta6 = np.array([3.86, 0, 0, 0, 0, 0.0])
+        obs.set_input(eta6)
+
+        def f(_t, zz):
+            o = np.zeros(obs.size)
+            obs.rhs(zz, y[:6], varpi, o)
+            return o
+
+        err = []
+        for k in range(1500):
+            y = plant.output()
+            obs.set_rotation(y[3:6], rotation_matrix(*y[3:6]))
+            if k * 0.01 >= 5.0:
+                err.append(z[6] / z[12] - plant.state()[6])
+            z = rk4_step(f, k * 0.01, z, 0.01)
+            plant.step(eta6[[0, 4, 5]], 0.01)
+        return float(np.mean(err)), float(z[12]), obs.lam
+
+    base, _, _ = run(0.0)
+    shifted, om, lam = run(0.3)
+    L1 = UUVPPCGains().L1
+    predicted = 0.3 * om * L1 / (1 + lam * om**2 * L1)
+    assert shifted - base == pytest.approx(predicted, rel=0.15)
