@@ -34,7 +34,8 @@ def _fmt(v) -> str:
     return str(v)
 
 
-def _size(text: str) -> tuple[int, int]:
+def parse_size(text: str) -> tuple[int, int]:
+    """argparse type for WIDTHxHEIGHT."""
     try:
         w, h = (int(v) for v in text.lower().split("x"))
     except ValueError:
@@ -51,7 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", type=Path, help="run directory (default runs/SCENARIO-PLANT-TIMESTAMP)")
     r.add_argument("--video", action="store_true", help="render video.mp4 offscreen (MUJOCO_GL=egl)")
     r.add_argument("--fps", type=float, default=30.0)
-    r.add_argument("--size", type=_size, default=(640, 480), help="video WIDTHxHEIGHT")
+    r.add_argument("--size", type=parse_size, default=(640, 480), help="video WIDTHxHEIGHT")
     r.add_argument("--camera", help="camera name for the video")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     add_run_options(r)

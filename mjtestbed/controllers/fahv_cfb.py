@@ -33,8 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjtestbed.controllers.lmi import PAPER_L
-from mjtestbed.errors import ConfigError
-from mjtestbed.experiments.scenario import check_finite, check_positive
+from mjtestbed.errors import ConfigError, check_finite, check_positive
 from mjtestbed.models.fahv import trim
 from mjtestbed.models.fahv_params import TABLE1_RIGID, FahvParams
 from mjtestbed.observers.fahv_observer import HdotFilter, ReducedOrderObserver, SecondOrderFilter

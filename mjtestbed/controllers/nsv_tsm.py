@@ -29,8 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mjtestbed.errors import ConfigError
-from mjtestbed.experiments.scenario import check_positive
+from mjtestbed.errors import ConfigError, check_positive
 from mjtestbed.models.nsv import DEG, NSVModel, NSVParams
 from mjtestbed.observers.fuzzy_ado import FastADO, SlowADO, check_odd_ratio
 from mjtestbed.observers.fuzzy_basis import grid_basis

@@ -20,8 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjtestbed.controllers.event_trigger import RelativeThresholdTrigger
-from mjtestbed.errors import ConfigError
-from mjtestbed.experiments.scenario import check_positive
+from mjtestbed.errors import ConfigError, check_positive
 from mjtestbed.observers.actor_critic import ActorCritic
 from mjtestbed.observers.nndo import SerialParallelNNDO
 from mjtestbed.observers.rbf import GaussianRBF, diagonal_centres

@@ -29,8 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mjtestbed.errors import ConfigError
-from mjtestbed.experiments.scenario import check_positive
+from mjtestbed.errors import ConfigError, check_positive
 from mjtestbed.observers.uuv_nn_observer import NNVelocityObserver, diagonal_centres_12, rotation_matrix
 
 _THREE = tuple[float, float, float]

@@ -182,21 +182,6 @@ def apply_overrides(scenario: Scenario, overrides: list[str]) -> Scenario:
     return scenario
 
 
-def check_positive(owner: str, **values: float) -> None:
-    """Raise ConfigError unless every value is finite and > 0."""
-    for name, v in values.items():
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-            raise ConfigError(f"{owner}.{name}: must be positive and finite, got {v!r}")
-
-
-def check_finite(owner: str, **values) -> None:
-    """Raise ConfigError unless every value (number or sequence of numbers) is finite."""
-    for name, v in values.items():
-        seq = v if isinstance(v, (tuple, list)) else (v,)
-        if not all(isinstance(x, (int, float)) and math.isfinite(x) for x in seq):
-            raise ConfigError(f"{owner}.{name}: must be finite numbers, got {v!r}")
-
-
 def rng(seed: int, purpose: str):
     """An independent numpy Generator for one purpose ('sensor', 'scheme-init', ...), derived from the seed."""
     import zlib

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mjtestbed.errors import ConfigError
+from mjtestbed.errors import ConfigError, check_finite, check_positive
 from mjtestbed.models.base import PlantSpec, as_vector, substeps
 from mjtestbed.models import nsv_aero
 from mjtestbed.models.nsv_aero import ALPHA_RANGE_DEG, FixedMachAero, LEFT_ELEVON_SIGN, us76
@@ -47,21 +47,6 @@ ENVELOPE = (12.0 * DEG, 20.0 * DEG, 90.0 * DEG, 3.0, 3.0, 3.0)
 
 _F3 = tuple[float, float, float]
 _F6 = tuple[float, float, float, float, float, float]
-
-
-def check_positive(owner: str, **values) -> None:
-    """ConfigError unless every value is a finite number > 0."""
-    for name, v in values.items():
-        if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-            raise ConfigError(f"{owner}.{name}: must be positive and finite, got {v!r}")
-
-
-def check_finite(owner: str, **values) -> None:
-    """ConfigError unless every value (number or sequence of numbers) is finite."""
-    for name, v in values.items():
-        seq = v if isinstance(v, (tuple, list)) else (v,)
-        if not all(isinstance(x, (int, float)) and math.isfinite(x) for x in seq):
-            raise ConfigError(f"{owner}.{name}: must be finite numbers, got {v!r}")
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ eq. (1); the MuJoCo plant applies them as the world force m*d_xyz and the body t
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from importlib import resources
 
 import mujoco

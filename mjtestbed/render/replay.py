@@ -10,22 +10,14 @@ file records the GL vendor/renderer, frame count and render time. --still T writ
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import sys
 import time
 from pathlib import Path
 
+from mjtestbed.cli import parse_size
 from mjtestbed.errors import ConfigError
-
-
-def _size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 640x480, got {text!r}") from None
-    return w, h
 
 
 def load_run(run_dir: Path):
@@ -176,7 +168,7 @@ def register(subparsers) -> None:
     p.add_argument("run_dir", type=Path, metavar="RUN_DIR")
     p.add_argument("--camera", help="camera name (e.g. fixed, track, chase, side; default: the run's or the "
                                     "vehicle's)")
-    p.add_argument("--size", type=_size, help="WIDTHxHEIGHT, multiples of 16 (default: the run's video or 640x480)")
+    p.add_argument("--size", type=parse_size, help="WIDTHxHEIGHT, multiples of 16 (default: the run's video or 640x480)")
     p.add_argument("--fps", type=float, help="frames per second of simulated time (default: the run's or 30)")
     p.add_argument("--out", type=Path, help="output .mp4, or .png with --still (default RUN_DIR/video-CAMERA-WxH.mp4)")
     p.add_argument("--still", type=float, metavar="SECONDS",

@@ -16,9 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjtestbed.controllers.fahv_cfb import FahvCfbGains, FahvCfbScheme
-from mjtestbed.errors import ConfigError
+from mjtestbed.errors import ConfigError, check_finite
 from mjtestbed.experiments.registry import Analysis, Case, Vehicle, register_scenario, register_vehicle
-from mjtestbed.experiments.scenario import Scenario, check_finite, rng
+from mjtestbed.experiments.scenario import Scenario, rng
 from mjtestbed.models.fahv import FahvPlant, table1_state, trim
 from mjtestbed.models.fahv_params import TABLE1_RIGID, FahvParams, n_aero_entries, perturbed
 

@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from mjtestbed.controllers.nsv_tsm import SCHEMES, NSVGains, NSVTerminalSliding
-from mjtestbed.errors import ConfigError
+from mjtestbed.errors import ConfigError, check_finite, check_positive
 from mjtestbed.experiments.registry import Analysis, Case, Vehicle, register_scenario, register_vehicle
-from mjtestbed.experiments.scenario import Scenario, check_finite, check_positive
+from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.models.nsv import DEG, DISTURBANCE_NAMES, NSVModel, NSVParams, NSVPlant, kinematic_matrix
 from mjtestbed.observers.fuzzy_ado import lemma1_time
 

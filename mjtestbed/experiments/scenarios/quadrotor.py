@@ -8,9 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjtestbed.controllers.quadrotor import CHANNELS, ActorCriticNNDOETC, QuadrotorGains
-from mjtestbed.errors import ConfigError
+from mjtestbed.errors import ConfigError, check_finite
 from mjtestbed.experiments.registry import Analysis, Case, Vehicle, register_scenario, register_vehicle
-from mjtestbed.experiments.scenario import Scenario, check_finite
+from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.models.quadrotor import DISTURBANCE_NAMES, QuadrotorAnalytic, QuadrotorMujoco, QuadrotorParams
 
 REFERENCE_NAMES = ("r_x", "r_y", "r_z", "r_psi", "rdot_x", "rdot_y", "rdot_z", "rdot_psi")

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 
 from mjtestbed.controllers.uuv_ppc import UUVPPCETC, UUVPPCGains
-from mjtestbed.errors import ConfigError
+from mjtestbed.errors import ConfigError, check_finite
 from mjtestbed.experiments.registry import Analysis, Case, Vehicle, register_scenario, register_vehicle
-from mjtestbed.experiments.scenario import Scenario, check_finite
+from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.models.uuv import DISTURBANCE_NAMES, TorpedoFossen, TorpedoMujoco, UUVParams
 
 REFERENCE_NAMES = ("x_d", "y_d", "z_d", "xdot_d", "ydot_d", "zdot_d", "xddot_d", "yddot_d", "zddot_d")
