@@ -13,35 +13,6 @@ from mjtestbed.experiments.runner import RunResult, simulate
 from mjtestbed.experiments.scenario import Scenario
 
 
-def frame_text(scenario_name: str, t: float, position: np.ndarray, ref_position: np.ndarray | None) -> str:
-    text = f"{scenario_name}  t = {t:6.2f} s"
-    if ref_position is not None:
-        text += f"\n|position error| = {np.linalg.norm(position - ref_position):.3f} m"
-    return text
-
-
-class _InputTap:
-    """The scheme, passing through; keeps the input of the last step so that a video frame can show the control
-    surfaces with the very input the recorder stores for that tick."""
-
-    def __init__(self, scheme):
-        self._scheme = scheme
-        self.u = None
-
-    def reset(self, t0, y0):
-        return self._scheme.reset(t0, y0)
-
-    def step(self, t, y, ref):
-        self.u = self._scheme.step(t, y, ref)
-        return self.u
-
-    def signals(self):
-        return self._scheme.signals()
-
-    def __getattr__(self, name):
-        return getattr(self._scheme, name)
-
-
 def _video(scenario: Scenario, case, path: Path, fps: float, size: tuple[int, int], camera: str | None,
            extra_manifest: dict):
     """In-loop rendering: a frame every 1/fps s of simulated time, drawn from the values recorded at that tick
@@ -53,16 +24,13 @@ def _video(scenario: Scenario, case, path: Path, fps: float, size: tuple[int, in
     info = RunInfo(scenario.to_dict(), {"x": spec.state_names, "y": spec.output_names, "u": spec.input_names,
                                         "r": case.reference_names, "d": case.disturbance_names})
     session = VideoSession(info, width=size[0], height=size[1], camera=camera, path=path, fps=fps)
-    tap = _InputTap(case.scheme)
-    case.scheme = tap
     extra_manifest["gl"] = session.gl
 
-    def callback(t, plant, r):
+    def callback(t, plant, r, u):
         pos, quat = plant.pose()
-        session.add(Sample(t, np.concatenate([pos, quat]), r, tap.u, plant.state(), tap.signals()))
+        session.add(Sample(t, np.concatenate([pos, quat]), r, u, plant.state(), case.scheme.signals()))
 
     def closer():
-        case.scheme = tap._scheme
         session.close()
         extra_manifest["video"] = session.summary()
 

@@ -89,12 +89,13 @@ def simulate(
     *,
     case: Case | None = None,
     progress: bool = False,
-    frame_callback: Callable[[float, object, np.ndarray], None] | None = None,
+    frame_callback: Callable[[float, object, np.ndarray, np.ndarray], None] | None = None,
     frame_dt: float | None = None,
 ) -> RunResult:
     """Run the scenario in closed loop and return the recorded timeseries.
 
-    frame_callback(t, plant, r) is called at t = 0, frame_dt, 2 frame_dt, ... (video frames, independent of dt).
+    frame_callback(t, plant, r, u) is called at t = 0, frame_dt, 2 frame_dt, ... (video frames, independent of dt),
+    after the scheme has produced the tick's input u and before the plant advances.
     """
     case = case or build_case(scenario)
     plant, scheme = case.plant, case.scheme
@@ -135,7 +136,7 @@ def simulate(
                 rec = Recorder(n, case, scheme.signals())
             rec.record(k, t, x, y, u, r, d, scheme.signals(), plant.pose())
             if frame_callback is not None and t >= next_frame - 1e-12:
-                frame_callback(t, plant, r)
+                frame_callback(t, plant, r, u)
                 next_frame += frame_dt
             if not _inside(x, u, envelope):
                 status, reason = "diverged", f"diverged at t={t:.4f} s: {_divergence(x, u, envelope, spec)}"

@@ -60,7 +60,7 @@ def test_frame_ticks_are_the_runners_frame_instants():
 
     scn = dataclasses.replace(get_scenario("quadrotor-tuned"), duration=0.5)
     seen = []
-    res = simulate(scn, frame_callback=lambda t, plant, r: seen.append(t), frame_dt=1 / 30)
+    res = simulate(scn, frame_callback=lambda t, plant, r, u: seen.append(t), frame_dt=1 / 30)
     ticks = frame_ticks(res.timeseries["t"], 1 / 30)
     assert [res.timeseries["t"][k] for k in ticks] == seen
     assert len(ticks) == 15
