@@ -2,7 +2,7 @@
 
 Per control tick k (t = k dt): y = sensor(plant.output()); u = scheme.step(t, y, r(t)); record; plant.step(u, dt, d(t))
 with u and d held over the tick (zero-order hold). The divergence guard stops at the first non-finite or
-out-of-envelope state or input and keeps what was recorded.
+out-of-envelope state or input, or an arithmetic error in the scheme or plant, and keeps what was recorded.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mjtestbed.errors import ConfigError
 from mjtestbed.experiments.registry import Case, build_case
 from mjtestbed.experiments.scenario import Scenario, rng
 
@@ -151,6 +152,11 @@ def simulate(
             if bar is not None and k % 1000 == 0:
                 bar.n = k
                 bar.refresh()
+    except (ArithmeticError, ValueError) as e:
+        if isinstance(e, ConfigError):
+            raise
+        # Arithmetic failure inside the scheme or the plant (e.g. a division by cos(theta) = 0): a divergence too.
+        status, reason = "diverged", f"diverged at t={t:.4f} s: {type(e).__name__}: {e}"
     finally:
         if bar is not None:
             bar.close()

@@ -80,6 +80,24 @@ def test_diverging_run_stops_and_keeps_its_data():
     assert m["status"] == "diverged" and m["duration_s"] < 20.0
 
 
+def test_arithmetic_failure_in_the_scheme_counts_as_divergence():
+    from mjtestbed.experiments.registry import build_case
+
+    scn = _scenario(plant="analytic", duration=1.0)
+    case = build_case(scn)
+    step = case.scheme.step
+
+    def failing(t, y, ref):
+        if t >= 0.25:
+            raise ZeroDivisionError("float division by zero")
+        return step(t, y, ref)
+
+    case.scheme.step = failing
+    res = simulate(scn, case=case)
+    assert res.status == "diverged" and "ZeroDivisionError" in res.reason and "t=0.25" in res.reason
+    assert len(res.timeseries["t"]) == 250
+
+
 def test_paper_gains_violate_their_own_theorem_and_diverge():
     """Finding: Theorem 1 needs 2/sigma - 9 > 0 (eq. (52)), i.e. sigma < 0.222 s; Sec. 4 sets sigma = 0.5, and the
     cascade (attitude as slow as position) diverges on eq. (1)."""
