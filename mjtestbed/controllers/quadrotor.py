@@ -26,9 +26,8 @@ from mjtestbed.observers.nndo import SerialParallelNNDO
 from mjtestbed.observers.rbf import GaussianRBF, diagonal_centres
 
 CHANNELS = ("phi", "theta", "psi", "z", "x", "y")
-# Positions of the channels' X_i1 and X_i2 in the plant state [x, y, z, phi, theta, psi, xdot, ..., psidot].
-_ANGLE_POSITION_INDEX = np.array([3, 4, 5, 2, 0, 1])
-_RATE_VELOCITY_INDEX = _ANGLE_POSITION_INDEX + 6
+# Positions of the channels' X_i1 (then X_i2) in the plant state [x, y, z, phi, theta, psi, xdot, ..., psidot].
+_CHANNEL_STATE_INDEX = np.array([3, 4, 5, 2, 0, 1, 9, 10, 11, 8, 6, 7])
 _SIX = tuple[float, float, float, float, float, float]
 
 
@@ -109,7 +108,6 @@ class ActorCriticNNDOETC:
         self.dt_over_sigma = dt / self.sigma
         self.dt_over_upsilon = dt / self.upsilon
         self.lam_decay = (1.0 - dt * g.eta3 / self.upsilon)[:, None]
-        self._x1, self._x2 = np.zeros(6), np.zeros(6)
         self.rbf = GaussianRBF(diagonal_centres(g.rbf_nodes, 3, g.rbf_span), g.rbf_width, 6)
         self.nndo = SerialParallelNNDO(g.p1, g.p2, g.c)
         self.nn = ActorCritic(6, g.rbf_nodes, g.gamma_a, g.gamma_c, (g.eta1,) * 6, (g.eta2,) * 6)
@@ -163,8 +161,8 @@ class ActorCriticNNDOETC:
     def step(self, t: float, y: np.ndarray, ref: np.ndarray) -> np.ndarray:
         g, G, sig = self.gains, self.G, self._sig
         self._references(y, ref)
-        x1 = np.take(y, _ANGLE_POSITION_INDEX, out=self._x1)
-        x2 = np.take(y, _RATE_VELOCITY_INDEX, out=self._x2)
+        x12 = y[_CHANNEL_STATE_INDEX]
+        x1, x2 = x12[:6], x12[6:]
         e1 = np.subtract(x1, self.r, out=sig["e1"])
         v1 = self.rdot - self.kappa1 * e1                         # (25)
         if not self._started:
