@@ -110,7 +110,7 @@ class ActorCriticNNDOETC:
         self.lam_decay = (1.0 - dt * g.eta3 / self.upsilon)[:, None]
         self.rbf = GaussianRBF(diagonal_centres(g.rbf_nodes, 3, g.rbf_span), g.rbf_width, 6)
         self.nndo = SerialParallelNNDO(g.p1, g.p2, g.c)
-        self.nn = ActorCritic(6, g.rbf_nodes, g.gamma_a, g.gamma_c, (g.eta1,) * 6, (g.eta2,) * 6)
+        self.nn = ActorCritic(6, g.rbf_nodes, g.gamma_a, g.gamma_c, (g.eta1,) * 6, (g.eta2,) * 6, dt)
         self.trigger = RelativeThresholdTrigger(np.full(6, g.rho), np.full(6, g.gamma2))
         self.vc = np.zeros(6)
         self.lam = np.zeros((6, 2))
@@ -194,7 +194,7 @@ class ActorCriticNNDOETC:
         dt = self.dt
         g_u = G * U
         self.nndo.integrate(dt, e2, varsigma, v1 - self.rdot, g_u, fa)
-        self.nn.integrate(dt, s, self.nndo.z2, e2)
+        self.nn.integrate(s, self.nndo.z2, e2)
         self.lam *= self.lam_decay                                                                # (36)
         self.lam += (self.dt_over_upsilon * e2 * e2)[:, None] * om
         self.vc += self.dt_over_sigma * (v1 - self.vc)                                            # (9)
