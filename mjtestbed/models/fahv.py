@@ -27,6 +27,7 @@ from mjtestbed.errors import ConfigError
 from mjtestbed.models.base import PlantSpec, as_vector, substeps
 from mjtestbed.models.fahv_params import QBAR_REF, TABLE1_ETA, TABLE1_RIGID, FahvParams
 from mjtestbed.models.rotations import euler_to_quat
+from mjtestbed.models.solvers import newton_fd
 
 STATE_NAMES = ("V", "h", "gamma", "alpha", "q", "eta1", "eta1_dot", "eta2", "eta2_dot", "eta3", "eta3_dot")
 STATE_UNITS = ("ft/s", "ft", "rad", "rad", "rad/s", "-", "1/s", "-", "1/s", "-", "1/s")
@@ -332,21 +333,7 @@ def trim(V: float, h: float, params: FahvParams = FahvParams(), *, eta_fixed=Non
         d = m.rhs(x, phi, de)
         return np.array([d[0], d[2] * V, d[4] * 100.0]), e
 
-    z = np.array([0.03, 0.3, 0.2])
-    for _ in range(50):
-        r, _ = residual(z)
-        if np.max(np.abs(r)) < tol:
-            break
-        J = np.empty((3, 3))
-        for j in range(3):
-            dz = np.zeros(3)
-            dz[j] = 1e-7
-            J[:, j] = (residual(z + dz)[0] - r) / 1e-7
-        try:
-            step = np.linalg.solve(J, r)
-        except np.linalg.LinAlgError:
-            break
-        z = z - step
+    z = newton_fd(lambda v: residual(v)[0], [0.03, 0.3, 0.2], tol=tol, step=1e-7)
     r, e = residual(z)
     alpha, phi, de = (float(v) for v in z)
     x = np.zeros(11)

@@ -33,6 +33,7 @@ from mjtestbed.errors import ConfigError, check_finite, check_positive
 from mjtestbed.models.base import PlantSpec, as_vector, substeps
 from mjtestbed.models import nsv_aero
 from mjtestbed.models.nsv_aero import ALPHA_RANGE_DEG, FixedMachAero, LEFT_ELEVON_SIGN, us76
+from mjtestbed.models.solvers import newton_fd
 
 STATE_NAMES = ("alpha", "beta", "mu", "p", "q", "r")
 STATE_UNITS = ("rad", "rad", "rad", "rad/s", "rad/s", "rad/s")
@@ -380,16 +381,7 @@ class NSVModel:
             fm = self.forces_moments(x, dl)
             return np.array([(fm[1] - w) / w, fm[4] / (self._qs * self.params.chord)])
 
-        for _ in range(50):
-            r0 = res(z)
-            if np.max(np.abs(r0)) < tol:
-                break
-            jac = np.empty((2, 2))
-            for i in range(2):
-                h = np.zeros(2)
-                h[i] = 1e-6
-                jac[:, i] = (res(z + h) - res(z - h)) / 2e-6
-            z = z - np.linalg.solve(jac, r0)
+        z = newton_fd(res, z, tol=tol, step=1e-6)
         a_deg, d_deg = z[0] / DEG, z[1] / DEG
         if not (np.max(np.abs(res(z))) < 1e-8 and self.alpha_lo <= a_deg <= self.alpha_hi
                 and abs(d_deg) <= self.params.delta_limit_deg):

@@ -41,6 +41,32 @@ def look_at(pos, target) -> tuple[float, ...]:
     return tuple(float(v) for v in np.r_[right, up])
 
 
+@dataclass(frozen=True)
+class _Scenery:
+    """Colours of an arena: sky gradient (top, bottom), checker floor (two colours, edge mark), optional fog
+    (fog rgba, haze rgba, (start, end) in extents), floor half-size in view extents, a sea surface seen from below."""
+
+    sky: tuple
+    floor_name: str
+    floor: tuple
+    floor_scale: float
+    floor_thickness: float
+    fog: tuple | None = None
+    surface: bool = False
+
+
+_SCENERY = {
+    "ground": _Scenery(((0.55, 0.7, 0.9), (0.1, 0.15, 0.25)), "grid",
+                       ((0.22, 0.25, 0.28), (0.3, 0.33, 0.36), (0.6, 0.6, 0.6)), 1.0, 0.1),
+    "sea": _Scenery(((0.1, 0.45, 0.55), (0.01, 0.06, 0.1)), "sand",
+                    ((0.55, 0.5, 0.36), (0.5, 0.46, 0.33), (0.4, 0.37, 0.27)), 20.0, 1.0,
+                    fog=((0.05, 0.27, 0.36, 1.0), (0.05, 0.27, 0.36, 1.0), (0.5, 3.5)), surface=True),
+    "sky": _Scenery(((0.62, 0.72, 0.85), (0.02, 0.05, 0.18)), "deck",
+                    ((0.35, 0.42, 0.35), (0.42, 0.48, 0.4), (0.7, 0.75, 0.7)), 80.0, 1.0,
+                    fog=((0.62, 0.72, 0.85, 1.0), (0.75, 0.82, 0.92, 1.0), (6.0, 60.0))),
+}
+
+
 def _arena(view: VehicleView, floor_z: float) -> mjcf.RootElement:
     arena = mjcf.RootElement(model="arena")
     ext = view.extent
@@ -51,43 +77,23 @@ def _arena(view: VehicleView, floor_z: float) -> mjcf.RootElement:
     arena.visual.headlight.ambient = (0.35, 0.35, 0.35)
     arena.visual.headlight.diffuse = (0.5, 0.5, 0.5)
     arena.visual.quality.shadowsize = 0          # no shadow pass: halves the cost of a software-rendered frame
+    if view.arena not in _SCENERY:
+        raise ConfigError(f"render: unknown arena {view.arena!r}; allowed: {', '.join(_SCENERY)}")
+    look = _SCENERY[view.arena]
+    if look.fog is not None:
+        arena.visual.rgba.fog, arena.visual.rgba.haze, (arena.visual.map.fogstart, arena.visual.map.fogend) = look.fog
+    arena.asset.add("texture", name="sky", type="skybox", builtin="gradient", rgb1=look.sky[0], rgb2=look.sky[1],
+                    width=256, height=256)
+    tex = arena.asset.add("texture", name=look.floor_name, type="2d", builtin="checker", rgb1=look.floor[0],
+                          rgb2=look.floor[1], width=256, height=256, mark="edge", markrgb=look.floor[2])
     cell = view.deck_cell
-    if view.arena == "ground":
-        arena.asset.add("texture", name="sky", type="skybox", builtin="gradient", rgb1=(0.55, 0.7, 0.9),
-                        rgb2=(0.1, 0.15, 0.25), width=256, height=256)
-        tex = arena.asset.add("texture", name="grid", type="2d", builtin="checker", rgb1=(0.22, 0.25, 0.28),
-                              rgb2=(0.3, 0.33, 0.36), width=256, height=256, mark="edge", markrgb=(0.6, 0.6, 0.6))
-        arena.asset.add("material", name="floor", texture=tex, texrepeat=(1.0 / cell, 1.0 / cell), texuniform=True)
-        arena.worldbody.add("geom", name="floor", type="plane", size=(ext, ext, 0.1), pos=(0, 0, floor_z),
-                            material="floor", contype=0, conaffinity=0)
-    elif view.arena == "sea":
-        arena.visual.rgba.fog = (0.05, 0.27, 0.36, 1.0)
-        arena.visual.rgba.haze = (0.05, 0.27, 0.36, 1.0)
-        arena.visual.map.fogstart = 0.5
-        arena.visual.map.fogend = 3.5
-        arena.asset.add("texture", name="sky", type="skybox", builtin="gradient", rgb1=(0.1, 0.45, 0.55),
-                        rgb2=(0.01, 0.06, 0.1), width=256, height=256)
-        tex = arena.asset.add("texture", name="sand", type="2d", builtin="checker", rgb1=(0.55, 0.5, 0.36),
-                              rgb2=(0.5, 0.46, 0.33), width=256, height=256, mark="edge", markrgb=(0.4, 0.37, 0.27))
-        arena.asset.add("material", name="floor", texture=tex, texrepeat=(1.0 / cell, 1.0 / cell), texuniform=True)
-        arena.worldbody.add("geom", name="floor", type="plane", size=(20 * ext, 20 * ext, 1.0),
-                            pos=(0, 0, floor_z), material="floor", contype=0, conaffinity=0)
-        arena.worldbody.add("geom", name="surface", type="plane", size=(20 * ext, 20 * ext, 1.0), pos=(0, 0, 0),
+    arena.asset.add("material", name="floor", texture=tex, texrepeat=(1.0 / cell, 1.0 / cell), texuniform=True)
+    half = look.floor_scale * ext
+    arena.worldbody.add("geom", name="floor", type="plane", size=(half, half, look.floor_thickness),
+                        pos=(0, 0, floor_z), material="floor", contype=0, conaffinity=0)
+    if look.surface:
+        arena.worldbody.add("geom", name="surface", type="plane", size=(half, half, 1.0), pos=(0, 0, 0),
                             zaxis=(0, 0, -1), rgba=(0.5, 0.8, 0.9, 0.25), contype=0, conaffinity=0)
-    elif view.arena == "sky":
-        arena.visual.rgba.fog = (0.62, 0.72, 0.85, 1.0)
-        arena.visual.rgba.haze = (0.75, 0.82, 0.92, 1.0)
-        arena.visual.map.fogstart = 6.0
-        arena.visual.map.fogend = 60.0
-        arena.asset.add("texture", name="sky", type="skybox", builtin="gradient", rgb1=(0.62, 0.72, 0.85),
-                        rgb2=(0.02, 0.05, 0.18), width=256, height=256)
-        tex = arena.asset.add("texture", name="deck", type="2d", builtin="checker", rgb1=(0.35, 0.42, 0.35),
-                              rgb2=(0.42, 0.48, 0.4), width=256, height=256, mark="edge", markrgb=(0.7, 0.75, 0.7))
-        arena.asset.add("material", name="floor", texture=tex, texrepeat=(1.0 / cell, 1.0 / cell), texuniform=True)
-        arena.worldbody.add("geom", name="floor", type="plane", size=(80 * ext, 80 * ext, 1.0), pos=(0, 0, floor_z),
-                            material="floor", contype=0, conaffinity=0)
-    else:
-        raise ConfigError(f"render: unknown arena {view.arena!r}; allowed: ground, sea, sky")
     arena.worldbody.add("light", pos=(0, 0, 10 * ext), dir=(0.3, 0.2, -1), diffuse=(0.6, 0.6, 0.6),
                         directional=True, castshadow=False)
     pos, target = view.fixed_camera
