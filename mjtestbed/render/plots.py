@@ -13,12 +13,15 @@ fast as a short one and looks the same, since each bucket keeps its extreme samp
 
 from __future__ import annotations
 
+import os
 import re
+import sys
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
+matplotlib.rcParams["axes.formatter.limits"] = (-3, 5)   # scientific tick labels outside 1e-3..1e5: short labels
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -27,6 +30,7 @@ DPI = 80
 MIN_FONT_PX_AT_640 = 8.0    # smallest text height (px) when the PNG is scaled to 640 px wide
 MAX_POINTS = 2000           # most points drawn per line: 1000 min/max buckets, more than the pixel columns of a panel
 CHECK_KEY = "mjtestbed-figure-check"
+PROCESSES = 2               # processes that draw a run's figures (1: all in this one; see _in_two_processes)
 _UNIT = re.compile(r"\[[^\]?]+\]")
 
 
@@ -52,6 +56,40 @@ def _shared_label(ax, axis: str, fig) -> str:
 def _labelled_artists(ax) -> list:
     return [a for a in (*ax.get_lines(), *ax.collections, *ax.patches)
             if a.get_label() and not a.get_label().startswith("_")]
+
+
+def _texts(fig) -> list:
+    """The figure's text artists: its own, and per axis the titles, labels, texts, legend entries and one tick
+    label of each axis (tick labels share their axis' size; walking every tick artist costs more than drawing)."""
+    out = list(fig.texts) + [t for t in (fig._suptitle, getattr(fig, "_supxlabel", None),
+                                         getattr(fig, "_supylabel", None)) if t is not None]
+    for leg in fig.legends:
+        out.extend(leg.get_texts())
+    for ax in fig.axes:
+        out.extend([ax.title, ax._left_title, ax._right_title, *ax.texts])
+        if ax.get_legend() is not None:
+            out.extend(ax.get_legend().get_texts())
+        for axis in ax._axis_map.values():
+            out.append(axis.label)
+            if axis.get_major_locator().__class__.__name__ != "NullLocator":
+                out.append(_Sized(axis.majorTicks[0].label1.get_fontsize()))
+    return out
+
+
+class _Sized:
+    """Stands for the tick labels of an axis in the font-size check (their text exists only once drawn)."""
+
+    def __init__(self, size: float):
+        self.size = size
+
+    def get_fontsize(self) -> float:
+        return self.size
+
+    def get_visible(self) -> bool:
+        return True
+
+    def get_text(self) -> str:
+        return "0"
 
 
 def check_figure(fig) -> list[str]:
@@ -80,7 +118,7 @@ def check_figure(fig) -> list[str]:
         labels = {a.get_label() for a in _labelled_artists(ax)}
         if len(labels) > 1 and ax.get_legend() is None and not fig.legends and not labels <= legend_labels:
             problems.append(f"{name}: {len(labels)} labelled lines but no legend")
-    sizes = [t.get_fontsize() for t in fig.findobj(matplotlib.text.Text) if t.get_visible() and t.get_text()]
+    sizes = [t.get_fontsize() for t in _texts(fig) if t.get_visible() and t.get_text()]
     if sizes:
         px = min(sizes) / 72.0 * 640.0 / width_in
         if px < MIN_FONT_PX_AT_640:
@@ -134,12 +172,55 @@ def _decimate_lines(fig) -> None:
                 ln.set_data(*(v[keep] for v in data))
 
 
+_CORNERS = {1: (0.6, 0.7), 2: (0.0, 0.7), 3: (0.0, 0.0), 4: (0.6, 0.0)}  # legend code -> lower-left of its box
+
+
+def _place_best_legends(fig) -> None:
+    """Each legend placed 'best' (matplotlib's default) moves to the corner of its axes that covers the fewest drawn
+    points: the same intent as matplotlib's search, at a fraction of its cost (it tests every vertex against
+    every candidate box while drawing)."""
+    for ax in fig.axes:
+        leg = ax.get_legend()
+        if leg is None or leg._loc not in (0, None) or hasattr(ax, "get_zlim"):
+            continue
+        to_axes = ax.transScale + ax.transLimits
+        pts = [to_axes.transform(np.column_stack(ln.get_data(orig=False))) for ln in ax.get_lines()
+               if np.size(ln.get_xdata()) > 0]
+        if not pts:
+            continue
+        xy = np.concatenate(pts)
+        xy = xy[np.all(np.isfinite(xy), axis=1)]
+        counts = {code: np.count_nonzero((xy[:, 0] >= x0) & (xy[:, 0] <= x0 + 0.4) & (xy[:, 1] >= y0)
+                                         & (xy[:, 1] <= y0 + 0.3)) for code, (x0, y0) in _CORNERS.items()}
+        leg.set_loc(min(counts, key=counts.get))
+
+
+def fixed_layout(fig, *, left=0.95, right=0.2, bottom=0.6, top=None, wspace=0.95, hspace=0.35) -> None:
+    """Lay a figure of one subplot grid out with margins and gaps in inches (top: from the suptitle's lines),
+    instead of save_figure's tight layout, which measures every tick label by drawing the figure once more. For
+    the figures every run writes; the gaps suit y labels with units and shared x axes (inner tick labels hidden)."""
+    w, h = fig.get_size_inches()
+    if top is None:
+        sup = fig._suptitle.get_text() if fig._suptitle is not None else ""
+        top = 0.3 + 0.27 * (sup.count("\n") + 1 if sup else 0)
+    gs = fig.axes[0].get_subplotspec().get_gridspec()
+    rows, cols = gs.get_geometry()
+    ax_w = max((w - left - right - (cols - 1) * wspace) / cols, 0.1)
+    ax_h = max((h - top - bottom - (rows - 1) * hspace) / rows, 0.1)
+    fig.subplots_adjust(left=left / w, right=1 - right / w, bottom=bottom / h, top=1 - top / h,
+                        wspace=wspace / ax_w, hspace=hspace / ax_h)
+    fig._mjtestbed_laid_out = True
+
+
 def save_figure(fig, path: Path, *, rect=(0.0, 0.0, 1.0, 1.0)) -> Path:
-    """Decimate its long lines (_decimate_lines), lay the figure out (tight, within rect), check it (FigureError
-    listing every problem), write it as PNG (640 px wide or more) atomically and close it."""
+    """Decimate its long lines (_decimate_lines), lay the figure out (tight, within rect, unless fixed_layout did),
+    place 'best' legends (_place_best_legends), check it (FigureError listing every problem), write it as PNG
+    (640 px wide or more) atomically and close it."""
     path = Path(path)
     _decimate_lines(fig)
-    fig.tight_layout(rect=rect)
+    if not getattr(fig, "_mjtestbed_laid_out", False):
+        fig.tight_layout(rect=rect)
+    _place_best_legends(fig)
     problems = check_figure(fig)
     if problems:
         plt.close(fig)
@@ -194,6 +275,7 @@ def plot_pairs(t, pairs: dict, units: dict, path: Path, title: str, labels=("act
         ax.grid(alpha=0.3)
     fig.suptitle(title)
     _xlabels(axes, len(pairs))
+    fixed_layout(fig)
     return save_figure(fig, path)
 
 
@@ -234,6 +316,7 @@ def plot_estimation(t, pairs: dict, units: dict, transient: float, path: Path, t
     if split:
         title += f"\nleft: start-up transient t < {transient:g} s; right: t >= {transient:g} s at its own scale"
     fig.suptitle(title, fontsize=10)
+    fixed_layout(fig, left=1.1, wspace=0.8)
     return save_figure(fig, path)
 
 
@@ -258,6 +341,7 @@ def plot_events(t, u, input_names, input_units, events: dict, path: Path, title:
         ax.grid(alpha=0.3)
     fig.suptitle(title)
     axes[-1].set_xlabel("t [s]")
+    fixed_layout(fig)
     return save_figure(fig, path)
 
 
@@ -272,6 +356,7 @@ def plot_path3d(actual, reference, path: Path, title: str = "3-D path"):
     ax.set_zlabel("z [m]")
     ax.legend(fontsize=9)
     ax.set_title(title)
+    fixed_layout(fig, left=0.3, right=0.3, bottom=0.3, top=0.4)
     return save_figure(fig, path)
 
 
@@ -296,6 +381,7 @@ def plot_norms(t, ts: dict, channels: list[str], path: Path, title: str):
         ax.grid(alpha=0.3)
     fig.suptitle(title)
     _xlabels(axes, len(names))
+    fixed_layout(fig)
     return save_figure(fig, path)
 
 
@@ -311,33 +397,78 @@ def signal_units(case) -> dict[str, str]:
     return units
 
 
-def write_plots(result, out_dir: Path) -> list[Path]:
-    """The generic figures plus the vehicle's own (Analysis.plots). Returns the paths written."""
+def _plot_jobs(result, out_dir: Path) -> list[tuple]:
+    """The generic figures of a run as (function, args) pairs, in the order they are listed."""
     ts, analysis, scn = result.timeseries, result.case.analysis, result.scenario
-    if not ts or ts["t"].size < 2:
-        return []
     t = ts["t"]
-    out_dir = Path(out_dir)
     spec = result.case.plant.spec
     units = signal_units(result.case)
-    written = []
+    jobs = []
     tracking = analysis.tracking(ts)
     if tracking:
-        written.append(plot_pairs(t, tracking, units, out_dir / "tracking.png",
-                                  f"{scn.name}: tracking ({scn.plant})"))
-        written.append(plot_pairs(t, tracking, units, out_dir / "errors.png", f"{scn.name}: tracking errors",
-                                  error=True))
+        jobs.append((plot_pairs, (t, tracking, units, out_dir / "tracking.png", f"{scn.name}: tracking ({scn.plant})")))
+        jobs.append((plot_pairs, (t, tracking, units, out_dir / "errors.png", f"{scn.name}: tracking errors",
+                                  ("actual", "reference"), True)))
     estimation = analysis.estimation(ts)
     if estimation:
-        written.append(plot_estimation(t, estimation, units, scn.transient, out_dir / "estimation.png",
-                                       f"{scn.name}: estimates vs truth"))
-    written.append(plot_events(t, ts["u"], spec.input_names, spec.input_units, analysis.events(ts),
-                               out_dir / "inputs.png", f"{scn.name}: inputs and event instants"))
+        jobs.append((plot_estimation, (t, estimation, units, scn.transient, out_dir / "estimation.png",
+                                       f"{scn.name}: estimates vs truth")))
+    jobs.append((plot_events, (t, ts["u"], spec.input_names, spec.input_units, analysis.events(ts),
+                               out_dir / "inputs.png", f"{scn.name}: inputs and event instants")))
     p3 = analysis.path3d(ts)
     if p3 is not None:
-        written.append(plot_path3d(p3[0], p3[1], out_dir / "path3d.png", f"{scn.name}: 3-D path ({scn.plant})"))
+        jobs.append((plot_path3d, (p3[0], p3[1], out_dir / "path3d.png", f"{scn.name}: 3-D path ({scn.plant})")))
     if _norm_signals(ts):
-        written.append(plot_norms(t, ts, list(analysis.events(ts)) or list(tracking), out_dir / "adaptive.png",
-                                  f"{scn.name}: adaptive parameter norms"))
-    written.extend(Path(p) for p in analysis.plots(ts, scn, out_dir))
+        jobs.append((plot_norms, (t, ts, list(analysis.events(ts)) or list(tracking), out_dir / "adaptive.png",
+                                  f"{scn.name}: adaptive parameter norms")))
+    return jobs
+
+
+def _in_two_processes(jobs: list[tuple]) -> list[Path]:
+    """Run the (function, args) jobs, every other one in a forked child process when PROCESSES allows, this
+    machine has more than one core and fork exists (figures are independent and matplotlib draws on one core); their return values in
+    job order. A child's failure is raised here with its message (FigureError as FigureError)."""
+    if PROCESSES < 2 or len(jobs) < 2 or (os.cpu_count() or 1) < 2 or not hasattr(os, "fork"):
+        return [fn(*args) for fn, args in jobs]
+    sys.stdout.flush()
+    sys.stderr.flush()
+    rfd, wfd = os.pipe()
+    pid = os.fork()
+    if pid == 0:                                        # child: the odd jobs
+        os.close(rfd)
+        code = 0
+        try:
+            for fn, args in jobs[1::2]:
+                fn(*args)
+        except BaseException as e:                      # noqa: BLE001 - reported to the parent, which raises
+            os.write(wfd, f"{type(e).__name__}\0{e}".encode())
+            code = 1
+        os.close(wfd)
+        os._exit(code)
+    os.close(wfd)
+    try:
+        mine = [fn(*args) for fn, args in jobs[0::2]]
+    finally:
+        with os.fdopen(rfd, "rb") as r:
+            message = r.read().decode(errors="replace")
+        _, status = os.waitpid(pid, 0)
+    if status != 0:
+        kind, _, text = message.partition("\0")
+        raise (FigureError if kind == "FigureError" else RuntimeError)(text or f"plot process failed ({status})")
+    out = [None] * len(jobs)
+    out[0::2] = mine
+    for i, (_, args) in enumerate(jobs[1::2]):
+        out[2 * i + 1] = next(a for a in args if isinstance(a, Path))
+    return out
+
+
+def write_plots(result, out_dir: Path) -> list[Path]:
+    """The generic figures (two at a time on two cores, _in_two_processes) plus the vehicle's own
+    (Analysis.plots). Returns the paths written."""
+    ts = result.timeseries
+    if not ts or ts["t"].size < 2:
+        return []
+    out_dir = Path(out_dir)
+    written = _in_two_processes(_plot_jobs(result, out_dir))
+    written.extend(Path(p) for p in result.case.analysis.plots(ts, result.scenario, out_dir))
     return written

@@ -77,3 +77,40 @@ def test_timeseries_round_trips_stored_or_deflated(tmp_path, monkeypatch, compre
     assert meta_back == meta and set(arrays) == set(ts)
     for k, v in ts.items():
         assert np.array_equal(arrays[k], v) and arrays[k].dtype == v.dtype
+
+
+def _line_figure(path, ylabel):
+    fig, ax = plt.subplots()
+    ax.plot([0.0, 1.0], [0.0, 1.0], label="a")
+    ax.plot([0.0, 1.0], [1.0, 0.0], label="b")
+    ax.legend()
+    ax.set(title="t", xlabel="t [s]", ylabel=ylabel)
+    return save_figure(fig, path)
+
+
+def test_figures_drawn_in_two_processes_are_all_written_and_a_childs_error_is_raised(tmp_path, monkeypatch):
+    from mjtestbed.render import plots
+
+    monkeypatch.setattr(plots, "PROCESSES", 2)
+    monkeypatch.setattr(plots.os, "cpu_count", lambda: 2)
+    jobs = [(_line_figure, (tmp_path / f"f{i}.png", "y [m]")) for i in range(5)]
+    assert plots._in_two_processes(jobs) == [tmp_path / f"f{i}.png" for i in range(5)]
+    assert all((tmp_path / f"f{i}.png").stat().st_size > 0 for i in range(5))
+    bad = jobs[:1] + [(_line_figure, (tmp_path / "bad.png", "y"))]      # the child draws the second job
+    with pytest.raises(plots.FigureError, match="bad.png: .*no unit"):
+        plots._in_two_processes(bad)
+    assert not (tmp_path / "bad.png").exists()
+
+
+def test_a_best_legend_moves_to_the_emptiest_corner(tmp_path):
+    from mjtestbed.render import plots
+
+    fig, ax = plt.subplots()
+    x = np.linspace(0.0, 1.0, 200)
+    ax.plot(x, 1.0 - 0.2 * x, label="high")           # fills the top of the axes
+    ax.plot(x, 0.8 - 0.1 * x, label="also high")
+    ax.set_ylim(0.0, 1.05)
+    leg = ax.legend()
+    plots._place_best_legends(fig)
+    assert leg._loc in (3, 4)                          # lower left or lower right
+    plt.close(fig)
