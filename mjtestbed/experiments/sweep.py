@@ -7,7 +7,7 @@ Layout of the output directory DIR:
     samples/sample-00000/   one run directory per finished sample, written atomically (results.run_directory):
                             sample.json (index, seed, status, error, the sampled values, the exact `mjtestbed run`
                             command that reproduces it), config.json, metrics.json, manifest.json, and
-                            timeseries.npz with --timeseries
+                            timeseries.npz with --timeseries, the run's figures with --plots
     summary.csv             one row per finished sample, rebuilt from samples/ (summary.parquet too with pyarrow)
     timing.csv              wall time and worker of each sample (kept out of summary.csv, which is deterministic)
     stats.json, stats.csv   success rate and per-metric median / 5th / 95th percentiles of the successful samples
@@ -78,11 +78,24 @@ class SampleTask:
     values: dict                   # varied key -> sampled value
     timeseries: bool
     command: str
+    plots: bool = False            # draw the run's figures into the sample's directory (--plots)
 
     def extra_files(self, result) -> dict:
-        """{file name: bytes} to add to the sample's directory, from its RunResult (none here; a subclass may keep
-        figures, e.g. reproduce.RowTask)."""
-        return {}
+        """{file name: bytes} to add to the sample's directory, from its RunResult: the run's figures with --plots
+        (a subclass may keep others, e.g. reproduce.RowTask)."""
+        if not self.plots:
+            return {}
+        import tempfile
+
+        from mjtestbed.render import plots
+
+        with tempfile.TemporaryDirectory() as tmp:
+            processes, plots.PROCESSES = plots.PROCESSES, 1      # the sweep's workers already share the cores
+            try:
+                paths = plots.write_plots(result, Path(tmp))
+            finally:
+                plots.PROCESSES = processes
+            return {p.name: p.read_bytes() for p in paths}
 
 
 def sample_name(index: int) -> str:
@@ -158,7 +171,8 @@ class Sweep:
 
 
 def plan_sweep(base: Scenario, *, samples: int, vary: list[str], base_overrides: list[str], sweep_seed: int,
-               use_defaults: bool = True, timeseries: bool = False, out_dir: Path | None = None) -> Sweep:
+               use_defaults: bool = True, timeseries: bool = False, plots: bool = False,
+               out_dir: Path | None = None) -> Sweep:
     """Resolve the variations against the base scenario and derive every sample's seed, values and command."""
     if not isinstance(samples, int) or isinstance(samples, bool) or samples < 1:
         raise ConfigError(f"--samples: must be a positive integer, got {samples!r}")
@@ -177,6 +191,7 @@ def plan_sweep(base: Scenario, *, samples: int, vary: list[str], base_overrides:
         "variations": [v.text for v in variations],
         "declared_variations": {"specs": list(declared) if use_defaults else [], "source": source},
         "timeseries": timeseries,
+        "plots": plots,
         "samples": samples,
     }
     out_dir = Path(out_dir) if out_dir is not None else Path("DIR")
@@ -189,7 +204,7 @@ def plan_sweep(base: Scenario, *, samples: int, vary: list[str], base_overrides:
         cmd = run_command(base.name, base.plant, base.scheme, base.duration, seed, overrides,
                           str(out_dir / "rerun" / name))
         tasks.append(SampleTask(i, name, seed, base.name, base.plant, base.scheme, base.duration, overrides, values,
-                                timeseries, cmd))
+                                timeseries, cmd, plots))
     return Sweep(definition, tasks)
 
 
@@ -808,6 +823,8 @@ def register(subparsers) -> None:
                    help="give up on an unreachable --scheduler after this many seconds (default 5)")
     p.add_argument("--out", type=Path, required=True, help="sweep directory (the same DIR resumes the sweep)")
     p.add_argument("--timeseries", action="store_true", help="keep each sample's timeseries.npz (large)")
+    p.add_argument("--plots", action="store_true",
+                   help="draw each sample's run figures into its directory (slow: by default samples draw none)")
     p.add_argument("--retry-failed", action="store_true", help="rerun samples recorded with status 'error'")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_run_options(p)
@@ -826,7 +843,7 @@ def cmd_sweep(args) -> int:
     base = resolve_scenario(args)
     sweep = plan_sweep(base, samples=args.samples, vary=args.vary, base_overrides=args.overrides,
                        sweep_seed=base.seed, use_defaults=not args.no_default_vary, timeseries=args.timeseries,
-                       out_dir=args.out)
+                       plots=args.plots, out_dir=args.out)
     if args.scheduler and args.workers:
         print("note: --workers is ignored with --scheduler (the cluster's workers run the samples)", file=sys.stderr)
     report = run_sweep(sweep, args.out, workers=args.workers, scheduler=args.scheduler,

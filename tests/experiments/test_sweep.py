@@ -18,7 +18,7 @@ import pytest
 from mjtestbed.cli import main
 from mjtestbed.errors import ConfigError
 from mjtestbed.experiments.registry import get_scenario, scenario_names
-from mjtestbed.experiments.sweep import plan_sweep
+from mjtestbed.experiments.sweep import execute_sample, plan_sweep
 from mjtestbed.experiments.sweep_spec import (
     DEFAULT_VARIATIONS,
     fallback_variations,
@@ -291,3 +291,15 @@ def test_sample_seeds_are_pinned_and_neighbouring_sweeps_share_none(quad):
         assert not seeds[s] & seeds[s + 1], s
     assert not seeds[0] & seeds[2]
     assert all(0 <= v < 2**31 for v in seeds[0])
+
+
+def test_samples_draw_figures_only_with_plots(tmp_path):
+    out = tmp_path / "sw"
+    assert main(["sweep", *BASE, "--samples", "1", "--workers", "1", "--out", str(out)]) == 0
+    assert not list((out / "samples" / "sample-00000").glob("*.png"))
+    task = dataclasses.replace(plan_sweep(get_scenario("quadrotor-tuned"), samples=1, vary=[], base_overrides=[],
+                                          sweep_seed=0).tasks[0], duration=0.3, plant="analytic", plots=True)
+    outcome = execute_sample(task)
+    assert outcome["status"] == "ok"
+    assert {"tracking.png", "errors.png", "inputs.png"} <= set(outcome["files"])
+    assert all(data[:8] == b"\x89PNG\r\n\x1a\n" for data in outcome["files"].values())
