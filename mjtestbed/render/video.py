@@ -251,6 +251,41 @@ def overlay(img: np.ndarray, text: str) -> np.ndarray:
     return np.asarray(im)
 
 
+def draw_strip(img: np.ndarray, t: np.ndarray, values: np.ndarray, labels: list[str], window: float) -> np.ndarray:
+    """An instrument strip in the bottom-right corner: per label a trace of values (n, m) against t (n,) over the
+    last `window` s, each scaled to its own range in that window, with its current value and range as text."""
+    from PIL import Image, ImageDraw
+
+    h, w = img.shape[:2]
+    m = len(labels)
+    if m == 0 or len(t) == 0:
+        return img
+    im = Image.fromarray(img)
+    draw = ImageDraw.Draw(im)
+    font = _font(h)
+    row = max(18, int(h * 0.075))
+    small = _font(int(h * 0.8))
+    pw, ph = int(w * 0.46), row * m + row // 2 + 8
+    x0, y0 = w - pw - 4, h - ph - 4
+    draw.rectangle((x0, y0, x0 + pw, y0 + ph), fill=(0, 0, 0))
+    keep = t >= t[-1] - window
+    tt, vv = t[keep], values[keep]
+    tx0, tx1 = x0 + int(pw * 0.45), x0 + pw - 4
+    colours = ((255, 170, 40), (90, 200, 255), (150, 255, 120), (255, 120, 200))
+    for i, label in enumerate(labels):
+        top = y0 + 3 + i * row
+        v = vv[:, i]
+        lo, hi = float(np.min(v)), float(np.max(v))
+        draw.text((x0 + 4, top), f"{label} {v[-1]:+.4g}", fill=(255, 255, 255), font=font)
+        span = hi - lo if hi > lo else 1.0
+        xs = tx0 + (tt - (t[-1] - window)) / window * (tx1 - tx0)
+        ys = top + row - 3 - (v - lo) / span * (row - 6) if hi > lo else np.full(v.size, top + row / 2)
+        draw.line(list(zip(xs.tolist(), ys.tolist())), fill=colours[i % len(colours)], width=2)
+    draw.text((x0 + 4, y0 + ph - row // 2 - 4), f"last {window:g} s, each trace at its own scale",
+              fill=(170, 170, 170), font=small)
+    return np.asarray(im)
+
+
 class VideoWriter:
     """H.264 MP4 (yuv420p) through imageio-ffmpeg."""
 
@@ -294,6 +329,9 @@ class VideoSession:
         self._n = 0
         self._nref = 0
         self.origin = None
+        self._strip_t = np.zeros(0)
+        self._strip_v = np.zeros((0, 0))
+        self._strip_labels: list[str] = []
         self.count = 0
         self.render_s = 0.0
         self.last_position = None     # render-frame position of the last frame (tests, projection)
@@ -329,11 +367,24 @@ class VideoSession:
         pose = self.to_render(s.pose)
         ref = view.reference(s, info) if view.reference is not None else None
         self._n = self._push(self._trail, self._n, pose[:3])
+        self._remember_strip(s)
         ref_r = None
         if ref is not None:
             ref_r = (np.asarray(ref, dtype=float) - self.origin) * view.scale
             self._nref = self._push(self._ref, self._nref, ref_r)
         return pose, ref, ref_r
+
+    def _remember_strip(self, s: Sample) -> None:
+        """Append the view's strip values of the sample (the last strip_window s of them are kept)."""
+        if self.view.strip is None:
+            return
+        vals = self.view.strip(s, self.info)
+        if not self._strip_labels:
+            self._strip_labels = list(vals)
+            self._strip_v = np.zeros((0, len(vals)))
+        keep = self._strip_t >= s.t - self.view.strip_window - 1e-9
+        self._strip_t = np.append(self._strip_t[keep], s.t)
+        self._strip_v = np.vstack([self._strip_v[keep], [[vals.get(k, np.nan) for k in self._strip_labels]]])
 
     def add(self, s: Sample) -> np.ndarray:
         """Render the sample's frame (trails: the positions of every sample added or remembered so far)."""
@@ -348,6 +399,8 @@ class VideoSession:
         r.update_scene(trail=self._trail[:self._n], ref_trail=self._ref[:self._nref] if ref is not None else None,
                        marker=ref_r, marker_size=0.035 * view.length)
         img = r.render(self.caption(s, ref))
+        if self._strip_labels:
+            img = draw_strip(img, self._strip_t, self._strip_v, self._strip_labels, self.view.strip_window)
         self.last_position = pose[:3]
         if self.writer is not None:
             self.writer.write(img)

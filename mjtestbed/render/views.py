@@ -99,6 +99,10 @@ class VehicleView:
     deflect: Fn | None = None
     caption: Fn | None = None
     floor: Callable[[RunInfo], float] | None = None
+    # strip(s, info) -> {label with unit: value}: signals too small to see on the vehicle, drawn as an instrument
+    # strip over the last strip_window s in a corner of the frame (render.video.draw_strip)
+    strip: Callable[[Sample, RunInfo], dict[str, float]] | None = None
+    strip_window: float = 10.0
     # extra cameras on the vehicle's attachment frame: (name, position in body axes, target in body axes), mode
     # trackcom (follows the vehicle, world-fixed orientation); named '<vehicle>/<name>' like the asset's own
     cameras: tuple[tuple[str, tuple[float, float, float], tuple[float, float, float]], ...] = ()
@@ -189,20 +193,26 @@ def _fahv_deflect(s: Sample, info: RunInfo):
 
 
 def _fahv_caption(s: Sample, info: RunInfo, ref) -> str:
-    """Tracking errors; pitch theta = gamma + alpha and the flexible modes eta_i, whose changes are too small to see
-    on the rigid puppet."""
+    """Tracking errors (pitch and the flexible modes are in the instrument strip, _fahv_strip)."""
     iv, ih = info.index("r", "V_d"), info.index("r", "h_d")
     jv, jh = info.index("x", "V"), info.index("x", "h")
     if None in (iv, ih, jv, jh):
         return ""
-    text = f"V - V_d = {s.x[jv] - s.r[iv]:+8.2f} ft/s   h - h_d = {s.x[jh] - s.r[ih]:+8.2f} ft"
+    return f"V - V_d = {s.x[jv] - s.r[iv]:+8.2f} ft/s   h - h_d = {s.x[jh] - s.r[ih]:+8.2f} ft"
+
+
+def _fahv_strip(s: Sample, info: RunInfo) -> dict[str, float]:
+    """Pitch theta = gamma + alpha and the flexible modes eta_1..eta_3 (the puppet is rigid, and pitch changes by
+    fractions of a degree): what the side camera cannot show by itself."""
+    out = {}
     jg, ja = info.index("x", "gamma"), info.index("x", "alpha")
     if None not in (jg, ja):
-        text += f"\npitch = {math.degrees(float(s.x[jg] + s.x[ja])):+6.3f} deg"
-    etas = [info.index("x", f"eta{i}") for i in (1, 2, 3)]
-    if None not in etas:
-        text += "   eta = (" + ", ".join(f"{float(s.x[j]):+.4f}" for j in etas) + ")"
-    return text
+        out["pitch [deg]"] = math.degrees(float(s.x[jg] + s.x[ja]))
+    for i in (1, 2, 3):
+        j = info.index("x", f"eta{i}")
+        if j is not None:
+            out[f"eta{i} [-]"] = float(s.x[j])
+    return out
 
 
 # --- NSV: puppet; attitude-only plant, pose in m along the held flight path ----------------------------------------
@@ -264,7 +274,7 @@ VIEWS: dict[str, VehicleView] = {
         fixed_camera=((400.0, -800.0, -60.0), (400.0, 0.0, 0.0)),
         reference=_fahv_reference, estimate=_fahv_estimate,
         surfaces=("elevator_left", "elevator_right", "canard_left", "canard_right"), deflect=_fahv_deflect,
-        caption=_fahv_caption),
+        caption=_fahv_caption, strip=_fahv_strip),
     "nsv": VehicleView(
         asset=("mjtestbed.render", "assets/nsv_puppet.xml"), arena="sky", camera="nsv/chase", scale=1.0,
         recentre=True, length=61.0, floor_z=-1500.0, deck_cell=800.0, extent=500.0,
