@@ -25,9 +25,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjtestbed.errors import ConfigError
+from mjtestbed.models import fahv_kernels as K
 from mjtestbed.models.base import PlantSpec, as_vector, substeps
 from mjtestbed.models.fahv_params import QBAR_REF, TABLE1_ETA, TABLE1_RIGID, FahvParams
-from mjtestbed.models.rotations import euler_to_quat
 from mjtestbed.models.solvers import newton_fd
 
 STATE_NAMES = ("V", "h", "gamma", "alpha", "q", "eta1", "eta1_dot", "eta2", "eta2_dot", "eta3", "eta3_dot")
@@ -72,126 +72,38 @@ class Forces:
     N: tuple[float, float, float]
 
 
-class _Model:
-    """Coefficients unpacked to floats once (the RHS runs in plain Python floats for speed)."""
-
-    def __init__(self, p: FahvParams):
-        self.p = p
-        self.m, self.Iyy, self.S, self.cbar, self.zT, self.g = p.mass, p.Iyy, p.S, p.cbar, p.zT, p.g
-        self.rho0, self.h0, self.hs = p.rho0, p.h0, p.hs
-        self.kec = p.kec
-        self.flex = bool(p.flexible)
-        f = 1.0 if self.flex else 0.0
-        self.CLe = tuple(f * c for c in p.CL_eta)
-        self.CDe = tuple(f * c for c in p.CD_eta)
-        self.CMe = tuple(f * c for c in p.CM_eta)
-        self.CTe = tuple(f * c for c in p.CT_eta)
-        self.w2 = tuple(w * w for w in p.omega)
-        self.c2zw = tuple(2.0 * z * w for z, w in zip(p.zeta, p.omega))
-        self._half_rho0_S = 0.5 * p.rho0 * p.S
-        self._inv_hs = 1.0 / p.hs
-        self._n = tuple(p.modal_load_per_CL)
-
-    def forces(self, V, h, alpha, phi, de, e1, e2, e3):
-        """(qbar, L, D, T, M, N1, N2, N3) as floats; TP eqs. (7)-(11)."""
-        p = self
-        pp = p.p
-        rho = p.rho0 * math.exp(-(h - p.h0) / p.hs)
-        qbar = 0.5 * rho * V * V
-        qS = qbar * p.S
-        dc = p.kec * de
-        a2 = alpha * alpha
-        a3 = a2 * alpha
-        cle, cde, cme, cte = p.CLe, p.CDe, p.CMe, p.CTe
-        CL = (pp.CL_alpha * alpha + pp.CL_de * de + pp.CL_dc * dc + pp.CL_0
-              + cle[0] * e1 + cle[1] * e2 + cle[2] * e3)
-        CD = (pp.CD_alpha2 * a2 + pp.CD_alpha * alpha + pp.CD_de2 * de * de + pp.CD_de * de
-              + pp.CD_dc2 * dc * dc + pp.CD_dc * dc + pp.CD_0 + cde[0] * e1 + cde[1] * e2 + cde[2] * e3)
-        CM = (pp.CM_alpha2 * a2 + pp.CM_alpha * alpha + pp.CM_de * de + pp.CM_dc * dc + pp.CM_0
-              + cme[0] * e1 + cme[1] * e2 + cme[2] * e3)
-        CT = ((pp.CT_phi_alpha3 * a3 + pp.CT_phi_alpha2 * a2 + pp.CT_phi_alpha * alpha + pp.CT_phi) * phi
-              + pp.CT_3 * a3 + pp.CT_2 * a2 + pp.CT_1 * alpha + pp.CT_0 + cte[0] * e1 + cte[1] * e2 + cte[2] * e3)
-        T = qS * CT
-        L = qS * CL
-        D = qS * CD
-        M = p.zT * T + qS * p.cbar * CM
-        # TP eq. (11) with the assumed form N_i = qbar S n_i C_L,rigid (fahv_params: modal_load_per_CL)
-        if p.flex:
-            CLr = pp.CL_alpha * alpha + pp.CL_de * de + pp.CL_dc * dc + pp.CL_0
-            n = pp.modal_load_per_CL
-            N1, N2, N3 = qS * n[0] * CLr, qS * n[1] * CLr, qS * n[2] * CLr
-        else:
-            N1 = N2 = N3 = 0.0
-        return qbar, L, D, T, M, N1, N2, N3
-
-    def rhs(self, x, phi, de):
-        """TP eqs. (1)-(6) plus down-range x_r' = V cos gamma (rendering only). x: list of 12 floats -> list."""
-        V, h, gam, alpha, q, e1, e1d, e2, e2d, e3, e3d, _xr = x
-        _, L, D, T, M, N1, N2, N3 = self.forces(V, h, alpha, phi, de, e1, e2, e3)
-        m, g = self.m, self.g
-        sg, cg = math.sin(gam), math.cos(gam)
-        sa, ca = math.sin(alpha), math.cos(alpha)
-        gdot = (L + T * sa) / (m * V) - g * cg / V            # (3)
-        out = [
-            (T * ca - D) / m - g * sg,                       # (1)
-            V * sg,                                          # (2)
-            gdot,
-            q - gdot,                                        # (4)
-            M / self.Iyy,                                    # (5)
-            0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-            V * cg,
-        ]
-        if self.flex:                                        # (6), with omega_i^2 (see docs/assumptions/fahv.md)
-            w2, c = self.w2, self.c2zw
-            out[5], out[6] = e1d, -c[0] * e1d - w2[0] * e1 + N1
-            out[7], out[8] = e2d, -c[1] * e2d - w2[1] * e2 + N2
-            out[9], out[10] = e3d, -c[2] * e3d - w2[2] * e3 + N3
-        return out
+def params_vector(p: FahvParams) -> np.ndarray:
+    """p packed for the kernels (models/fahv_kernels.py: P layout); the eta couplings zeroed for the rigid plant."""
+    P = np.zeros(K.NP_)
+    f = 1.0 if p.flexible else 0.0
+    P[:K.CL_ETA] = (p.mass, p.Iyy, p.S, p.cbar, p.zT, p.g, p.rho0, p.h0, p.hs, p.h_min, p.h_max, p.kec, f,
+                    p.CL_alpha, p.CL_de, p.CL_dc, p.CL_0,
+                    p.CD_alpha2, p.CD_alpha, p.CD_de2, p.CD_de, p.CD_dc2, p.CD_dc, p.CD_0,
+                    p.CM_alpha2, p.CM_alpha, p.CM_0, p.CM_de, p.CM_dc,
+                    p.CT_phi_alpha3, p.CT_phi_alpha2, p.CT_phi_alpha, p.CT_phi, p.CT_3, p.CT_2, p.CT_1, p.CT_0,
+                    p.phi_limits[0], p.phi_limits[1], p.de_limit)
+    for at, v in ((K.CL_ETA, p.CL_eta), (K.CD_ETA, p.CD_eta), (K.CM_ETA, p.CM_eta), (K.CT_ETA, p.CT_eta)):
+        P[at:at + 3] = [f * c for c in v]
+    P[K.W2:K.W2 + 3] = [w * w for w in p.omega]
+    P[K.C2ZW:K.C2ZW + 3] = [2.0 * z * w for z, w in zip(p.zeta, p.omega)]
+    P[K.NMOD:K.NMOD + 3] = p.modal_load_per_CL
+    return P
 
 
-    def input_terms(self, phi, de):
-        """Input-only parts of the coefficient fits for an input held over a tick (used by rhs_fast)."""
-        pp = self.p
-        dc = self.kec * de
-        return (pp.CL_alpha, pp.CL_de * de + pp.CL_dc * dc + pp.CL_0,
-                pp.CD_alpha2, pp.CD_alpha,
-                pp.CD_de2 * de * de + pp.CD_de * de + pp.CD_dc2 * dc * dc + pp.CD_dc * dc + pp.CD_0,
-                pp.CM_alpha2, pp.CM_alpha, pp.CM_de * de + pp.CM_dc * dc + pp.CM_0,
-                pp.CT_phi_alpha3 * phi + pp.CT_3, pp.CT_phi_alpha2 * phi + pp.CT_2,
-                pp.CT_phi_alpha * phi + pp.CT_1, pp.CT_phi * phi + pp.CT_0)
+def _forces(P: np.ndarray, V, h, alpha, phi, de, e1, e2, e3) -> np.ndarray:
+    """[qbar, L, D, T, M, N1, N2, N3] (8,), TP (7)-(11) (fahv_kernels.forces)."""
+    out = np.empty(8)
+    K.forces(P, float(V), float(h), float(alpha), float(phi), float(de), float(e1), float(e2), float(e3), out)
+    return out
 
-    def rhs_fast(self, x, c):
-        """Same as rhs() with the input-only terms c = input_terms(phi, de) precomputed (hot loop)."""
-        V, h, gam, alpha, q, e1, e1d, e2, e2d, e3, e3d, _xr = x
-        CLa, CLu, CDa2, CDa, CDu, CMa2, CMa, CMu, t3, t2, t1, t0 = c
-        qS = self._half_rho0_S * math.exp(-(h - self.h0) * self._inv_hs) * V * V
-        a2 = alpha * alpha
-        CLr = CLa * alpha + CLu
-        sg, cg = math.sin(gam), math.cos(gam)
-        sa, ca = math.sin(alpha), math.cos(alpha)
-        m, g = self.m, self.g
-        if self.flex:
-            cle, cde, cme, cte = self.CLe, self.CDe, self.CMe, self.CTe
-            L = qS * (CLr + cle[0] * e1 + cle[1] * e2 + cle[2] * e3)
-            D = qS * (CDa2 * a2 + CDa * alpha + CDu + cde[0] * e1 + cde[1] * e2 + cde[2] * e3)
-            T = qS * (((t3 * alpha + t2) * alpha + t1) * alpha + t0 + cte[0] * e1 + cte[1] * e2 + cte[2] * e3)
-            M = self.zT * T + qS * self.cbar * (CMa2 * a2 + CMa * alpha + CMu + cme[0] * e1 + cme[1] * e2
-                                                + cme[2] * e3)
-            gdot = (L + T * sa) / (m * V) - g * cg / V
-            n1, n2, n3 = self._n
-            w2, cz = self.w2, self.c2zw
-            qSC = qS * CLr
-            return [(T * ca - D) / m - g * sg, V * sg, gdot, q - gdot, M / self.Iyy,
-                    e1d, -cz[0] * e1d - w2[0] * e1 + n1 * qSC,
-                    e2d, -cz[1] * e2d - w2[1] * e2 + n2 * qSC,
-                    e3d, -cz[2] * e3d - w2[2] * e3 + n3 * qSC, V * cg]
-        L = qS * CLr
-        D = qS * (CDa2 * a2 + CDa * alpha + CDu)
-        T = qS * (((t3 * alpha + t2) * alpha + t1) * alpha + t0)
-        M = self.zT * T + qS * self.cbar * (CMa2 * a2 + CMa * alpha + CMu)
-        gdot = (L + T * sa) / (m * V) - g * cg / V
-        return [(T * ca - D) / m - g * sg, V * sg, gdot, q - gdot, M / self.Iyy,
-                0.0, 0.0, 0.0, 0.0, 0.0, 0.0, V * cg]
+
+def _rhs(P: np.ndarray, x, phi, de) -> np.ndarray:
+    """x' (11,) of TP (1)-(6) at the state x (11,) (fahv_kernels.rhs)."""
+    x12 = np.zeros(K.NX)
+    x12[:11] = x
+    out = np.empty(K.NX)
+    K.rhs(P, x12, float(phi), float(de), np.empty(8), out)
+    return out[:11]
 
 
 def _spec(params: FahvParams, measure_hdot: bool) -> PlantSpec:
@@ -202,19 +114,21 @@ def _spec(params: FahvParams, measure_hdot: bool) -> PlantSpec:
 
 class FahvPlant:
     """TP eqs. (1)-(11) integrated with fixed-step RK4 (substeps of params.timestep); units ft, slug, lbf, rad.
-    measure_hdot: the output also carries hdot = V sin(gamma) (an altitude-rate sensor; see module docstring)."""
+    measure_hdot: the output also carries hdot = V sin(gamma) (an altitude-rate sensor; see module docstring).
+
+    The arithmetic is compiled (models/fahv_kernels.py); this object owns the parameter vector `kp` and the state
+    buffer (12,): the 11 states and the down-range distance (compiled loops hold it: it is written in place)."""
 
     def __init__(self, params: FahvParams = FahvParams(), *, measure_hdot: bool = False):
         self.params = params
         self.measure_hdot = bool(measure_hdot)
         self.spec = _spec(params, self.measure_hdot)
-        self._m = _Model(params)
+        self.kp = params_vector(params)
         self.t = 0.0
-        self._x = [float(v) for v in table1_state()] + [0.0]
-        self._lo, self._hi = params.phi_limits
-        self._de = params.de_limit
-        self._dt_cached = None
-        self._n_cached = 1
+        self._x = np.zeros(K.NX)
+        self._x[:11] = table1_state()
+        self._work = np.zeros(K.NWORK + 8)
+        self._n_sub = {}
 
     # --- Plant protocol ---
     def reset(self, x0=None) -> None:
@@ -224,13 +138,19 @@ class FahvPlant:
         if x[0] <= 0:
             raise ConfigError(f"x0: velocity V must be positive (ft/s), got {x[0]}")
         atmosphere(float(x[1]), self.params)
-        self._x = [float(v) for v in x] + [0.0]
+        self._x[:11] = x
+        self._x[11] = 0.0
         self.t = 0.0
 
     def saturate(self, u: np.ndarray) -> tuple[float, float]:
-        phi = min(max(float(u[0]), self._lo), self._hi)
-        de = min(max(float(u[1]), -self._de), self._de)
-        return phi, de
+        return K.saturate(self.kp, float(u[0]), float(u[1]))
+
+    def substeps(self, dt: float) -> int:
+        """RK4 substeps per tick of dt s (substeps of params.timestep)."""
+        n = self._n_sub.get(dt)
+        if n is None:
+            n = self._n_sub[dt] = substeps(dt, self.params.timestep)
+        return n
 
     def step(self, u, dt: float, disturbance=None) -> None:
         """Advance dt seconds with u = [phi, delta_e] (held, saturated to the actuator limits). No disturbance input."""
@@ -239,47 +159,23 @@ class FahvPlant:
             raise ConfigError(f"u: expected two finite values [phi, delta_e (rad)], got {u.tolist()}")
         if disturbance is not None and np.size(disturbance) != 0:
             raise ConfigError("disturbance: the FAHV plant takes none (pass None)")
-        phi, de = self.saturate(u)
-        if dt != self._dt_cached:
-            self._n_cached = substeps(dt, self.params.timestep)
-            self._dt_cached = dt
-        n = self._n_cached
-        h = dt / n
-        x = self._x
-        c = self._m.input_terms(phi, de)
-        fast = self._m.rhs_fast
-        rhs = lambda y, _p, _d: fast(y, c)  # noqa: E731
-        hmin, hmax = self.params.h_min, self.params.h_max
-        for _ in range(n):
-            if not (hmin <= x[1] <= hmax) or x[0] <= 0.0:
-                break
-            k1 = rhs(x, phi, de)
-            k2 = rhs([a + 0.5 * h * b for a, b in zip(x, k1)], phi, de)
-            k3 = rhs([a + 0.5 * h * b for a, b in zip(x, k2)], phi, de)
-            k4 = rhs([a + h * b for a, b in zip(x, k3)], phi, de)
-            h6 = h / 6.0
-            x = [a + h6 * (b1 + 2.0 * (b2 + b3) + b4) for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4)]
-        if not (hmin <= x[1] <= hmax):
-            x[1] = float("nan")          # left the atmosphere model: refuse to extrapolate (runner stops)
-        self._x = x
+        K.rk4_tick(self.kp, self._x, u, dt, self.substeps(dt), self._work)
         self.t += dt
 
     def state(self) -> np.ndarray:
-        return np.array(self._x[:11])
+        return self._x[:11].copy()
 
     def output(self) -> np.ndarray:
-        x = self._x
-        if self.measure_hdot:
-            return np.array((x[0], x[1], x[4], x[0] * math.sin(x[2])))
-        return np.array((x[0], x[1], x[4]))
+        out = np.empty(4 if self.measure_hdot else 3)
+        K.output(self._x, self.measure_hdot, out)
+        return out
 
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """(position (3,) in units of 1000 ft: [down-range, 0, h - h0]; quaternion w-first for pitch gamma+alpha)."""
-        x = self._x
-        pos = np.array((x[11], 0.0, x[1] - self.params.h0)) * POSE_SCALE
-        theta = x[2] + x[3]
-        # z-up, y left: a nose-up pitch is a negative rotation about +y (rotations.euler_to_quat: R = Rz Ry Rx)
-        return pos, euler_to_quat(0.0, -theta, 0.0)
+        """(position (3,) in units of 1000 ft: [down-range, 0, h - h0]; quaternion w-first for pitch gamma+alpha:
+        z-up, y left, so a nose-up pitch is a negative rotation about +y)."""
+        out = np.empty(7)
+        K.pose(self._x, self.params.h0, POSE_SCALE, out)
+        return out[:3], out[3:]
 
     # --- model access (tests, trim, benchmarks) ---
     def derivative(self, x, u) -> np.ndarray:
@@ -287,14 +183,14 @@ class FahvPlant:
         x = as_vector(x, 11, "x")
         u = as_vector(u, 2, "u")
         atmosphere(float(x[1]), self.params)
-        return np.array(self._m.rhs([float(v) for v in x] + [0.0], float(u[0]), float(u[1]))[:11])
+        return _rhs(self.kp, x, u[0], u[1])
 
     def forces(self, x, u) -> Forces:
         """Lift, drag, thrust, moment and modal forces, TP eqs. (7)-(11), at x (11,), u (2,)."""
         x = as_vector(x, 11, "x")
         u = as_vector(u, 2, "u")
         atmosphere(float(x[1]), self.params)
-        qbar, L, D, T, M, N1, N2, N3 = self._m.forces(x[0], x[1], x[3], u[0], u[1], x[5], x[7], x[9])
+        qbar, L, D, T, M, N1, N2, N3 = _forces(self.kp, x[0], x[1], x[3], u[0], u[1], x[5], x[7], x[9]).tolist()
         return Forces(qbar, L, D, T, M, (N1, N2, N3))
 
 
@@ -315,13 +211,13 @@ class Trim:
     residual: float
 
 
-def _eta_equilibrium(m: _Model, V, h, alpha, de, eta_fixed=None):
-    if not m.flex:
+def _eta_equilibrium(p: FahvParams, P: np.ndarray, V, h, alpha, de, eta_fixed=None):
+    if not p.flexible:
         return (0.0, 0.0, 0.0)
     if eta_fixed is not None:
         return tuple(eta_fixed)
-    _, _, _, _, _, N1, N2, N3 = m.forces(V, h, alpha, 0.0, de, 0.0, 0.0, 0.0)   # N_eta = 0: eta = N / omega^2
-    return (N1 / m.w2[0], N2 / m.w2[1], N3 / m.w2[2])
+    N = _forces(P, V, h, alpha, 0.0, de, 0.0, 0.0, 0.0)[5:]          # N_eta = 0: eta = N / omega^2
+    return tuple((N / P[K.W2:K.W2 + 3]).tolist())
 
 
 def trim(V: float, h: float, params: FahvParams = FahvParams(), *, eta_fixed=None, tol: float = 1e-9) -> Trim:
@@ -331,13 +227,12 @@ def trim(V: float, h: float, params: FahvParams = FahvParams(), *, eta_fixed=Non
     if not (isinstance(V, (int, float)) and math.isfinite(V) and V > 0):
         raise ConfigError(f"trim V: must be a positive finite speed in ft/s, got {V!r}")
     atmosphere(h, params)
-    m = _Model(params)
+    P = params_vector(params)
 
     def residual(z):
         alpha, phi, de = z
-        e = _eta_equilibrium(m, V, h, alpha, de, eta_fixed)
-        x = [V, h, 0.0, alpha, 0.0, e[0], 0.0, e[1], 0.0, e[2], 0.0, 0.0]
-        d = m.rhs(x, phi, de)
+        e = _eta_equilibrium(params, P, V, h, alpha, de, eta_fixed)
+        d = _rhs(P, [V, h, 0.0, alpha, 0.0, e[0], 0.0, e[1], 0.0, e[2], 0.0], phi, de)
         return np.array([d[0], d[2] * V, d[4] * 100.0]), e
 
     z = newton_fd(lambda v: residual(v)[0], [0.03, 0.3, 0.2], tol=tol, step=1e-7)
@@ -346,11 +241,11 @@ def trim(V: float, h: float, params: FahvParams = FahvParams(), *, eta_fixed=Non
     x = np.zeros(11)
     x[0], x[1], x[3] = V, h, alpha
     x[5::2] = e
-    d = np.array(m.rhs(list(x) + [0.0], phi, de)[:11])
+    d = _rhs(P, x, phi, de)
     res = float(max(abs(d[0]), abs(d[2]), abs(d[3]), abs(d[4])))
     if not (np.all(np.isfinite(z)) and res < 1e-6 and abs(alpha) < 0.5):
         raise ConfigError(f"trim: no equilibrium found at V={V} ft/s, h={h} ft (residual {res:.3g})")
-    return Trim(V, h, alpha, phi, de, m.kec * de, tuple(float(v) for v in e), x, np.array([phi, de]), res)
+    return Trim(V, h, alpha, phi, de, params.kec * de, tuple(float(v) for v in e), x, np.array([phi, de]), res)
 
 
 def calibrate_modal_loads(params: FahvParams = FahvParams(), V: float = TABLE1_RIGID[0],

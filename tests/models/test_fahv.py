@@ -227,19 +227,6 @@ def test_perturbed_scales_every_aerodynamic_coefficient_entry_by_its_own_delta()
     assert dataclasses.replace(p) == p
 
 
-@pytest.mark.parametrize("flexible", [True, False])
-def test_fast_rhs_agrees_with_the_reference_rhs(flexible):
-    from mjtestbed.models.fahv import _Model
-
-    m = _Model(FahvParams(flexible=flexible))
-    r = np.random.default_rng(4)
-    for _ in range(50):
-        x = [r.uniform(7000, 9000), r.uniform(80000, 90000), r.uniform(-0.05, 0.05), r.uniform(-0.05, 0.15),
-             r.uniform(-0.1, 0.1)] + list(r.uniform(-1, 1, 6)) + [0.0]
-        phi, de = r.uniform(0.1, 1.0), r.uniform(-0.3, 0.3)
-        assert np.allclose(m.rhs_fast(x, m.input_terms(phi, de)), m.rhs(x, phi, de), rtol=1e-12, atol=1e-12)
-
-
 def test_hdot_sensor_output_is_eq2_and_extends_the_spec():
     """measure_hdot adds hdot = V sin(gamma) (eq. (2)) as a fourth output; without it the output stays [V, h, q]."""
     x = table1_state()
