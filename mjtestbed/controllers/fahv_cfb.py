@@ -22,7 +22,8 @@ with nu = hdot/V - gamma_hat, e_g = gamma_hat - gamma_d, e_a = alpha_hat - alpha
 ebar_k = e_k - xi_k. (alpha_d, alpha_d') and (q_d, q_d') come from second-order command filters whose inputs are
 magnitude-limited (alpha_d0 to alpha_d_limits, q_d0 to +/-q_d_max; the compensating signals see the unlimited
 alpha_d0, q_d0).
-Internal states are advanced by forward Euler over dt (command filters exactly, ZOH).
+Internal states are advanced by forward Euler over dt (command filters exactly, ZOH). The tick is compiled
+(controllers/fahv_kernels.py).
 """
 
 from __future__ import annotations
@@ -32,9 +33,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mjtestbed.controllers import fahv_kernels as K
 from mjtestbed.controllers.lmi import PAPER_L
 from mjtestbed.errors import ConfigError, check_finite, check_positive
-from mjtestbed.models.fahv import trim
+from mjtestbed.models.fahv import params_vector, trim
 from mjtestbed.models.fahv_params import TABLE1_RIGID, FahvParams
 from mjtestbed.observers.fahv_observer import HdotFilter, ReducedOrderObserver, SecondOrderFilter
 from mjtestbed.observers.it2_fuzzy import AdaptiveIT2, AdaptiveIT2Bank, IT2FuzzySystem
@@ -117,48 +119,52 @@ class FahvCfbGains:
 
 class NominalModel:
     """Control-oriented model of TP Sec. 3, eqs. (12)-(16), from a nominal FahvParams (eta terms dropped,
-    Assumptions 1-2). All methods take floats; units ft, s, rad."""
+    Assumptions 1-2). All methods take floats; units ft, s, rad. Compiled (controllers/fahv_kernels.py) on the
+    parameter vector `kp` (models/fahv_kernels.py layout)."""
 
     def __init__(self, p: FahvParams):
         self.p = p
+        self.kp = params_vector(p)
         self.kec = p.kec
         self.h_lo, self.h_hi = p.h_min, p.h_max
 
     def qS(self, V, h):
-        p = self.p
-        h = min(max(h, self.h_lo), self.h_hi)
-        return 0.5 * p.rho0 * math.exp(-(h - p.h0) / p.hs) * V * V * p.S
+        return K.nominal_qS(self.kp, float(V), float(h))
 
     def gains(self, V, h):
         """(g_V, g_gamma, g_q) of TP Sec. 3 (1/s^... : ft/s^2 per unit phi, 1/s, rad/s^2 per rad)."""
-        p = self.p
-        qS = self.qS(V, h)
-        return (qS * p.CT_phi / p.mass, qS * p.CL_alpha / (p.mass * V),
-                qS * p.cbar * (p.CM_de + self.kec * p.CM_dc) / p.Iyy)
+        return K.nominal_gains(self.kp, float(V), float(h))
 
     def f(self, V, h, gamma, alpha, phi, de):
         """(f_V, f_gamma, f_alpha, f_q) of TP Sec. 3. f_V's phi part written with the sign that makes (12) equal
         (1) (TP's printed '- C_T,phi(alpha) phi + C_T^phi phi' is garbled; docs/assumptions/fahv.md)."""
-        p = self.p
-        qS = self.qS(V, h)
-        dc = self.kec * de
-        a2 = alpha * alpha
-        a3 = a2 * alpha
-        CTphi_a = p.CT_phi_alpha3 * a3 + p.CT_phi_alpha2 * a2 + p.CT_phi_alpha * alpha + p.CT_phi
-        CT_a = p.CT_3 * a3 + p.CT_2 * a2 + p.CT_1 * alpha + p.CT_0
-        CD = (p.CD_alpha2 * a2 + p.CD_alpha * alpha + p.CD_de2 * de * de + p.CD_de * de + p.CD_dc2 * dc * dc
-              + p.CD_dc * dc + p.CD_0)
-        fV = qS / p.mass * (CT_a + (CTphi_a - p.CT_phi) * phi - CD) - p.g * gamma
-        fg = qS / (p.mass * V) * (p.CL_de * de + p.CL_dc * dc + p.CL_0) - p.g / V
-        fq = qS / p.Iyy * (p.zT * (CTphi_a * phi + CT_a) + p.cbar * (p.CM_alpha2 * a2 + p.CM_alpha * alpha + p.CM_0))
-        return fV, fg, -fg, fq
+        return K.nominal_f(self.kp, float(V), float(h), float(gamma), float(alpha), float(phi), float(de))
+
+
+# signals: (name, size), in the order of the scheme's flat signal buffer (controllers/fahv_kernels.py writes it)
+SIGNAL_LAYOUT = (
+    ("x_hat", 2),        # [gamma_hat, alpha_hat] rad
+    ("errors", 5),       # [e_V ft/s, e_h ft, e_gamma, e_alpha rad, e_q rad/s]
+    ("errors_bar", 3),   # [ebar_gamma, ebar_alpha, ebar_q]
+    ("xi", 3),           # compensating signals [xi_gamma, xi_alpha, xi_q]
+    ("virtual", 3),      # [gamma_d, alpha_d, q_d]
+    ("F_hat", 4),        # [F_V ft/s^2, F_gamma, F_alpha rad/s, F_q rad/s^2]
+    ("u_cmd", 2),        # [phi, delta_e] before saturation
+    ("hdot_hat", 1),     # ft/s
+    ("g", 3),            # [g_V, g_gamma, g_q]
+    ("theta_norm", 4),   # ||theta_k|| (normalised units), k = V, gamma, alpha, q (zeros for the baseline)
+)
 
 
 class FahvCfbScheme:
     """TP Sec. 5 observer + command-filtered backstepping; estimator 'it2' (TP) or 'nominal' (baseline).
 
     hdot_source: where the hdot of (27)-(28) comes from: "difference" (HdotFilter on the measured h, y[1]) or
-    "sensor" (y[3], an altitude-rate sensor's reading, used as it comes)."""
+    "sensor" (y[3], an altitude-rate sensor's reading, used as it comes).
+
+    The tick is compiled (controllers/fahv_kernels.py: scheme_step); this object owns its state X (the observer's
+    and filters' states are views of it), gains G, the signal buffer (signals() are views of it, `layout` maps
+    names to slices) and the fuzzy systems' buffers; `kernel_args` is what scheme_step takes after (y, ref)."""
 
     def __init__(self, gains: FahvCfbGains, dt: float, *, estimator: str = "it2",
                  model_params: FahvParams = FahvParams(), rng: np.random.Generator | None = None,
@@ -173,10 +179,11 @@ class FahvCfbScheme:
         self.hdot_sensor = hdot_source == "sensor"
         self.model = NominalModel(model_params)
         self.alpha_hat0 = TABLE1_RIGID[3] if gains.alpha_hat0 is None else float(gains.alpha_hat0)
-        self.observer = ReducedOrderObserver(gains.L, gains.gamma_hat0, self.alpha_hat0)
-        self.f_alpha = SecondOrderFilter(*gains.filter_alpha, dt)
-        self.f_q = SecondOrderFilter(*gains.filter_q, dt)
-        self.hdot = HdotFilter(*gains.hdot_filter, dt)
+        X = self.X = np.zeros(K.NX)
+        self.observer = ReducedOrderObserver(gains.L, gains.gamma_hat0, self.alpha_hat0, state=X[K.X_OBS:K.X_OBS + 2])
+        self.f_alpha = SecondOrderFilter(*gains.filter_alpha, dt, state=X[K.X_FA:K.X_FA + 2])
+        self.f_q = SecondOrderFilter(*gains.filter_q, dt, state=X[K.X_FQ:K.X_FQ + 2])
+        self.hdot = HdotFilter(*gains.hdot_filter, dt, state=X[K.X_HD:K.X_HD + 3])
         p = model_params
         self.phi_lo, self.phi_hi = p.phi_limits
         self.de_max = p.de_limit
@@ -185,30 +192,36 @@ class FahvCfbScheme:
         self.approx: list = []
         if estimator == "it2":
             self._build_fuzzy(rng if rng is not None else np.random.default_rng(0))
-        # signals: views into one flat buffer, written with one assignment per tick
-        layout = (
-            ("x_hat", 2),        # [gamma_hat, alpha_hat] rad
-            ("errors", 5),       # [e_V ft/s, e_h ft, e_gamma, e_alpha rad, e_q rad/s]
-            ("errors_bar", 3),   # [ebar_gamma, ebar_alpha, ebar_q]
-            ("xi", 3),           # compensating signals [xi_gamma, xi_alpha, xi_q]
-            ("virtual", 3),      # [gamma_d, alpha_d, q_d]
-            ("F_hat", 4),        # [F_V ft/s^2, F_gamma, F_alpha rad/s, F_q rad/s^2]
-            ("u_cmd", 2),        # [phi, delta_e] before saturation
-            ("hdot_hat", 1),     # ft/s
-            ("g", 3),            # [g_V, g_gamma, g_q]
-            ("theta_norm", 4),   # ||theta_k|| (normalised units), k = V, gamma, alpha, q (zeros for the baseline)
-        )
-        self._flat = np.zeros(sum(n for _, n in layout))
-        self._sig, k = {}, 0
-        for name, n in layout:
-            self._sig[name] = self._flat[k:k + n]
+        self._flat = np.zeros(K.NSIG)
+        self.layout, k = {}, 0
+        for name, n in SIGNAL_LAYOUT:
+            self.layout[name] = slice(k, k + n)
             k += n
-        self._n_scalar = k - 4
-        self._u = np.zeros(2)
-        sf = gains.sensor_filter
-        self._lp = None if sf is None else [math.exp(-w * self.dt) for w in sf]
-        self._yf = [0.0, 0.0, 0.0]
+        self._sig = {name: self._flat[sl] for name, sl in self.layout.items()}
+        self.u = np.zeros(2)
+        self.G = self._gain_vector()
+        if self.approx:
+            s2, s3, b, v = self.sys2, self.sys3, self.fz_bank, self.fz_V.bank
+            fuzzy = (s2.box, s2.centres, s2.neg_inv, s2._e, s2.xi_l, s2.xi_r, b.phi, b.theta, b.theta_prime,
+                     b.scales, s3.box, s3.centres, s3.neg_inv, s3._e, s3.xi_l, s3.xi_r, v.phi, v.theta,
+                     v.theta_prime, v.scales)
+        else:
+            z1, z2, z3 = np.zeros(1), np.zeros((1, 1)), np.zeros((1, 1, 1))
+            fuzzy = (z2, z2, z3, z3, z1, z1, z1, z2, z2, z1) * 2
+        self.kernel_args = (self.X, self.G, self.model.kp, self._flat, self.u) + fuzzy + (np.zeros(8),)
         self.reset(0.0, np.array([TABLE1_RIGID[0], TABLE1_RIGID[1], 0.0]))
+
+    def _gain_vector(self) -> np.ndarray:
+        g, G = self.g, np.zeros(K.NG)
+        G[:K.LP] = (g.k_h, g.k_V, g.k_I, g.k_alpha, g.k_gamma, g.k_q, g.kappa, *g.eta_bar, *g.alpha_d_limits,
+                    g.q_d_max, g.gamma_d_max, self.dt, self.estimator == "it2", self.hdot_sensor,
+                    g.sensor_filter is not None, g.beta, g.sigma, self.sys2.lower_scale if self.approx else 0.0)
+        if g.sensor_filter is not None:
+            G[K.LP:K.LP + 3] = [math.exp(-w * self.dt) for w in g.sensor_filter]
+        G[K.L_OBS:K.L_OBS + 2] = self.observer.L
+        for at, f in ((K.C_FA, self.f_alpha), (K.C_FQ, self.f_q), (K.C_HD, self.hdot.lp)):
+            G[at:at + 6] = f.coef
+        return G
 
     def _build_fuzzy(self, rng: np.random.Generator) -> None:
         """F_V on x_V = [V, alpha_hat, gamma_hat]; F_gamma, F_alpha, F_q on x_k = [V, alpha_hat] (TP Sec. 6.1).
@@ -218,7 +231,7 @@ class FahvCfbScheme:
         sys3 = IT2FuzzySystem(*zip(g.V_range, g.alpha_range, g.gamma_range), **kw)
         sys2 = IT2FuzzySystem(*zip(g.V_range, g.alpha_range), **kw)
         self.sys3, self.sys2 = sys3, sys2
-        self._extend = sys3.extends(sys2)     # x_V = [x_k, gamma_hat]: reuse the (V, alpha_hat) products
+        assert sys3.extends(sys2)            # x_V = [x_k, gamma_hat]: the tick reuses the (V, alpha_hat) grades
         tr = self.trim
         thetas, priors, scales = [], [], []
         for k, sys_ in ((0, sys3), (1, sys2), (2, sys2), (3, sys2)):
@@ -234,20 +247,23 @@ class FahvCfbScheme:
         self.fz_bank = AdaptiveIT2Bank(sys2, np.array(thetas[1:]), np.array(priors[1:]), beta=g.beta,
                                        sigma=g.sigma, scales=scales[1:])
         self.approx = [self.fz_V, self.fz_bank]
-        self._eb = np.zeros(3)
+
+    # compensating signals (44), (48), (52): views of the state (settable, e.g. by tests)
+    xi_g = property(lambda self: float(self.X[K.X_XI]), lambda self, v: self.X.__setitem__(K.X_XI, v))
+    xi_a = property(lambda self: float(self.X[K.X_XI + 1]), lambda self, v: self.X.__setitem__(K.X_XI + 1, v))
+    xi_q = property(lambda self: float(self.X[K.X_XI + 2]), lambda self, v: self.X.__setitem__(K.X_XI + 2, v))
 
     # --- Scheme protocol ---
     def reset(self, t0: float, y0: np.ndarray) -> None:
-        h = float(y0[1])
+        X = self.X
+        X[:] = 0.0
         self.observer.reset()
         self.f_alpha.reset(self.alpha_hat0)
         self.f_q.reset(0.0)
-        self.hdot.reset(h, 0.0)
-        self.xi_g = self.xi_a = self.xi_q = 0.0
-        self.int_eh = 0.0
-        self._u[:] = (self.trim.phi, self.trim.delta_e)
-        self._first = True      # command filters start at their first input (no initial derivative kick)
-        self._yf = [float(v) for v in y0[:3]]
+        self.hdot.reset(float(y0[1]), 0.0)
+        X[K.X_U:K.X_U + 2] = (self.trim.phi, self.trim.delta_e)
+        X[K.X_FIRST] = 1.0      # command filters start at their first input (no initial derivative kick)
+        X[K.X_YF:K.X_YF + 3] = np.asarray(y0[:3], dtype=float)
         if self.approx:
             self.fz_V.theta[:] = self._theta0[0]
             self.fz_bank.theta[:] = np.array(self._theta0[1:])
@@ -257,92 +273,6 @@ class FahvCfbScheme:
         return self._sig
 
     def step(self, t: float, y: np.ndarray, ref: np.ndarray) -> np.ndarray:
-        g, dt, obs = self.g, self.dt, self.observer
-        V, h, q = float(y[0]), float(y[1]), float(y[2])
-        h_raw = h
-        if self._lp is not None:
-            yf, lp = self._yf, self._lp
-            for i, v in enumerate((V, h, q)):
-                yf[i] = lp[i] * yf[i] + (1.0 - lp[i]) * v
-            V, h, q = yf
-        Vd, Vd_dot, hd, hd_dot, hd_ddot = (float(r) for r in ref[:5])
-        gV, gg, gq = self.model.gains(V, h)
-        ga = 1.0
-        gh, ah = obs.gamma_hat, obs.alpha_hat
-        if self.hdot_sensor:
-            hdot = float(y[3])
-        else:
-            self.hdot.update(h_raw)
-            hdot = self.hdot.value
-        nu = obs.innovation(hdot, V)
-        # unknown dynamics: IT2 fuzzy (TP) or nominal model (baseline)
-        if self.estimator == "it2":
-            Fg, Fa, Fq = self.fz_bank.evaluate_basis(self.sys2.basis_unchecked((V, ah))).tolist()
-            phi3 = (self.sys3.basis_extend(self.sys2, gh) if self._extend
-                    else self.sys3.basis_unchecked((V, ah, gh)))
-            FV = self.fz_V.evaluate_basis(phi3)
-        else:
-            FV, Fg, Fa, Fq = self.model.f(V, h, gh, ah, self._u[0], self._u[1])
-        # (41) altitude -> gamma_d and its derivative (analytic, with hdot ~ V sin(gamma_hat), Vdot ~ V_d')
-        e_h = h - hd
-        smax = math.sin(g.gamma_d_max)
-        s = (-g.k_h * e_h - g.k_I * self.int_eh + hd_dot) / V
-        if abs(s) < smax:
-            gam_d = math.asin(s)
-            s_dot = (-g.k_h * (V * math.sin(gh) - hd_dot) - g.k_I * e_h + hd_ddot) / V - s * Vd_dot / V
-            gam_d_dot = s_dot / math.cos(gam_d)
-        else:
-            gam_d = math.copysign(g.gamma_d_max, s)
-            gam_d_dot = 0.0
-        kap = g.kappa
-        ebV, ebg, eba, ebq = g.eta_bar
-        # Step 1 (42)
-        e_g = gh - gam_d
-        eb_g = e_g - self.xi_g
-        a_d0 = (-g.k_gamma * e_g - Fg - obs.l_gamma * nu + gam_d_dot - ebg * math.tanh(ebg * eb_g / kap)) / gg
-        lo, hi = g.alpha_d_limits
-        if self._first:
-            self.f_alpha.reset(min(max(a_d0, lo), hi))
-        a_d, a_d_dot = self.f_alpha.x1, self.f_alpha.x2
-        # Step 2 (46)
-        e_a = ah - a_d
-        eb_a = e_a - self.xi_a
-        q_d0 = (-g.k_alpha * e_a - Fa + gg * ah - obs.l_alpha * nu + a_d_dot - eba * math.tanh(eba * eb_a / kap)
-                - gg * e_g) / ga
-        if self._first:
-            self.f_q.reset(min(max(q_d0, -g.q_d_max), g.q_d_max))
-            self._first = False
-        q_d, q_d_dot = self.f_q.x1, self.f_q.x2
-        # Step 3 (50)
-        e_q = q - q_d
-        eb_q = e_q - self.xi_q
-        de_cmd = (-g.k_q * e_q - Fq + q_d_dot - ebq * math.tanh(ebq * eb_q / kap) - ga * e_a) / gq
-        # velocity (55)
-        e_V = V - Vd
-        phi_cmd = (-g.k_V * e_V - FV + Vd_dot - ebV * math.tanh(ebV * e_V / kap)) / gV
-        phi = min(max(phi_cmd, self.phi_lo), self.phi_hi)
-        de = min(max(de_cmd, -self.de_max), self.de_max)
-        self._u[0], self._u[1] = phi, de
-
-        self._flat[:self._n_scalar] = (gh, ah, e_V, e_h, e_g, e_a, e_q, eb_g, eb_a, eb_q, self.xi_g, self.xi_a,
-                                       self.xi_q, gam_d, a_d, q_d, FV, Fg, Fa, Fq, phi_cmd, de_cmd, hdot, gV, gg, gq)
-        if self.approx:
-            tn = self._sig["theta_norm"]
-            tn[0] = math.sqrt(float(np.dot(self.fz_V.theta, self.fz_V.theta)))
-            tn[1:] = self.fz_bank.norms()
-
-        # advance internal states over the tick
-        obs.step(dt, Fg, Fa, gg, ga, q, nu)
-        xg, xa, xq = self.xi_g, self.xi_a, self.xi_q
-        self.xi_g = xg + dt * (-g.k_gamma * xg + gg * xa + gg * (a_d - a_d0))         # (44)
-        self.xi_a = xa + dt * (-g.k_alpha * xa - gg * xg + ga * xq + ga * (q_d - q_d0))  # (48)
-        self.xi_q = xq + dt * (-g.k_q * xq - ga * xa)                                # (52)
-        if self.approx:
-            self.fz_V.adapt(e_V, dt)                  # (56)
-            eb = self._eb
-            eb[0], eb[1], eb[2] = eb_g, eb_a, eb_q
-            self.fz_bank.adapt(eb, dt)                # (43), (47), (51)
-        self.int_eh += dt * e_h
-        self.f_alpha.update(min(max(a_d0, lo), hi))
-        self.f_q.update(min(max(q_d0, -g.q_d_max), g.q_d_max))
-        return self._u.copy()
+        """One tick of (41)-(56) with the observer (27)-(28) (module docstring), compiled."""
+        K.scheme_step(np.asarray(y, dtype=float), np.asarray(ref, dtype=float), *self.kernel_args)
+        return self.u.copy()

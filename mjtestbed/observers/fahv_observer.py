@@ -8,6 +8,8 @@ Luenberger-type baseline), or the true model terms (tests). Units: rad, rad/s, f
 
 TP does not say where hdot comes from (only V, h, q are measured): here a second-order low-pass differentiator of
 the measured h (HdotFilter) provides it (docs/assumptions/fahv.md).
+
+The updates are compiled (observers/fahv_observer_kernels.py); the objects own their coefficient and state buffers.
 """
 
 from __future__ import annotations
@@ -18,15 +20,18 @@ import numpy as np
 from scipy.linalg import expm
 
 from mjtestbed.errors import ConfigError
+from mjtestbed.observers import fahv_observer_kernels as K
 
 
 class SecondOrderFilter:
     """x1'' = -2 zeta w x1' - w^2 (x1 - u): output (x1, x1'), discretised exactly for u held over dt (ZOH).
 
     Used as the command filters of the backstepping design and as the altitude differentiator. Scalar channel.
+    Coefficients `coef` (6,) and state `s` = [x1, x2] for observers/fahv_observer_kernels.py; state: a float64
+    buffer of at least 2 to hold s in (a view, e.g. into a scheme's state vector), None: its own.
     """
 
-    def __init__(self, omega: float, zeta: float, dt: float):
+    def __init__(self, omega: float, zeta: float, dt: float, state: np.ndarray | None = None):
         if not (math.isfinite(omega) and omega > 0 and math.isfinite(zeta) and zeta > 0):
             raise ConfigError(f"second-order filter: omega > 0 and zeta > 0 needed, got {omega}, {zeta}")
         if not (math.isfinite(dt) and dt > 0):
@@ -36,19 +41,23 @@ class SecondOrderFilter:
         E = expm(np.block([[A, B], [np.zeros((1, 3))]]) * dt)
         self.Phi = E[:2, :2]
         self.Gam = E[:2, 2]
-        (self._a, self._b), (self._c, self._d) = self.Phi.tolist()
-        self._g0, self._g1 = self.Gam.tolist()
-        self.x1 = 0.0
-        self.x2 = 0.0
+        self.coef = np.r_[self.Phi.ravel(), self.Gam]
+        self.s = np.zeros(2) if state is None else state
+
+    @property
+    def x1(self) -> float:
+        return float(self.s[0])
+
+    @property
+    def x2(self) -> float:
+        return float(self.s[1])
 
     def reset(self, x1: float, x2: float = 0.0) -> None:
-        self.x1, self.x2 = float(x1), float(x2)
+        self.s[0], self.s[1] = x1, x2
 
     def update(self, u: float) -> None:
         """Advance one dt with input u held."""
-        x1, x2 = self.x1, self.x2
-        self.x1 = self._a * x1 + self._b * x2 + self._g0 * u
-        self.x2 = self._c * x1 + self._d * x2 + self._g1 * u
+        K.filter_update(self.coef, self.s, float(u))
 
 
 class HdotFilter:
@@ -57,16 +66,16 @@ class HdotFilter:
 
     (Differentiating h with the x2 state of a second-order filter fed the sampled h is not: with omega dt ~ 1 the
     filter settles inside each held sample and its sampled x2 underestimates hdot, by 31 % at omega = 200 rad/s,
-    dt = 10 ms.) Output `value` (ft/s).
+    dt = 10 ms.) Output `value` (ft/s). State `s` = [x1, x2, h_prev] (state: a buffer of at least 3 to hold it).
     """
 
-    def __init__(self, omega: float, zeta: float, dt: float):
-        self.lp = SecondOrderFilter(omega, zeta, dt)
+    def __init__(self, omega: float, zeta: float, dt: float, state: np.ndarray | None = None):
+        self.s = np.zeros(3) if state is None else state
+        self.lp = SecondOrderFilter(omega, zeta, dt, state=self.s[:2])
         self.dt = float(dt)
-        self._h_prev = 0.0
 
     def reset(self, h0: float, hdot0: float = 0.0) -> None:
-        self._h_prev = float(h0)
+        self.s[2] = h0
         self.lp.reset(hdot0, 0.0)
 
     @property
@@ -75,26 +84,36 @@ class HdotFilter:
 
     def update(self, h: float) -> None:
         """Take the sample h (ft) of the current tick; value then estimates hdot at this tick."""
-        self.lp.update((h - self._h_prev) / self.dt)
-        self._h_prev = h
+        K.hdot_update(self.lp.coef, self.s, self.dt, float(h))
 
 
 class ReducedOrderObserver:
-    """TP eqs. (27)-(28), forward Euler over the control period. State [gamma_hat, alpha_hat] (rad).
+    """TP eqs. (27)-(28), forward Euler over the control period. State `x` = [gamma_hat, alpha_hat] (rad; state: a
+    buffer of at least 2 to hold it).
 
     L = (l_gamma, l_alpha) (1/s), e.g. TP eq. (63) or mjtestbed.controllers.lmi.design_observer_gain().
     """
 
-    def __init__(self, L, gamma_hat0: float = 0.0, alpha_hat0: float = 0.0):
+    def __init__(self, L, gamma_hat0: float = 0.0, alpha_hat0: float = 0.0, state: np.ndarray | None = None):
         L = np.asarray(L, dtype=float)
         if L.shape != (2,) or not np.all(np.isfinite(L)):
             raise ConfigError(f"observer L: expected two finite gains, got {L.tolist()}")
+        self.L = L.copy()
         self.l_gamma, self.l_alpha = float(L[0]), float(L[1])
         self.gamma_hat0, self.alpha_hat0 = float(gamma_hat0), float(alpha_hat0)
-        self.gamma_hat, self.alpha_hat = self.gamma_hat0, self.alpha_hat0
+        self.x = np.zeros(2) if state is None else state
+        self.reset()
+
+    @property
+    def gamma_hat(self) -> float:
+        return float(self.x[0])
+
+    @property
+    def alpha_hat(self) -> float:
+        return float(self.x[1])
 
     def reset(self) -> None:
-        self.gamma_hat, self.alpha_hat = self.gamma_hat0, self.alpha_hat0
+        self.x[0], self.x[1] = self.gamma_hat0, self.alpha_hat0
 
     def innovation(self, hdot: float, V: float) -> float:
         """hdot / V - gamma_hat (rad)."""
@@ -102,10 +121,9 @@ class ReducedOrderObserver:
 
     def derivative(self, F_gamma, F_alpha, g_gamma, g_alpha, q, nu) -> tuple[float, float]:
         """(gamma_hat', alpha_hat') of eqs. (27)-(28) for innovation nu = hdot/V - gamma_hat."""
-        return (F_gamma + g_gamma * self.alpha_hat + self.l_gamma * nu,
-                F_alpha - g_gamma * self.alpha_hat + g_alpha * q + self.l_alpha * nu)
+        return K.observer_derivative(self.L, self.x, float(F_gamma), float(F_alpha), float(g_gamma),
+                                     float(g_alpha), float(q), float(nu))
 
     def step(self, dt, F_gamma, F_alpha, g_gamma, g_alpha, q, nu) -> None:
-        dg, da = self.derivative(F_gamma, F_alpha, g_gamma, g_alpha, q, nu)
-        self.gamma_hat += dt * dg
-        self.alpha_hat += dt * da
+        K.observer_step(self.L, self.x, float(dt), float(F_gamma), float(F_alpha), float(g_gamma), float(g_alpha),
+                        float(q), float(nu))

@@ -12,7 +12,7 @@ centres evenly spanning [low, high]. Rules: the full grid, M = n_sets^p, ordered
 fastest). Inputs are clipped to [low, high] (the approximator's compact set chi_k of eq. (19)).
 
 Because both xi_l and xi_r are non-negative and sum to one, so does phi: y is a convex combination of the
-consequents and lies between min(theta) and max(theta).
+consequents and lies between min(theta) and max(theta). The arithmetic is compiled (observers/it2_fuzzy_kernels.py).
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ import itertools
 import numpy as np
 
 from mjtestbed.errors import ConfigError
+from mjtestbed.observers import it2_fuzzy_kernels as K
 
 
 class IT2FuzzySystem:
@@ -51,22 +52,18 @@ class IT2FuzzySystem:
         self.p = lows.size
         self.n_sets = n_sets
         self.lows, self.highs = lows, highs
+        self.box = np.stack([lows, highs])                            # (2, p)
         self.centres = np.linspace(lows, highs, n_sets).T            # (p, n_sets)
         spacing = (highs - lows) / (n_sets - 1)
         self.inv_su2 = (1.0 / (sigma_upper * spacing) ** 2)[:, None]  # (p, 1)
         self.inv_sl2 = (1.0 / (sigma_lower * spacing) ** 2)[:, None]
-        self.lower_scale = lower_scale
+        self.neg_inv = -np.stack([np.repeat(self.inv_sl2, n_sets, 1), np.repeat(self.inv_su2, n_sets, 1)])
+        self.lower_scale = float(lower_scale)
         self.M = n_sets**self.p
         self._phi = np.empty(self.M)
         self.xi_l = np.empty(self.M)
         self.xi_r = np.empty(self.M)
-        self._lows_l, self._highs_l = lows.tolist(), highs.tolist()
-        self._d2 = np.empty((self.p, n_sets))
-        self._neg_inv_stack = -np.stack([np.repeat(self.inv_sl2, n_sets, 1), np.repeat(self.inv_su2, n_sets, 1)])
-        self._e = np.empty((2, self.p, n_sets))
-        self._prods = [np.empty((2,) + (n_sets,) * (j + 2)) for j in range(max(self.p - 1, 1))]
-        self._dlast = np.empty(n_sets)
-        self._elast = np.empty((2, n_sets))
+        self._e = np.empty((2, self.p, n_sets))       # normalised grades of the last basis() (basis_extend reuses)
 
     def rule_centres(self) -> np.ndarray:
         """(M, p): the antecedent centre of each rule, in rule order."""
@@ -74,84 +71,42 @@ class IT2FuzzySystem:
 
     def memberships(self, x) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) grades, each (p, n_sets), at x (p,) (clipped to the ranges)."""
-        x = np.clip(np.asarray(x, dtype=float), self.lows, self.highs)[:, None]
-        d2 = (x - self.centres) ** 2
-        return self.lower_scale * np.exp(-d2 * self.inv_sl2), np.exp(-d2 * self.inv_su2)
-
-    def _firing(self, mu: np.ndarray) -> np.ndarray:
-        f = mu[0]
-        for j in range(1, self.p):
-            f = np.multiply.outer(f, mu[j]).ravel()
-        return f
+        e = np.empty((2, self.p, self.n_sets))
+        for j, v in enumerate(np.asarray(x, dtype=float).tolist()):
+            K.membership(v, j, self.box, self.centres, self.neg_inv, self.lower_scale, e)
+        return e[0], e[1]
 
     def basis(self, x) -> np.ndarray:
         """phi(x) (M,), TP eq. (17); also sets xi_l, xi_r. The same array is returned each call (copy to keep)."""
         x = np.asarray(x, dtype=float)
         if x.shape != (self.p,) or not np.all(np.isfinite(x)):
             raise ConfigError(f"it2 fuzzy input: expected {self.p} finite values, got {x.tolist()}")
-        lo, up = self.memberships(x)
-        fl, fr = self._firing(lo), self._firing(up)
-        np.divide(fl, fl.sum(), out=self.xi_l)
-        np.divide(fr, fr.sum(), out=self.xi_r)
-        np.add(self.xi_l, self.xi_r, out=self._phi)
-        self._phi *= 0.5
-        return self._phi
+        return self.basis_unchecked(x)
 
     def basis_unchecked(self, x) -> np.ndarray:
-        """basis(x) without input validation (hot loops; x: p finite floats). Same array as basis().
-
-        Uses the separability of product inference: sum_i f^i = prod_j sum_k mu_jk, so the normalised firing
-        strengths are the outer product of the per-input normalised grades (the 0.9 height cancels)."""
-        lows, highs = self._lows_l, self._highs_l
-        xs = [lo if v < lo else (hi if v > hi else v) for v, lo, hi in zip(x, lows, highs)]
-        d2 = np.subtract(np.array(xs)[:, None], self.centres, out=self._d2)
-        np.square(d2, out=d2)
-        e = np.multiply(d2, self._neg_inv_stack, out=self._e)       # (2, p, n): lower, upper exponents
-        np.exp(e, out=e)
-        e /= e.sum(axis=2, keepdims=True)
-        prods = self._prods
-        np.multiply(e[:, 0, :, None], e[:, 1, None, :], out=prods[0]) if self.p > 1 else None
-        for j in range(2, self.p):
-            np.multiply(prods[j - 2][..., None], e[:, j].reshape((2,) + (1,) * j + (self.n_sets,)),
-                        out=prods[j - 1])
-        F = prods[-1].reshape(2, self.M) if self.p > 1 else e[:, 0, :]
-        self.xi_l[:] = F[0]
-        self.xi_r[:] = F[1]
-        np.add(F[0], F[1], out=self._phi)
-        self._phi *= 0.5
+        """basis(x) without input validation (x: p finite floats). Same array as basis()."""
+        K.basis(np.asarray(x, dtype=float), self.box, self.centres, self.neg_inv, self.lower_scale, self._e,
+                self.xi_l, self.xi_r, self._phi)
         return self._phi
 
     def extends(self, base: "IT2FuzzySystem") -> bool:
         """True if this system's first inputs and sets are exactly base's (then basis_extend() applies)."""
         k = base.p
         return (self.p == k + 1 and self.n_sets == base.n_sets and np.array_equal(self.centres[:k], base.centres)
-                and np.array_equal(self._neg_inv_stack[:, :k], base._neg_inv_stack))
+                and np.array_equal(self.neg_inv[:, :k], base.neg_inv) and self.lower_scale == base.lower_scale)
 
     def basis_extend(self, base: "IT2FuzzySystem", x_last: float) -> np.ndarray:
-        """basis([x_base..., x_last]) reusing base's last basis_unchecked() products (base's inputs come first;
-        requires self.extends(base)). Same result as basis_unchecked on the full input (tested)."""
-        j = self.p - 1
-        lo, hi = self._lows_l[j], self._highs_l[j]
-        v = lo if x_last < lo else (hi if x_last > hi else x_last)
-        d = self._dlast
-        np.subtract(v, self.centres[j], out=d)
-        np.square(d, out=d)
-        e = np.multiply(d, self._neg_inv_stack[:, j], out=self._elast)     # (2, n)
-        np.exp(e, out=e)
-        e /= e.sum(axis=1, keepdims=True)
-        prev = base._prods[-1] if base.p > 1 else base._e[:, 0, :]
-        out = self._prods[-1]
-        np.multiply(prev[..., None], e.reshape((2,) + (1,) * base.p + (self.n_sets,)), out=out)
-        F = out.reshape(2, self.M)
-        self.xi_l[:] = F[0]
-        self.xi_r[:] = F[1]
-        np.add(F[0], F[1], out=self._phi)
-        self._phi *= 0.5
+        """basis([x_base..., x_last]) reusing base's last basis() grades (base's inputs come first; requires
+        self.extends(base)). Same result as basis on the full input (tested)."""
+        K.basis_extend(base._e, float(x_last), self.box, self.centres, self.neg_inv, self.lower_scale, self._e,
+                       self.xi_l, self.xi_r, self._phi)
         return self._phi
 
     def output(self, theta: np.ndarray, x) -> float:
         """y = theta^T phi(x), TP eq. (17)."""
-        return float(np.dot(theta, self.basis(x)))
+        out = np.empty(1)
+        K.evaluate(np.asarray(theta, dtype=float).reshape(1, -1), np.ones(1), self.basis(x), out)
+        return float(out[0])
 
 
 class AdaptiveIT2:
@@ -161,39 +116,32 @@ class AdaptiveIT2:
     theta is kept in normalised units (F_hat / scale); scale (units of F) is this project's output normalisation
     (TP is silent; see docs/assumptions/fahv.md). With scale = 1 it is the paper's law as written.
     theta0: (M,) initial consequents; theta_prime: (M,) the "desired centroids" theta'_k (TP Sec. 6.1).
+    A bank of one channel (AdaptiveIT2Bank); theta, theta_prime are (M,) views of its (1, M) rows.
     """
 
     def __init__(self, system: IT2FuzzySystem, theta0, theta_prime, *, beta: float, sigma: float,
                  scale: float = 1.0):
-        self.system = system
-        self.theta = np.array(theta0, dtype=float)
-        self.theta_prime = np.array(theta_prime, dtype=float)
-        if self.theta.shape != (system.M,) or self.theta_prime.shape != (system.M,):
+        theta0, theta_prime = np.asarray(theta0, dtype=float), np.asarray(theta_prime, dtype=float)
+        if theta0.shape != (system.M,) or theta_prime.shape != (system.M,):
             raise ConfigError(f"it2 fuzzy: theta0 and theta_prime need shape ({system.M},), got "
-                              f"{self.theta.shape}, {self.theta_prime.shape}")
-        if not (beta >= 0 and sigma >= 0 and scale > 0):
-            raise ConfigError(f"it2 fuzzy: beta, sigma >= 0 and scale > 0 needed, got {beta}, {sigma}, {scale}")
-        self.beta, self.sigma, self.scale = float(beta), float(sigma), float(scale)
-        self.phi = np.zeros(system.M)
-        self._tmp = np.zeros(system.M)
+                              f"{theta0.shape}, {theta_prime.shape}")
+        self.bank = AdaptiveIT2Bank(system, theta0[None], theta_prime[None], beta=beta, sigma=sigma, scales=[scale])
+        self.system = system
+        self.theta, self.theta_prime = self.bank.theta[0], self.bank.theta_prime[0]
+        self.beta, self.sigma, self.scale = self.bank.beta, self.bank.sigma, float(scale)
+        self.phi = self.bank.phi
 
     def evaluate(self, x) -> float:
         """F_hat(x) in units of F; keeps phi(x) for adapt()."""
-        self.phi[:] = self.system.basis(x)
-        return self.scale * float(np.dot(self.theta, self.phi))
+        return self.evaluate_basis(self.system.basis(x))
 
     def evaluate_basis(self, phi: np.ndarray) -> float:
         """F_hat for a basis phi already computed (systems sharing their inputs share phi); keeps phi."""
-        self.phi[:] = phi
-        return self.scale * float(np.dot(self.theta, phi))
+        return float(self.bank.evaluate_basis(phi)[0])
 
     def adapt(self, error: float, dt: float) -> None:
         """One forward-Euler step of theta' = beta e phi - sigma (theta - theta_prime), phi from the last evaluate()."""
-        np.subtract(self.theta, self.theta_prime, out=self._tmp)
-        self._tmp *= -self.sigma
-        self._tmp += (self.beta * error) * self.phi
-        self._tmp *= dt
-        self.theta += self._tmp
+        self.bank.adapt(np.array([error], dtype=float), dt)
 
 
 class AdaptiveIT2Bank:
@@ -216,25 +164,20 @@ class AdaptiveIT2Bank:
         self.beta, self.sigma = float(beta), float(sigma)
         self.phi = np.zeros(system.M)
         self._out = np.zeros(c)
-        self._tmp = np.zeros((c, system.M))
-        self._grad = np.zeros((c, system.M))
 
     def evaluate_basis(self, phi: np.ndarray) -> np.ndarray:
         """(c,) outputs for a basis phi already computed; keeps phi for adapt(). Same array each call."""
         self.phi[:] = phi
-        np.dot(self.theta, phi, out=self._out)
-        self._out *= self.scales
+        K.evaluate(self.theta, self.scales, self.phi, self._out)
         return self._out
 
     def adapt(self, errors: np.ndarray, dt: float) -> None:
         """One forward-Euler step of the adaptive laws with errors (c,) and phi from the last evaluate_basis()."""
-        np.multiply.outer(np.asarray(errors, dtype=float) * self.beta, self.phi, out=self._grad)
-        np.subtract(self.theta, self.theta_prime, out=self._tmp)
-        self._tmp *= -self.sigma
-        self._tmp += self._grad
-        self._tmp *= dt
-        self.theta += self._tmp
+        K.adapt(self.theta, self.theta_prime, self.beta, self.sigma, np.asarray(errors, dtype=float), self.phi,
+                float(dt))
 
     def norms(self) -> np.ndarray:
         """(c,) Euclidean norms of the theta rows."""
-        return np.sqrt(np.einsum("ij,ij->i", self.theta, self.theta))
+        out = np.empty(self.scales.size)
+        K.norms(self.theta, out)
+        return out
