@@ -53,7 +53,7 @@ class IT2FuzzySystem:
         self.n_sets = n_sets
         self.lows, self.highs = lows, highs
         self.box = np.stack([lows, highs])                            # (2, p)
-        self.centres = np.linspace(lows, highs, n_sets).T            # (p, n_sets)
+        self.centres = np.ascontiguousarray(np.linspace(lows, highs, n_sets).T)     # (p, n_sets)
         spacing = (highs - lows) / (n_sets - 1)
         self.inv_su2 = (1.0 / (sigma_upper * spacing) ** 2)[:, None]  # (p, 1)
         self.inv_sl2 = (1.0 / (sigma_lower * spacing) ** 2)[:, None]

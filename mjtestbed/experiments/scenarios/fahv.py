@@ -9,7 +9,6 @@ filter constants: assumed omega_V = omega_h = 0.1 rad/s).
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,7 +28,8 @@ from mjtestbed.experiments.readings import (
 )
 from mjtestbed.experiments.registry import Analysis, Case, Vehicle, register_scenario, register_vehicle
 from mjtestbed.experiments.scenario import Scenario, apply_overrides, rng
-from mjtestbed.models.fahv import FahvPlant, calibrate_modal_loads, table1_state, trim
+from mjtestbed.experiments.scenarios import fahv_kernels as K
+from mjtestbed.models.fahv import POSE_SCALE, FahvPlant, calibrate_modal_loads, table1_state, trim
 from mjtestbed.models.fahv_params import TABLE1_RIGID, FahvParams, n_aero_entries, perturbed
 
 REFERENCE_NAMES = ("V_d", "V_d_dot", "h_d", "h_d_dot", "h_d_ddot")
@@ -82,24 +82,26 @@ class FahvSetup:
 
 
 def filtered_step(amplitude: float, omega: float, t: float) -> tuple[float, float, float]:
-    """Critically damped 2nd-order filter response to a step at t = 0: (y, y', y'')."""
-    if t <= 0.0:
-        return 0.0, 0.0, 0.0
-    e = math.exp(-omega * t)
-    wt = omega * t
-    return (amplitude * (1.0 - (1.0 + wt) * e), amplitude * omega * omega * t * e,
-            amplitude * omega * omega * (1.0 - wt) * e)
+    """Critically damped 2nd-order filter response to a step at t = 0: (y, y', y'') (fahv_kernels.filtered_step)."""
+    return K.filtered_step(float(amplitude), float(omega), float(t))
+
+
+def _reference_params(setup: FahvSetup, V0: float, h0: float) -> np.ndarray:
+    """[V0, h0, V_step, omega_V, h_step, omega_h] for fahv_kernels.reference."""
+    return np.array([V0, h0, setup.V_step, setup.omega_V, setup.h_step, setup.omega_h], dtype=float)
 
 
 def _reference(setup: FahvSetup, V0: float, h0: float):
+    """reference(t) -> (5,) [V_d, V_d', h_d, h_d', h_d''] (closed form, fahv_kernels.reference); returns an
+    internal buffer."""
+    par = _reference_params(setup, V0, h0)
     out = np.zeros(5)
 
     def reference(t: float) -> np.ndarray:
-        v, vd, _ = filtered_step(setup.V_step, setup.omega_V, t)
-        hh, hd, hdd = filtered_step(setup.h_step, setup.omega_h, t)
-        out[0], out[1], out[2], out[3], out[4] = V0 + v, vd, h0 + hh, hd, hdd
+        K.reference(float(t), par, out)
         return out
 
+    reference.params = par          # the lean loop evaluates the same closed form
     return reference
 
 
@@ -265,6 +267,45 @@ def _analysis() -> Analysis:
     return Analysis(tracking, estimation, events, extra=_extra, plots=_plots)
 
 
+class CompiledLoop:
+    """The runner's lean path for the built-in scheme on the FAHV plant: ticks run inside fahv_kernels.run_ticks
+    (reference, scheme, recording, guard, RK4, sensor per tick), on the objects' own buffers."""
+
+    codes = {K.INPUT_NOT_FINITE: "input", K.STATE_OUT: "state", K.INITIAL_STATE_OUT: "initial"}
+
+    def __init__(self, scn: Scenario, case: Case, rec, y0: np.ndarray, noise: np.ndarray | None):
+        plant = case.plant
+        self.y = np.array(y0, dtype=float)
+        self.prog = np.zeros(2, dtype=np.int64)
+        self.pt = np.array([plant.t])
+        self._plant_obj = plant
+        ny = plant.spec.ny
+        std = np.zeros(ny) if case.noise_std is None else np.asarray(case.noise_std, dtype=float)
+        self._args = (scn.dt, plant.substeps(scn.dt), np.asarray(plant.spec.envelope, dtype=float), std,
+                      np.zeros((0, ny)) if noise is None else noise, self.y, case.reference.params,
+                      (plant._x, self.pt, plant.kp, plant._work, np.array([plant.params.h0, POSE_SCALE])),
+                      case.scheme.kernel_args, (rec.t, rec.x, rec.y, rec.u, rec.r, rec.pose, rec.flat), self.prog)
+
+    @classmethod
+    def offer(cls, scn: Scenario, case: Case, rec, y0, noise):
+        """A compiled loop when the case holds the built-in scheme, plant and reference (else None: the Python
+        path)."""
+        ok = (type(case.scheme) is FahvCfbScheme and type(case.plant) is FahvPlant and case.disturbance is None
+              and getattr(case.reference, "params", None) is not None and rec.flat is not None
+              and rec.sig.keys() == case.scheme.signals().keys())
+        return cls(scn, case, rec, y0, noise) if ok else None
+
+    def run(self, k0: int, k1: int) -> tuple[int, str]:
+        """Ticks k0..k1-1 -> (ticks recorded, '' or the kind of divergence: 'input', 'state', 'initial')."""
+        code = K.run_ticks(k0, k1, *self._args)
+        self._plant_obj.t = float(self.pt[0])
+        return int(self.prog[1]), self.codes.get(code, "")
+
+    def progress(self) -> tuple[int, int]:
+        """(the tick in progress or last run, ticks recorded)."""
+        return int(self.prog[0]), int(self.prog[1])
+
+
 def build(scn: Scenario) -> Case:
     setup: FahvSetup = scn.setup
     nominal: FahvParams = scn.plant_params
@@ -280,7 +321,7 @@ def build(scn: Scenario) -> Case:
     scheme = FahvCfbScheme(gains, scn.dt, estimator=_ESTIMATOR[scn.scheme], model_params=nominal,
                            rng=rng(scn.seed, "fahv-theta0"), hdot_source=setup.hdot_source)
     return Case(plant, scheme, x0, _reference(setup, float(x0[0]), float(x0[1])), REFERENCE_NAMES, None, (),
-                setup.noise_std(), _analysis())
+                setup.noise_std(), _analysis(), compiled=CompiledLoop.offer)
 
 
 register_vehicle(Vehicle("fahv", build))
