@@ -9,47 +9,25 @@ import pytest
 
 from mjtestbed.experiments.registry import build_case
 from mjtestbed.experiments.runner import simulate
-from tests.fixtures.record_fahv import CASES, scenario
+from tests.fixtures.record_fahv import CASES
+from tests.replay import RTOL, fixture, replay_scheme, scenario
 
 FIXTURES = np.load(Path(__file__).parents[1] / "fixtures" / "fahv_replay.npz")
-RTOL = 1e-9          # of each signal's largest magnitude over the fixture (signals cross zero)
-LABELS = [c[0] for c in CASES]
+CASE = {c[0]: c[1:] for c in CASES}
 
 
-def _case(label):
-    _, name, scheme, overrides = CASES[LABELS.index(label)]
-    return name, scheme, overrides
-
-
-def _close(got, want, scale, what):
-    err = np.max(np.abs(np.asarray(got, dtype=float) - want))
-    assert err <= RTOL * max(scale, 1e-300), f"{what}: error {err:.3g}, scale {scale:.3g}"
-
-
-@pytest.mark.parametrize("label", LABELS)
+@pytest.mark.parametrize("label", CASE)
 def test_scheme_replays_recorded_ticks(label):
     """The recorded y and r through the compiled scheme give the recorded u and every signal, tick by tick."""
-    scn = scenario(*_case(label))
-    scheme = build_case(scn).scheme
-    f = {k.split("/", 1)[1]: FIXTURES[k] for k in FIXTURES.files if k.startswith(label + "/")}
-    y, r = f["y"], f["r"]
-    names = [k[4:] for k in f if k.startswith("sig/")]
-    assert set(names) == set(scheme.signals())
-    scale = {n: np.abs(f[f"sig/{n}"]).max() for n in names}
-    scheme.reset(0.0, y[0])
-    for k in range(len(y)):
-        u = scheme.step(k * scn.dt, y[k], r[k])
-        _close(u, f["u"][k], np.abs(f["u"]).max(), f"u at tick {k}")
-        sig = scheme.signals()
-        for n in names:
-            _close(sig[n], f[f"sig/{n}"][k], scale[n], f"{n} at tick {k}")
+    scn = scenario(*CASE[label])
+    replay_scheme(build_case(scn).scheme, fixture(FIXTURES, label), scn.dt)
 
 
-@pytest.mark.parametrize("label", LABELS)
+@pytest.mark.parametrize("label", CASE)
 def test_plant_replays_recorded_ticks(label):
     """From each recorded state with the recorded input, one compiled RK4 tick lands on the next recorded state, and
     the output is the recorded measurement less its noise."""
-    scn = scenario(*_case(label))
+    scn = scenario(*CASE[label])
     case = build_case(scn)
     plant = case.plant
     x, u, y = (FIXTURES[f"{label}/{k}"] for k in ("x", "u", "y"))
@@ -63,12 +41,12 @@ def test_plant_replays_recorded_ticks(label):
         np.testing.assert_array_equal(plant.output(), y[-1])
 
 
-@pytest.mark.parametrize("label", LABELS)
+@pytest.mark.parametrize("label", CASE)
 def test_closed_loop_metrics_agree_with_the_pure_python_run(label):
     """Full-length runs: the same outcome; RMSE after the transient (V, h, gamma and alpha estimates) and the time at
     the actuator limits within 2 %; a departure at the same time (within one tick)."""
-    res = simulate(scenario(*_case(label)))
-    full = {k.split("/full/")[1]: FIXTURES[k] for k in FIXTURES.files if k.startswith(label + "/full/")}
+    res = simulate(scenario(*CASE[label]))
+    full = fixture(FIXTURES, label + "/full")
     assert (res.status == "ok") == bool(full["status_ok"]), res.reason
     assert abs(len(res.timeseries["t"]) - int(full["n_ticks"])) <= 1
     extra = res.case.analysis.extra(res.timeseries, res.scenario)

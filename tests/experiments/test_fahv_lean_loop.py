@@ -8,7 +8,8 @@ import pytest
 from mjtestbed.experiments.registry import build_case, get_scenario
 from mjtestbed.experiments.runner import Recorder, simulate
 from tests.experiments.test_lean_loop import _python_path, _same
-from tests.fixtures.record_fahv import CASES, scenario
+from tests.fixtures.record_fahv import CASES
+from tests.replay import scenario
 
 _BY_LABEL = {c[0]: c[1:] for c in CASES}
 

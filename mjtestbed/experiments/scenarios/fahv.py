@@ -16,6 +16,7 @@ import numpy as np
 
 from mjtestbed.controllers.fahv_cfb import HDOT_SOURCES, FahvCfbGains, FahvCfbScheme
 from mjtestbed.errors import ConfigError, check_finite
+from mjtestbed.experiments import lean
 from mjtestbed.experiments.readings import (
     Finding,
     Hole,
@@ -267,7 +268,7 @@ def _analysis() -> Analysis:
     return Analysis(tracking, estimation, events, extra=_extra, plots=_plots)
 
 
-class CompiledLoop:
+class CompiledLoop(lean.CompiledLoop):
     """The runner's lean path for the built-in scheme on the FAHV plant: ticks run inside fahv_kernels.run_ticks
     (reference, scheme, recording, guard, RK4, sensor per tick), on the objects' own buffers."""
 
@@ -276,15 +277,14 @@ class CompiledLoop:
     def __init__(self, scn: Scenario, case: Case, rec, y0: np.ndarray, noise: np.ndarray | None):
         plant = case.plant
         self.y = np.array(y0, dtype=float)
-        self.prog = np.zeros(2, dtype=np.int64)
-        self.pt = np.array([plant.t])
-        self._plant_obj = plant
+        prog, pt = np.zeros(2, dtype=np.int64), np.array([plant.t])
         ny = plant.spec.ny
         std = np.zeros(ny) if case.noise_std is None else np.asarray(case.noise_std, dtype=float)
-        self._args = (scn.dt, plant.substeps(scn.dt), np.asarray(plant.spec.envelope, dtype=float), std,
-                      np.zeros((0, ny)) if noise is None else noise, self.y, case.reference.params,
-                      (plant._x, self.pt, plant.kp, plant._work, np.array([plant.params.h0, POSE_SCALE])),
-                      case.scheme.kernel_args, (rec.t, rec.x, rec.y, rec.u, rec.r, rec.pose, rec.flat), self.prog)
+        args = (scn.dt, plant.substeps(scn.dt), np.asarray(plant.spec.envelope, dtype=float), std,
+                np.zeros((0, ny)) if noise is None else noise, self.y, case.reference.params,
+                (plant._x, pt, plant.kp, plant._work, np.array([plant.params.h0, POSE_SCALE])),
+                case.scheme.kernel_args, (rec.t, rec.x, rec.y, rec.u, rec.r, rec.pose, rec.flat), prog)
+        super().__init__(K.run_ticks, args, plant, prog, pt)
 
     @classmethod
     def offer(cls, scn: Scenario, case: Case, rec, y0, noise):
@@ -294,16 +294,6 @@ class CompiledLoop:
               and getattr(case.reference, "params", None) is not None and rec.flat is not None
               and rec.sig.keys() == case.scheme.signals().keys())
         return cls(scn, case, rec, y0, noise) if ok else None
-
-    def run(self, k0: int, k1: int) -> tuple[int, str]:
-        """Ticks k0..k1-1 -> (ticks recorded, '' or the kind of divergence: 'input', 'state', 'initial')."""
-        code = K.run_ticks(k0, k1, *self._args)
-        self._plant_obj.t = float(self.pt[0])
-        return int(self.prog[1]), self.codes.get(code, "")
-
-    def progress(self) -> tuple[int, int]:
-        """(the tick in progress or last run, ticks recorded)."""
-        return int(self.prog[0]), int(self.prog[1])
 
 
 def build(scn: Scenario) -> Case:
