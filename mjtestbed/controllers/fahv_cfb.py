@@ -184,9 +184,6 @@ class FahvCfbScheme:
         self.f_alpha = SecondOrderFilter(*gains.filter_alpha, dt, state=X[K.X_FA:K.X_FA + 2])
         self.f_q = SecondOrderFilter(*gains.filter_q, dt, state=X[K.X_FQ:K.X_FQ + 2])
         self.hdot = HdotFilter(*gains.hdot_filter, dt, state=X[K.X_HD:K.X_HD + 3])
-        p = model_params
-        self.phi_lo, self.phi_hi = p.phi_limits
-        self.de_max = p.de_limit
         # nominal inputs at the paper's flight condition: where the fuzzy priors theta' are evaluated
         self.trim = trim(TABLE1_RIGID[0], TABLE1_RIGID[1], model_params)
         self.approx: list = []

@@ -45,7 +45,8 @@ def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, plant, scheme, rec, p
 
     y (ny,): the measurement of the tick (in/out; ny = 4 with the hdot sensor); std (ny,) and noise (n + 1, ny):
     sensor noise (noise has 0 rows when noise-free); refp (NREF,); plant = (x (12,), t (1,), P, work,
-    pose_params = [h0, scale]); scheme = FahvCfbScheme.kernel_args; rec = (t, x, y, u, r, pose, signals) recorder arrays."""
+    pose_params = [h0, scale]); scheme = FahvCfbScheme.kernel_args; rec = (t, x, y, u, r, pose, signals): the
+    recorder's arrays (runner.Recorder)."""
     x, pt, P, work, pp = plant
     u, sig = scheme[4], scheme[3]
     rt, rx, ry, ru, rr, rpose, rsig = rec
