@@ -20,6 +20,8 @@ integrator), the measurement and the transmitted input held over the tick.
 The comparison scheme (state_feedback=True) feeds the same tracker the true velocities, chi2_ = Omega nu, with no
 observer and no NN: varrho is the known part of d(Omega nu)/dt, Omega' nu, and varpi = 0. It stands for the paper's
 full-state comparison [23]; it is not [23].
+
+The tick is compiled (uuv_ppc_kernels.scheme_step); this object owns its buffers, `signals()` are views of them.
 """
 
 from __future__ import annotations
@@ -29,8 +31,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mjtestbed.controllers import uuv_ppc_kernels as K
 from mjtestbed.errors import ConfigError, check_positive
-from mjtestbed.observers.uuv_nn_observer import NNVelocityObserver, diagonal_centres_12, rotation_matrix
+from mjtestbed.observers.uuv_nn_observer import NNVelocityObserver, diagonal_centres_12
 
 _THREE = tuple[float, float, float]
 _SIX = tuple[float, float, float, float, float, float]
@@ -144,39 +147,30 @@ class UUVPPCETC:
         self.gains, self.dt, self.state_feedback = g, dt, state_feedback
         self.M = g.mass_scale * np.asarray(M, dtype=float)
         self.Minv = np.linalg.inv(self.M)
-        self.M1bar = self.M[1:4][:, [0, 4, 5]]
-        self.M2bar_inv = np.linalg.inv(self.M[1:4, 1:4])
         self.obs = NNVelocityObserver(L1=g.L1, L2=g.L2, L3=g.L3, delta=g.delta, sigma=g.sigma, M=self.M,
                                       centres=diagonal_centres_12(g.rbf_nodes, g.rbf_span), width=g.rbf_width,
                                       input_scale=np.asarray(g.rbf_input_scale), norm=g.norm)
-        arr = lambda v: np.asarray(v, dtype=float)  # noqa: E731
-        self.kappa1, self.kappa2 = arr(g.kappa1), arr(g.kappa2)
-        self.k21, self.k22 = self.kappa2[[0, 4, 5]], self.kappa2[1:4]
-        self.phi1, self.phi2 = arr(g.phi1), arr(g.phi2)
-        self.mu = np.array([g.mu1, 0.0, 0.0])
-        self._rho_inf, self._neg_g = arr(g.rho_inf), -arr(g.g)
-        self._rho_span = arr(g.rho0) - self._rho_inf
-        n_obs = self.obs.size
-        self.nz = n_obs + 3                      # + tau_1..3
+        G = np.zeros(K.N_GAINS)
+        for off, v in ((K.G_KAPPA1, g.kappa1), (K.G_K21, np.asarray(g.kappa2)[[0, 4, 5]]),
+                       (K.G_K22, g.kappa2[1:4]), (K.G_PHI1, g.phi1), (K.G_PHI2, g.phi2), (K.G_RHO_INF, g.rho_inf),
+                       (K.G_NEG_G, -np.asarray(g.g)), (K.G_RHO_SPAN, np.asarray(g.rho0) - np.asarray(g.rho_inf))):
+            G[off:off + 3] = v
+        G[K.G_MU1:] = (g.mu1, g.alpha, g.A1, g.A2, g.vartheta, dt, g.substeps, g.coupling, state_feedback,
+                       FUNNEL_MARGIN)
+        self.G = G
+        self.nz = self.obs.size + 3              # + tau_1..3
         self.z = np.zeros(self.nz)
-        self._k = [np.zeros(self.nz) for _ in range(4)]
-        self.eta6 = np.zeros(6)
+        self.X = np.zeros(K.N_STATE)
         self.eta = np.zeros(3)                   # transmitted (held) input
-        self.sbar = np.zeros(3)
-        self.s_prev = np.zeros(3)
-        self.sbar_dot = np.zeros(3)
-        self.varpi = np.zeros(6)
-        self.nu_meas = np.zeros(6)
-        self._sig = {
-            "chi1_hat": np.zeros(6), "chi2_hat": np.zeros(6), "nu_hat": np.zeros(6), "Omega": np.zeros(1),
-            "nn": np.zeros(6), "gamma": np.zeros(3), "rho": np.zeros(3), "Y1": np.zeros(3), "Y2": np.zeros(6),
-            "s": np.zeros(3), "varsigma": np.zeros(3), "varsigma_bar": np.zeros(3), "tau_aux": np.zeros(3),
-            "eta_check": np.zeros(3), "eta": self.eta, "events": np.zeros(3, dtype=bool),
-            "outside": np.zeros(3, dtype=bool), "trigger_E": np.zeros(1), "trigger_threshold": np.zeros(1),
-            "varpi": self.varpi, "norm_phi_hat": np.zeros(1),
-        }
-        self._idx = np.array([0, 4, 5])
-        self._started = False
+        self._buf = np.zeros(K.N_SIGNALS)
+        self.layout = {name: slice(K.OFFSETS[name], K.OFFSETS[name] + size) for name, size in K.SIGNALS}
+        self._sig = {name: self._buf[sl] for name, sl in self.layout.items()}
+        self._sig["events"] = np.zeros(3, dtype=bool)
+        self._sig["outside"] = np.zeros(3, dtype=bool)
+        self.kernel_args = (G, self.M, np.ascontiguousarray(self.M[1:4][:, [0, 4, 5]]),
+                            np.linalg.inv(self.M[1:4, 1:4]), self.z, self.X, np.zeros((5, self.nz)), self._buf,
+                            self._sig["events"], self._sig["outside"], self.eta, self.obs.kernel_args)
+        self.t0 = 0.0
 
     # --------------------------------------------------------------------------------------------------------------
     def reset(self, t0: float, y0: np.ndarray) -> None:
@@ -186,161 +180,32 @@ class UUVPPCETC:
         if y0.shape != (need,):
             raise ConfigError(f"scheme: expected a measurement of shape ({need},) "
                               f"({'full state' if self.state_feedback else 'positions and angles'}), got {y0.shape}")
-        zeta0 = y0[3:6]
-        r2 = self.obs.set_rotation(zeta0, rotation_matrix(float(zeta0[0]), float(zeta0[1]), float(zeta0[2])))
+        r2 = self.obs.set_rotation(y0[3:6])
         omega0 = g.omega0 if g.omega0 is not None else g.L3 / (g.L2 + 0.25 * r2)
         chi1_hat0 = y0[:6] if (g.observer_init == "measured" or self.state_feedback) else np.zeros(6)
         self.z[:] = 0.0
         self.z[: self.obs.size] = self.obs.initial_state(chi1_hat0, omega0)
         if g.nn_init == "phi0" and not self.state_feedback:
-            self.obs.zero_weights(self.z[: self.obs.size], y0[:6])
+            self.obs.zero_weights(self.z, y0[:6])
         self.eta[:] = 0.0
-        self.eta6[:] = 0.0
-        self.obs.set_input(self.eta6)
+        self.X[:] = 0.0
+        self.X[K.X_T0] = t0
+        self.obs.set_input(self.X[K.X_ETA6:K.X_ETA6 + 6])
         self.t0 = t0
-        self._started = False
 
-    def _stage(self, z: np.ndarray, out: np.ndarray, chi1: np.ndarray) -> None:
-        """d/dt of [observer states, tau] with the measurement, eta, varpi and sbar' held."""
-        obs = self.obs
-        n = obs.size
-        if self.state_feedback:
-            out[:] = 0.0
-            om = z[12]
-            lam = obs.L2 + 0.25 * obs.r2
-            dom = -lam * om + obs.L3
-            out[12] = dom
-            varrho = dom * self.nu_meas
-            c2h = om * self.nu_meas
-        else:
-            obs.rhs(z[:n], chi1, self.varpi, out[:n])
-            varrho = obs.varrho
-            c2h = z[6:12]
-        tau = z[n:n + 3]
-        mv = self.M[1:4] @ varrho
-        out[n:n + 3] = self.M2bar_inv @ (self.k22 * (c2h[1:4] - tau) - self.M1bar @ self.sbar_dot + mv)   # (28)
-        self._mvarrho_rows = mv
+    def check_start(self, y: np.ndarray, ref: np.ndarray) -> None:
+        """Before the first tick: ConfigError unless the initial position error lies inside the funnel (15)."""
+        if self.X[K.X_STARTED] == 0.0:
+            self.gains.check_funnel(np.asarray(y, dtype=float)[0:3] - np.asarray(ref, dtype=float)[0:3], 0.0)
 
     def step(self, t: float, y: np.ndarray, ref: np.ndarray) -> np.ndarray:
-        g, obs, sig = self.gains, self.obs, self._sig
+        """One tick (uuv_ppc_kernels.scheme_step): the equations of the module docstring at t, then the scheme's
+        states advanced to t + dt."""
         y = np.asarray(y, dtype=float)
-        chi1 = y[:6]
-        if self.state_feedback:
-            self.nu_meas[:] = y[6:12]
-        bd, bd_dot = ref[0:3], ref[3:6]
-        zeta = chi1[3:6]
-        R1 = rotation_matrix(float(zeta[0]), float(zeta[1]), float(zeta[2]))
-        obs.set_rotation(zeta, R1)
-        n = obs.size
-        z = self.z
-        om = float(z[12])
-        if self.state_feedback:
-            z[0:6] = chi1
-            z[6:12] = om * self.nu_meas
-        c2h = z[6:12]
-        # --- prescribed performance (14)-(19) ---
-        gamma = chi1[0:3] - bd
-        ex = self._rho_span * np.exp(self._neg_g * (t - self.t0))
-        rho, rho_dot = ex + self._rho_inf, self._neg_g * ex
-        if not self._started:
-            g.check_funnel(gamma, 0.0)
-        e = gamma / rho
-        lo, hi = -self.phi1, self.phi2
-        outside = sig["outside"]
-        np.logical_or(e <= lo, e >= hi, out=outside)
-        if outside.any():
-            e = np.clip(e, lo * (1 - FUNNEL_MARGIN), hi * (1 - FUNNEL_MARGIN))
-            gamma = e * rho
-        p1, p2 = self.phi1, self.phi2
-        Lam = np.log((p1 * p2 + p2 * e) / (p1 * p2 - p1 * e))                                    # (15)
-        Y1 = R1.T @ Lam - self.mu                                                                 # (14)
-        H = 1.0 / (gamma + p1 * rho) - 1.0 / (gamma - p2 * rho)
-        Q = R1.T @ (H[:, None] * R1)
-        K = np.array([[Q[0, 0], 0.0, 0.0], [Q[1, 0], 0.0, -g.mu1], [Q[2, 0], g.mu1, 0.0]])
-        KO, QO = K / om, Q / om
-        lat = np.array([0.0, c2h[1], c2h[2]])
-        b = -self.kappa1 * Y1 - QO @ lat + R1.T @ (H * (bd_dot + rho_dot / rho * gamma))
-        # (22): K_Om varsigma = b in closed form (K is lower-triangular up to the mu_1 pair; det = Q11 mu1^2 / Om^3)
-        su = om * b[0] / Q[0, 0]
-        varsigma = np.array([su, (om * b[2] - Q[2, 0] * su) / g.mu1, (Q[1, 0] * su - om * b[1]) / g.mu1])
-        # --- first-order filter (20): exact solution for varsigma linear between ticks (first-order hold) ---
-        a = g.alpha
-        if not self._started:
-            self.sbar[:] = varsigma
-        else:
-            h = self.dt
-            slope = (varsigma - self.s_prev) * (a / h)
-            self.sbar[:] = varsigma - slope + (self.sbar - self.s_prev + slope) * math.exp(-h / a)
-        self.s_prev[:] = varsigma
-        sbar_dot = self.sbar_dot
-        sbar_dot[:] = (varsigma - self.sbar) / a
-        # --- coupling term (36) ---
-        if self.state_feedback or not g.coupling:
-            self.varpi[:] = 0.0
-        else:
-            W = np.zeros((3, 6))
-            W[:, 0], W[:, 1], W[:, 2], W[:, 4], W[:, 5] = KO[:, 0], QO[:, 1], QO[:, 2], KO[:, 1], KO[:, 2]
-            self.varpi[:] = W.T @ Y1
-        # --- varrho, tau', U', control (24)-(28) at t_k ---
-        k1 = self._k[0]
-        self._stage(z, k1, chi1)
-        varrho = obs.varrho if not self.state_feedback else k1[12] * self.nu_meas
-        tau = z[n:n + 3]
-        U = np.array([self.sbar[0], tau[0], tau[1], tau[2], self.sbar[1], self.sbar[2]])
-        Y2 = c2h - U
-        s = Y2[self._idx]
-        Udot = np.array([sbar_dot[0], k1[n], k1[n + 1], k1[n + 2], sbar_dot[1], sbar_dot[2]])
-        Mv, MU = self.M @ varrho, self.M @ Udot
-        idx = self._idx
-        eta_check = (-self.k21 * s - Mv[idx] + MU[idx] - KO.T @ Y1 - g.A1 * Y2[idx]
-                     - g.A2 * np.tanh(s / g.vartheta)) / om                                       # (27)
-        # --- triggering law (26), checked once per tick; the first tick transmits ---
-        de = eta_check - self.eta
-        E = om * math.sqrt(float(de @ de))
-        thr = g.A1 * math.sqrt(float(s @ s)) + g.A2
-        fire = (not self._started) or E >= thr
-        ev = sig["events"]
-        ev[:] = fire
-        if fire:
-            self.eta[:] = eta_check
-            self.eta6[0], self.eta6[4], self.eta6[5] = eta_check
-            obs.set_input(self.eta6)
-        # --- signals ---
-        sig["chi1_hat"][:] = z[0:6]
-        sig["chi2_hat"][:] = c2h
-        sig["nu_hat"][:] = c2h / om
-        sig["Omega"][0] = om
-        sig["nn"][:] = 0.0 if self.state_feedback else obs.nn_out
-        sig["norm_phi_hat"][0] = 0.0 if self.state_feedback else math.sqrt(float(np.vdot(obs.phi_hat, obs.phi_hat)))
-        sig["gamma"][:] = chi1[0:3] - bd
-        sig["rho"][:] = rho
-        sig["Y1"][:] = Y1
-        sig["Y2"][:] = Y2
-        sig["s"][:] = s
-        sig["varsigma"][:] = varsigma
-        sig["varsigma_bar"][:] = self.sbar
-        sig["tau_aux"][:] = tau
-        sig["eta_check"][:] = eta_check
-        sig["trigger_E"][0] = E
-        sig["trigger_threshold"][0] = thr
-        # --- advance the scheme's states to t + dt (RK4, measurement and eta held) ---
-        self._integrate(chi1, fire)
-        self._started = True
+        ref = np.asarray(ref, dtype=float)
+        self.check_start(y, ref)
+        K.scheme_step(float(t), y, ref, self.kernel_args)
         return self.eta.copy()
-
-    def _integrate(self, chi1: np.ndarray, fired: bool) -> None:
-        """RK4 over the tick; k1 from step() is reused unless the transmitted input just changed."""
-        m = self.gains.substeps
-        h = self.dt / m
-        k1, k2, k3, k4 = self._k
-        z = self.z
-        for i in range(m):
-            if i > 0 or fired:
-                self._stage(z, k1, chi1)
-            self._stage(z + 0.5 * h * k1, k2, chi1)
-            self._stage(z + 0.5 * h * k2, k3, chi1)
-            self._stage(z + h * k3, k4, chi1)
-            z += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
     def signals(self):
         return self._sig

@@ -19,7 +19,7 @@ Theta_j' is the exact time derivative of the Gaussian basis along x_hat' (the ob
 
 Shapes: the observer's states are packed in one flat vector z = [chi1_hat (6), chi2_hat (6), Omega (1), Gamma (6 n)]
 so that the scheme can integrate them with RK4 together with its own states. Units: m, rad; chi2_hat in
-Omega * (m/s, rad/s).
+Omega * (m/s, rad/s). The arithmetic is compiled (uuv_nn_observer_kernels).
 """
 
 from __future__ import annotations
@@ -29,21 +29,21 @@ import math
 import numpy as np
 
 from mjtestbed.errors import ConfigError
+from mjtestbed.observers import uuv_nn_observer_kernels as K
 
 
 def rotation_matrix(phi: float, theta: float, psi: float) -> np.ndarray:
     """R1(zeta) of eq. (1): body (FRD) -> NED rotation, ZYX Euler angles, (3, 3)."""
-    cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
-    cs, ss = math.cos(psi), math.sin(psi)
-    return np.array([[ct * cs, st * cs * sf - ss * cf, st * cs * cf + ss * sf],
-                     [ct * ss, st * ss * sf + cs * cf, st * ss * cf - cs * sf],
-                     [-st, ct * sf, ct * cf]])
+    R = np.zeros((6, 6))
+    K.rotation(phi, theta, psi, R)
+    return R[0:3, 0:3].copy()
 
 
 def euler_rate_matrix(phi: float, theta: float) -> np.ndarray:
     """R2(zeta) of eq. (1): body rates -> ZYX Euler-angle rates, (3, 3)."""
-    sf, cf, ct, tt = math.sin(phi), math.cos(phi), math.cos(theta), math.tan(theta)
-    return np.array([[1.0, tt * sf, tt * cf], [0.0, cf, -sf], [0.0, sf / ct, cf / ct]])
+    R = np.zeros((6, 6))
+    K.rotation(phi, theta, 0.0, R)
+    return R[3:6, 3:6].copy()
 
 
 def rotation_norm2(theta: float, spectral: bool = True) -> float:
@@ -52,10 +52,7 @@ def rotation_norm2(theta: float, spectral: bool = True) -> float:
     spectral: sigma_max(R)^2 = max(1, sigma_max(R2)^2) = 1 / (1 - |sin theta|) (R1 is orthogonal; R2^T R2 has the
     eigenvalues 1 and sec^2 theta +- |tan theta| sec theta). Frobenius: ||R1||_F^2 + ||R2||_F^2 = 3 + 2 + tan^2 theta
     + sec^2 theta (6 at level attitude)."""
-    if spectral:
-        return 1.0 / (1.0 - abs(math.sin(theta)))
-    ct, tt = math.cos(theta), math.tan(theta)
-    return 5.0 + tt * tt + 1.0 / (ct * ct)
+    return float(K.rotation_norm2(float(theta), bool(spectral)))
 
 
 class NNVelocityObserver:
@@ -91,22 +88,27 @@ class NNVelocityObserver:
         if self.scale.shape != (12,):
             raise ConfigError(f"scheme_params.rbf_input_scale: 12 values needed, got {self.scale.shape}")
         self.size = self.N_FIXED + 6 * self.n
-        diag = np.all(self.centres == self.centres[:, :1], axis=1).all()
-        self._diag = self.centres[:, 0].copy() if diag else None
-        self._c2 = None if self._diag is None else 12.0 * self._diag**2
+        r2 = 1.0 if self.spectral else 6.0          # ||R^T||^2 at level attitude (set_rotation updates it)
+        self.P = np.array([L1, L2, L3, delta, sigma, 1.0 / width**2, float(self.spectral), r2, L2 + 0.25 * r2])
+        self.R = np.eye(6)
         self.minv_eta = np.zeros(6)
-        self._v = np.zeros(12)
-        self._Ra = np.zeros((6, 12))
-        self._Rb = np.zeros((6, 12))
-        self._Rt = np.eye(6)
-        self.r2 = 1.0 if self.spectral else 6.0       # ||R^T||^2 at level attitude (set_rotation updates it)
-        self.lam = L2 + 0.25 * self.r2
-        # per-evaluation outputs (views refreshed by rhs)
+        # per-evaluation outputs (refreshed by rhs)
         self.theta = np.zeros(self.n)
         self.phi_hat = np.zeros((6, self.n))
         self.nn_out = np.zeros(6)
         self.varrho = np.zeros(6)
-        self.R = np.eye(6)
+        self.kernel_args = (self.P, self.Minv, np.ascontiguousarray(self.centres), self.scale, self.R,
+                            self.minv_eta, self.theta, self.phi_hat, self.nn_out, self.varrho, np.zeros(30))
+
+    @property
+    def r2(self) -> float:
+        """||R^T||^2 at the held attitude."""
+        return float(self.P[K.R2])
+
+    @property
+    def lam(self) -> float:
+        """lambda = L2 + ||R^T||^2 / 4 (eq. (3)) at the held attitude."""
+        return float(self.P[K.LAM])
 
     # --- packing -------------------------------------------------------------------------------------------------
     def initial_state(self, chi1_hat0: np.ndarray, omega0: float) -> np.ndarray:
@@ -121,78 +123,28 @@ class NNVelocityObserver:
 
     def zero_weights(self, z: np.ndarray, chi1: np.ndarray) -> None:
         """Set Gamma in z so that Phi_hat = delta (Omega Theta(x_hat) chi1_tilde + Gamma) of (7) is zero (in place)."""
-        th = self.basis(z[0:12])
-        z[13:] = (-z[12] * np.multiply.outer(np.asarray(chi1, dtype=float) - z[0:6], th)).ravel()
+        K.zero_weights(z, np.asarray(chi1, dtype=float), self.kernel_args)
 
-    def set_rotation(self, zeta: np.ndarray, R1: np.ndarray) -> float:
-        """R = diag(R1, R2) at the measured angles (held until the next call); returns ||R^T||^2 (rotation_norm2)."""
-        R = self.R
-        R[0:3, 0:3] = R1
-        R2 = euler_rate_matrix(float(zeta[0]), float(zeta[1]))
-        R[3:6, 3:6] = R2
-        self.r2 = rotation_norm2(float(zeta[1]), self.spectral)
-        self.lam = self.L2 + 0.25 * self.r2
-        # chi1_hat' = A1 v / Omega + L1 tilde,  varrho = A2 v / Omega + Rt nn - lam chi2_hat + varpi, v = [chi2_hat, tilde]
-        Rt = R.T
-        self._Ra[:, 0:6] = R
-        self._Rb[:, 6:12] = Rt
-        self._Rt = Rt.copy()
+    def set_rotation(self, zeta: np.ndarray, R1: np.ndarray | None = None) -> float:
+        """R = diag(R1, R2) at the measured angles (held until the next call); returns ||R^T||^2 (rotation_norm2).
+        R1 is recomputed from zeta (the argument is accepted for compatibility)."""
+        K.set_rotation(np.asarray(zeta, dtype=float), self.kernel_args)
         return self.r2
 
     def basis(self, xhat: np.ndarray) -> np.ndarray:
-        """Theta(x_hat), (n,) (the same buffer each call); keeps what Theta' needs."""
-        sv = self.scale * xhat
-        self._s = sv
-        if self._diag is not None:                   # centres on the diagonal: ||s - c||^2 = S2 - 2 c S1 + 12 c^2
-            c = self._diag
-            s1, s2 = float(sv.sum()), float(sv @ sv)
-            np.exp(-self.inv_b2 * (s2 - 2.0 * s1 * c + self._c2), out=self.theta)
-        else:
-            d = sv - self.centres
-            self._d = d
-            np.exp(-self.inv_b2 * np.einsum("ij,ij->i", d, d), out=self.theta)
+        """Theta(x_hat), (n,) (the same buffer each call)."""
+        K.basis(np.asarray(xhat, dtype=float), self.kernel_args)
         return self.theta
-
-    def basis_rate(self, xhat_dot: np.ndarray) -> np.ndarray:
-        """Theta' = Theta * (-2/b^2) (s - c_l) . s' along x_hat' (call after basis), (n,)."""
-        sd = self.scale * xhat_dot
-        if self._diag is not None:
-            proj = float(self._s @ sd) - self._diag * float(sd.sum())
-        else:
-            proj = self._d @ sd
-        return self.theta * (-2.0 * self.inv_b2) * proj
 
     def set_input(self, eta6: np.ndarray) -> None:
         """Hold the input eta (6,) for the coming right-hand-side evaluations (precomputes M^-1 eta)."""
-        np.dot(self.Minv, eta6, out=self.minv_eta)
+        K.set_input(np.asarray(eta6, dtype=float), self.kernel_args)
 
     def rhs(self, z: np.ndarray, chi1: np.ndarray, varpi: np.ndarray, out: np.ndarray) -> None:
         """Write dz/dt of (6), (7) and Omega into out[:size]; also sets self.varrho = the input-free part of
         chi2_hat' (the varrho of (24)), self.nn_out = Phi_hat^T Theta, self.phi_hat. R (set_rotation) and eta
         (set_input) are held."""
-        v = self._v
-        v[0:6] = z[6:12]
-        np.subtract(chi1, z[0:6], out=v[6:12])
-        tilde = v[6:12]
-        om = z[12]
-        inv_om = 1.0 / om
-        th = self.basis(z[0:12])
-        phi_hat = self.phi_hat
-        np.multiply(tilde[:, None], om * th, out=phi_hat)
-        phi_hat += z[13:].reshape(6, self.n)
-        phi_hat *= self.delta                                        # (7)
-        nn = np.dot(phi_hat, th, out=self.nn_out)                   # Phi_hat_j^T Theta_j
-        lam = self.lam
-        out[0:6] = inv_om * (self._Ra @ v) + self.L1 * tilde        # (6), first line
-        vr = self.varrho
-        vr[:] = inv_om * (self._Rb @ v) + self._Rt @ nn - lam * v[0:6] + varpi   # (6) without the input term
-        out[6:12] = vr + om * self.minv_eta
-        dom = self.L3 - lam * om
-        out[12] = dom
-        thdot = self.basis_rate(out[0:12])                          # Theta' along x_hat' (exact)
-        dgam = out[13:].reshape(6, self.n)
-        np.multiply(tilde[:, None], (om * self.L1 - dom) * th - om * thdot, out=dgam)
-        dgam -= self.sigma * phi_hat
+        K.rhs(z, np.asarray(chi1, dtype=float), np.asarray(varpi, dtype=float), self.kernel_args, out)
 
 
 def diagonal_centres_12(n: int, span: float) -> np.ndarray:
