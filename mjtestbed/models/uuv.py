@@ -29,7 +29,7 @@ from mjtestbed.errors import ConfigError
 from mjtestbed.models.base import PlantSpec, as_vector, substeps
 from mjtestbed.models import uuv_kernels
 from mjtestbed.models.hydrodynamics import TorpedoHydrodynamics
-from mjtestbed.models.rotations import euler_to_matrix, euler_to_quat, quat_to_euler
+from mjtestbed.models.rotations import euler_to_matrix, euler_to_quat
 from mjtestbed.models.uuv_params import UUVParams
 
 __all__ = ["UUVParams", "TorpedoMujoco", "TorpedoFossen", "ned_to_zup", "STATE_NAMES", "INPUT_NAMES",
@@ -196,12 +196,17 @@ class TorpedoMujoco(_TorpedoBase):
         self._added = self.hydro.has_added_mass
         self._madr_used = self._madr if self._added else self._madr[:0]
         self.corr = np.ascontiguousarray(self.hydro.MA[:, 0:3])      # frame correction M_A[:, 0:3] (omega x v)
-        self._zero6 = np.zeros(6)
         self._dist = np.zeros(6)
-        self._has_dist = False
         self._heun = params.integrator == "heun"
         self._rbuf = np.zeros(9)
-        self._psi = 0.0
+        self._psi = np.zeros(1)
+        self._clock = np.zeros(1)
+        self._work = np.zeros((5, 7))
+        d = self.data
+        self.md = (m._address, d._address)
+        self.dd = (d.qpos, d.qvel, d.qacc, d.xmat, d.M, d.qfrc_applied)
+        self.hp = (self._body, self.hydro.coefficients, self.hydro.MA, self.corr, self.MA_flu, self._madr_used,
+                   self._rows, self._cols, self._dist)
 
     def reset(self, x0=None) -> None:
         x = _initial_state(x0)
@@ -213,79 +218,32 @@ class TorpedoMujoco(_TorpedoBase):
         d.qvel[:3] = R_zup @ _flip(x[6:9])
         d.qvel[3:6] = _flip(x[9:12])
         mujoco.mj_forward(self.model, d)
-        self._psi = float(x[5])
+        self._psi[0] = float(x[5])
+        self._clock[0] = d.time
         self.t = 0.0
 
-    def _apply_forces(self, dist: np.ndarray) -> None:
-        """After the position and velocity stages: edit d.M (+ mj_factorM) and write qfrc_applied
-        (uuv_kernels.mujoco_hydro)."""
-        m, d = self.model, self.data
-        uuv_kernels.mujoco_hydro(d.xmat[self._body], d.qvel, self.hydro.coefficients, self.hydro.MA, self.corr,
-                                 self.MA_flu, self._madr_used, self._rows, self._cols,
-                                 dist if self._has_dist else self._zero6, d.M, d.qfrc_applied)
-        if self._added:
-            mujoco.mj_factorM(m, d)
-
-    def _physics_step(self, dist: np.ndarray) -> None:
-        m, d = self.model, self.data
-        if self._heun:
-            self._heun_step(dist)
-            return
-        mujoco.mj_step1(m, d)
-        self._apply_forces(dist)
-        mujoco.mj_step2(m, d)
-
-    def _acceleration(self, dist: np.ndarray) -> np.ndarray:
-        """qacc at the current qpos, qvel with every force and the exact added mass (no integration)."""
-        m, d = self.model, self.data
-        mujoco.mj_fwdPosition(m, d)
-        mujoco.mj_fwdVelocity(m, d)
-        self._apply_forces(dist)
-        mujoco.mj_fwdActuation(m, d)
-        mujoco.mj_fwdAcceleration(m, d)
-        mujoco.mj_fwdConstraint(m, d)
-        return d.qacc.copy()
-
-    def _heun_step(self, dist: np.ndarray) -> None:
-        """Second-order (Heun / explicit trapezoid) step from two MuJoCo dynamics evaluations:
-        v1 = v0 + h/2 (a(q0, v0) + a(q*, v*)),  q1 = q0 (+) h (v0 + h a0 / 2),  with q* = q0 (+) h v0, v* = v0 + h a0
-        ((+): mj_integratePos, quaternion-aware)."""
-        m, d = self.model, self.data
-        h = m.opt.timestep
-        q0, v0 = d.qpos.copy(), d.qvel.copy()
-        a0 = self._acceleration(dist)
-        d.qvel[:] = v0 + h * a0
-        mujoco.mj_integratePos(m, d.qpos, v0, h)
-        a1 = self._acceleration(dist)
-        d.qpos[:] = q0
-        mujoco.mj_integratePos(m, d.qpos, v0 + 0.5 * h * a0, h)
-        d.qvel[:] = v0 + 0.5 * h * (a0 + a1)
-        d.time += h
-
     def step(self, u, dt: float, disturbance=None) -> None:
-        """Advance dt seconds: [X, M, N] through the site motors, everything else through the plant's force models."""
+        """Advance dt seconds: [X, M, N] through the site motors, everything else through the plant's force models
+        (uuv_kernels.physics_steps: mj_step1 / forces / mj_step2, or the second-order 'heun' step)."""
         u = np.asarray(u, dtype=float)
         if u.shape != (3,):
             raise ConfigError(f"input: expected [X, M, N] of shape (3,), got shape {u.shape}")
         self.data.ctrl[:] = u
-        self._has_dist = disturbance is not None
-        if self._has_dist:
+        if disturbance is None:
+            self._dist[:] = 0.0
+        else:
             self._dist[:] = disturbance
-        for _ in range(substeps(dt, self.params.timestep)):
-            self._physics_step(self._dist)
+        n = substeps(dt, self.params.timestep)
+        uuv_kernels.physics_steps(self.md, self.dd, self.hp, n, self.model.opt.timestep, self._heun, self._clock,
+                                  self._work)
+        if self._heun:
+            self.data.time = self._clock[0]
         self.t += dt
 
     def state(self) -> np.ndarray:
-        d = self.data
-        qx, qy, qz = d.qpos[0:3]
-        q_ned = np.array([d.qpos[3], d.qpos[4], -d.qpos[5], -d.qpos[6]])   # ned_to_zup is an involution
-        phi, theta, psi = quat_to_euler(q_ned)
-        psi += 2.0 * math.pi * round((self._psi - psi) / (2.0 * math.pi))
-        self._psi = psi
-        mujoco.mju_quat2Mat(self._rbuf, d.qpos[3:7])    # from qpos: d.xmat is one physics step old after mj_step2
-        vb = self._rbuf.reshape(3, 3).T @ d.qvel[0:3]
-        om = d.qvel[3:6]
-        return np.array([qx, -qy, -qz, phi, theta, psi, vb[0], -vb[1], -vb[2], om[0], -om[1], -om[2]])
+        out = np.empty(12)
+        uuv_kernels.mujoco_state(self.data.qpos, self.data.qvel, self._psi, self._rbuf, out)
+        return out
 
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
         return self.data.qpos[:3].copy(), self.data.qpos[3:7].copy()

@@ -16,6 +16,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import types
+
 from mjtestbed.kernels import njit
 
 HYDRO_FIELDS = ("X_uu", "Y_vv", "Y_rr", "Y_uv", "Y_ur", "Z_ww", "Z_qq", "Z_uw", "Z_uq", "K_pp",
@@ -117,3 +119,107 @@ def mujoco_hydro(xmat, qvel, c, ma, corr, ma_flu, madr, rows, cols, dist, M, qfr
             M[madr[k]] += madd[rows[k], cols[k]]
     qfrc[0:3] = R @ np.array([f[0], -f[1], -f[2]])
     qfrc[3], qfrc[4], qfrc[5] = f[3], -f[4], -f[5]
+
+
+# ---------------------------------------------------------------------------------------------- the MuJoCo plant
+# MuJoCo's C API called from compiled code: the library the mujoco package loaded, made visible to numba's linker;
+# the kernels call it by symbol name (so they cache), with mjModel* / mjData* / mjtNum* passed as integers.
+def _load_mujoco_library() -> None:
+    import glob
+    import os
+
+    import mujoco
+    from llvmlite import binding
+
+    libs = sorted(glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco*")))
+    if not libs:
+        raise ImportError("the mujoco package's shared library (libmujoco*) was not found")
+    binding.load_library_permanently(libs[0])
+
+
+_load_mujoco_library()
+_P = types.uintp
+_MD = types.void(_P, _P)
+mj_step1 = types.ExternalFunction("mj_step1", _MD)
+mj_step2 = types.ExternalFunction("mj_step2", _MD)
+mj_fwdPosition = types.ExternalFunction("mj_fwdPosition", _MD)
+mj_fwdVelocity = types.ExternalFunction("mj_fwdVelocity", _MD)
+mj_fwdActuation = types.ExternalFunction("mj_fwdActuation", _MD)
+mj_fwdAcceleration = types.ExternalFunction("mj_fwdAcceleration", _MD)
+mj_fwdConstraint = types.ExternalFunction("mj_fwdConstraint", _MD)
+mj_factorM = types.ExternalFunction("mj_factorM", _MD)
+mj_integratePos = types.ExternalFunction("mj_integratePos", types.void(_P, _P, _P, types.float64))
+mju_quat2Mat = types.ExternalFunction("mju_quat2Mat", types.void(_P, _P))
+
+
+@njit(cache=True)
+def apply_forces(md, dd, hp):
+    """After the position and velocity stages: edit d.M (+ mj_factorM when M_A != 0) and write qfrc_applied
+    (mujoco_hydro). md = (mjModel*, mjData*) as integers; dd = (qpos, qvel, qacc, xmat, M, qfrc_applied) of the
+    MjData; hp = (body, c, M_A, corr, M_A in FLU, madr, rows, cols, dist)."""
+    body, c, ma, corr, ma_flu, madr, rows, cols, dist = hp
+    mujoco_hydro(dd[3][body], dd[1], c, ma, corr, ma_flu, madr, rows, cols, dist, dd[4], dd[5])
+    if madr.size:
+        mj_factorM(md[0], md[1])
+
+
+@njit(cache=True)
+def acceleration(md, dd, hp, out):
+    """qacc at the current qpos, qvel with every force and the exact added mass (no integration) into out (6,)."""
+    mj_fwdPosition(md[0], md[1])
+    mj_fwdVelocity(md[0], md[1])
+    apply_forces(md, dd, hp)
+    mj_fwdActuation(md[0], md[1])
+    mj_fwdAcceleration(md[0], md[1])
+    mj_fwdConstraint(md[0], md[1])
+    out[:] = dd[2]
+
+
+@njit(cache=True)
+def physics_steps(md, dd, hp, n, h, heun, clock, work):
+    """n physics steps of h with MjData.ctrl and the disturbance held. heun: the plant's second-order step from
+    two dynamics evaluations, v1 = v0 + h/2 (a(q0, v0) + a(q*, v*)), q1 = q0 (+) h (v0 + h a0 / 2), with
+    q* = q0 (+) h v0, v* = v0 + h a0 ((+): mj_integratePos), clock[0] += h per step; else mj_step1, the force
+    stage, mj_step2 (MuJoCo's integrator, MuJoCo's clock). work (5, 7): scratch."""
+    qpos, qvel = dd[0], dd[1]
+    q0, v0, a0, a1, vm = work[0], work[1, 0:6], work[2, 0:6], work[3, 0:6], work[4, 0:6]
+    for _ in range(n):
+        if not heun:
+            mj_step1(md[0], md[1])
+            apply_forces(md, dd, hp)
+            mj_step2(md[0], md[1])
+            continue
+        q0[:] = qpos
+        v0[:] = qvel
+        acceleration(md, dd, hp, a0)
+        for i in range(6):
+            qvel[i] = v0[i] + h * a0[i]
+        mj_integratePos(md[0], qpos.ctypes.data, v0.ctypes.data, h)
+        acceleration(md, dd, hp, a1)
+        qpos[:] = q0
+        for i in range(6):
+            vm[i] = v0[i] + 0.5 * h * a0[i]
+        mj_integratePos(md[0], qpos.ctypes.data, vm.ctypes.data, h)
+        for i in range(6):
+            qvel[i] = v0[i] + 0.5 * h * (a0[i] + a1[i])
+        clock[0] += h
+
+
+@njit(cache=True)
+def mujoco_state(qpos, qvel, psi, rbuf, out):
+    """The plant state (12,) NED/FRD from MuJoCo's z-up/FLU qpos, qvel into out: ZYX angles of the NED
+    quaternion [w, x, -y, -z] (the formula of rotations.quat_to_euler), psi unwrapped to the branch of the previous
+    psi[0] (updated), body velocities R^T v with R from qpos (mju_quat2Mat into rbuf (9,))."""
+    w, x, y, z = qpos[3], qpos[4], -qpos[5], -qpos[6]
+    phi = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    s = 2.0 * (w * y - z * x)
+    theta = math.asin(1.0 if s > 1.0 else (-1.0 if s < -1.0 else s))
+    ps = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    ps += 2.0 * math.pi * round((psi[0] - ps) / (2.0 * math.pi))
+    psi[0] = ps
+    mju_quat2Mat(rbuf.ctypes.data, qpos[3:7].ctypes.data)
+    out[0], out[1], out[2], out[3], out[4], out[5] = qpos[0], -qpos[1], -qpos[2], phi, theta, ps
+    for i in range(3):
+        vb = rbuf[i] * qvel[0] + rbuf[3 + i] * qvel[1] + rbuf[6 + i] * qvel[2]
+        out[6 + i] = vb if i == 0 else -vb
+    out[9], out[10], out[11] = qvel[3], -qvel[4], -qvel[5]
