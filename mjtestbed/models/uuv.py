@@ -118,7 +118,7 @@ class TorpedoFossen(_TorpedoBase):
         self._x = np.zeros(12)
 
     def reset(self, x0=None) -> None:
-        self._x = _initial_state(x0).copy()
+        self._x[:] = _initial_state(x0)
         self.t = 0.0
 
     def derivative(self, x: np.ndarray, tau: np.ndarray) -> np.ndarray:
@@ -131,15 +131,16 @@ class TorpedoFossen(_TorpedoBase):
         """Advance dt seconds with u (and the disturbance) held (zero-order hold)."""
         tau = self._input(u, disturbance)
         n = substeps(dt, self.params.timestep)
-        self._x = uuv_kernels.rk4(self._x, tau, dt / n, n, *self._args)
+        self._x[:] = uuv_kernels.rk4(self._x, tau, dt / n, n, *self._args)
         self.t += dt
 
     def state(self) -> np.ndarray:
         return self._x.copy()
 
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
-        x = self._x
-        return ned_to_zup(x[:3], euler_to_quat(x[3], x[4], x[5]))
+        out = np.empty(7)
+        uuv_kernels.twin_pose(self._x, out)
+        return out[:3], out[3:]
 
 
 def load_torpedo_model(params: UUVParams = UUVParams()) -> mujoco.MjModel:

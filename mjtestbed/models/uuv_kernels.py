@@ -223,3 +223,17 @@ def mujoco_state(qpos, qvel, psi, rbuf, out):
         vb = rbuf[i] * qvel[0] + rbuf[3 + i] * qvel[1] + rbuf[6 + i] * qvel[2]
         out[6 + i] = vb if i == 0 else -vb
     out[9], out[10], out[11] = qvel[3], -qvel[4], -qvel[5]
+
+
+@njit(cache=True)
+def twin_pose(x, out):
+    """Pose (7,) of the FLU body in MuJoCo's z-up world from the NED/FRD state x: [T p, q_w, q_x, -q_y, -q_z] with
+    q the quaternion of the ZYX angles (the formula of rotations.euler_to_quat) and T = diag(1, -1, -1)."""
+    cr, sr = math.cos(x[3] / 2), math.sin(x[3] / 2)
+    cp, sp = math.cos(x[4] / 2), math.sin(x[4] / 2)
+    cy, sy = math.cos(x[5] / 2), math.sin(x[5] / 2)
+    out[0], out[1], out[2] = x[0], -x[1], -x[2]
+    out[3] = cr * cp * cy + sr * sp * sy
+    out[4] = sr * cp * cy - cr * sp * sy
+    out[5] = -(cr * sp * cy + sr * cp * sy)
+    out[6] = -(cr * cp * sy - sr * sp * cy)

@@ -15,6 +15,8 @@ from mjtestbed.experiments.readings import Finding, Hole, Reading, ReproRow, Rep
     register_reproduction
 from mjtestbed.experiments.registry import Analysis, Case, Vehicle, register_scenario, register_vehicle
 from mjtestbed.experiments.scenario import Scenario
+from mjtestbed.experiments.scenarios import uuv_kernels as K
+from mjtestbed.models.base import substeps
 from mjtestbed.models.uuv import DISTURBANCE_NAMES, TorpedoFossen, TorpedoMujoco, UUVParams
 
 REFERENCE_NAMES = ("x_d", "y_d", "z_d", "xdot_d", "ydot_d", "zdot_d", "xddot_d", "yddot_d", "zddot_d")
@@ -62,22 +64,84 @@ class UUVSetup:
         return np.array(self.initial_position + self.initial_attitude + self.initial_velocity + self.initial_rates)
 
 
+def _reference_params(setup: UUVSetup) -> np.ndarray:
+    """[A, w, c, o] (4, 3) of the desired trajectory (uuv_kernels.reference)."""
+    return np.array([setup.amplitude, setup.frequency, setup.rate, setup.offset], dtype=float)
+
+
 def reference_function(setup: UUVSetup):
-    """r(t) = [beta_d, beta_d', beta_d''] (9,), one preallocated buffer."""
-    A, w, c, o = (np.asarray(v, dtype=float) for v in (setup.amplitude, setup.frequency, setup.rate, setup.offset))
+    """r(t) = [beta_d, beta_d', beta_d''] (9,), one preallocated buffer (uuv_kernels.reference)."""
+    refp = _reference_params(setup)
     out = np.zeros(9)
 
     def reference(t: float) -> np.ndarray:
-        wt = w * t
-        cx, sx = math.cos(wt[0]), math.sin(wt[0])
-        sy, cy = math.sin(wt[1]), math.cos(wt[1])
-        sz, cz = math.sin(wt[2]), math.cos(wt[2])
-        out[0], out[1], out[2] = A[0] * cx + c[0] * t + o[0], A[1] * sy + c[1] * t + o[1], A[2] * sz + c[2] * t + o[2]
-        out[3], out[4], out[5] = -A[0] * w[0] * sx + c[0], A[1] * w[1] * cy + c[1], A[2] * w[2] * cz + c[2]
-        out[6], out[7], out[8] = -A[0] * w[0] ** 2 * cx, -A[1] * w[1] ** 2 * sy, -A[2] * w[2] ** 2 * sz
+        K.reference(float(t), refp, out)
         return out
 
     return reference
+
+
+class CompiledLoop:
+    """The runner's lean path for the built-in scheme on either torpedo plant: ticks run inside
+    uuv_kernels.run_ticks (reference, scheme, recording, guard, physics, sensor per tick), on the objects' own
+    buffers; the MuJoCo plant's steps call MuJoCo's C API from the compiled code."""
+
+    codes = {K.INPUT_NOT_FINITE: "input", K.STATE_OUT: "state", K.INITIAL_STATE_OUT: "initial"}
+
+    def __init__(self, scn: Scenario, case: Case, rec, y0: np.ndarray, noise: np.ndarray | None):
+        plant, scheme = case.plant, case.scheme
+        refp = _reference_params(scn.setup)
+        r0 = np.zeros(9)
+        K.reference(0.0, refp, r0)
+        scheme.check_start(y0, r0)
+        self.y = np.array(y0, dtype=float)
+        self.prog = np.zeros(2, dtype=np.int64)
+        self.pt = np.array([plant.t])
+        self._plant = plant
+        on_mujoco = isinstance(plant, TorpedoMujoco)
+        self.x = plant.state() if on_mujoco else plant._x
+        n_sub = substeps(scn.dt, plant.params.timestep)
+        ny = self.y.size
+        std = np.zeros(ny) if case.noise_std is None else np.asarray(case.noise_std, dtype=float)
+        z6, z66 = np.zeros(6), np.zeros((6, 6))
+        if on_mujoco:
+            plant._dist[:] = 0.0
+            d = plant.data
+            mj = (plant.md, plant.dd, plant.hp, plant.model.opt.timestep, plant._heun, plant._clock, plant._work,
+                  plant._psi, plant._rbuf, d.ctrl)
+            twin = (0.0, np.zeros(18), z66, z66, z66, np.zeros(3), z6)
+        else:
+            mj = ((0, 0), (np.zeros(7), z6, z6, np.zeros((1, 9)), z6, z6),
+                  (0, np.zeros(18), z66, np.zeros((6, 3)), z66, np.zeros(0, dtype=np.int64),
+                   np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), z6),
+                  0.0, False, np.zeros(1), np.zeros((5, 7)), np.zeros(1), np.zeros(9), z6)
+            twin = (scn.dt / n_sub,) + plant._args + (np.zeros(6),)
+        self._args = (scn.dt, n_sub, np.asarray(plant.spec.envelope, dtype=float), std,
+                      np.zeros((0, ny)) if noise is None else noise, self.y, refp, on_mujoco, self.x, self.pt, mj,
+                      twin, scheme.kernel_args, (rec.t, rec.x, rec.y, rec.u, rec.r, rec.pose, rec.flat,
+                                                 rec.sig["events"], rec.sig["outside"]), self.prog)
+
+    @classmethod
+    def offer(cls, scn: Scenario, case: Case, rec, y0, noise):
+        """A compiled loop when the case holds the built-in scheme and plant and no disturbance (else None: the
+        Python path)."""
+        ok = (type(case.scheme) is UUVPPCETC and type(case.plant) in (TorpedoMujoco, TorpedoFossen)
+              and case.disturbance is None and rec.flat is not None
+              and rec.sig.keys() == case.scheme.signals().keys())
+        return cls(scn, case, rec, y0, noise) if ok else None
+
+    def run(self, k0: int, k1: int) -> tuple[int, str]:
+        """Ticks k0..k1-1 -> (ticks recorded, '' or the kind of divergence: 'input', 'state', 'initial')."""
+        code = K.run_ticks(k0, k1, *self._args)
+        plant = self._plant
+        plant.t = float(self.pt[0])
+        if isinstance(plant, TorpedoMujoco) and plant._heun:
+            plant.data.time = float(plant._clock[0])
+        return int(self.prog[1]), self.codes.get(code, "")
+
+    def progress(self) -> tuple[int, int]:
+        """(the tick in progress or last run, ticks recorded)."""
+        return int(self.prog[0]), int(self.prog[1])
 
 
 def _after(ts, t0=STEADY_STATE_T):
@@ -303,7 +367,7 @@ def build(scn: Scenario) -> Case:
     if state_feedback:
         noise = np.concatenate([noise, np.zeros(6)])
     return Case(plant, scheme, x0, ref, REFERENCE_NAMES, None, DISTURBANCE_NAMES,
-                noise if np.any(noise > 0) else None, _analysis(gains))
+                noise if np.any(noise > 0) else None, _analysis(gains), compiled=CompiledLoop.offer)
 
 
 register_vehicle(Vehicle("uuv", build))

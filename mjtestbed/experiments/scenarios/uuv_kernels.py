@@ -1,0 +1,83 @@
+"""Compiled parts of the UUV scenarios (Mathematics 2021, 9, 1144, Sec. 4, Table 1): the desired trajectory and the
+lean loop `run_ticks` on the MuJoCo torpedo or the Fossen twin."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mjtestbed.controllers.uuv_ppc_kernels import scheme_step
+from mjtestbed.kernels import njit
+from mjtestbed.models import uuv_kernels as mk
+
+OK, INPUT_NOT_FINITE, STATE_OUT, INITIAL_STATE_OUT = 0, 1, 2, 3
+
+
+@njit(cache=True)
+def reference(t, refp, out):
+    """r(t) = [beta_d, beta_d', beta_d''] (9,) of beta_d,i(t) = A_i trig_i(w_i t) + c_i t + o_i, trig = (cos, sin,
+    sin) for (x, y, z) (Table 1); refp (4, 3) = [A, w, c, o]."""
+    A, w, c, o = refp[0], refp[1], refp[2], refp[3]
+    cx, sx = math.cos(w[0] * t), math.sin(w[0] * t)
+    sy, cy = math.sin(w[1] * t), math.cos(w[1] * t)
+    sz, cz = math.sin(w[2] * t), math.cos(w[2] * t)
+    out[0], out[1], out[2] = A[0] * cx + c[0] * t + o[0], A[1] * sy + c[1] * t + o[1], A[2] * sz + c[2] * t + o[2]
+    out[3], out[4], out[5] = -A[0] * w[0] * sx + c[0], A[1] * w[1] * cy + c[1], A[2] * w[2] * cz + c[2]
+    out[6], out[7], out[8] = -A[0] * w[0] ** 2 * cx, -A[1] * w[1] ** 2 * sy, -A[2] * w[2] ** 2 * sz
+
+
+@njit(cache=True)
+def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, on_mujoco, x, pt, mj, twin, scheme, rec, prog):
+    """Ticks k0..k1-1 of the closed loop; returns OK or a divergence code (prog = [tick, ticks recorded]).
+
+    y: the measurement of the tick (in/out, (6,) or (12,)); x (12,): the plant state (in/out); pt (1,): plant
+    time; std (ny,) and noise (n + 1, ny): sensor noise (0 rows when noise-free); on_mujoco: which plant steps;
+    mj = (md, dd, hp, h, heun, clock, work, psi, rbuf, ctrl) of TorpedoMujoco; twin = (h, c, M_A, M_RB, M^-1,
+    (W, B, z_g), tau) of TorpedoFossen; scheme = UUVPPCETC.kernel_args; rec = (t, x, y, u, r, pose, signals,
+    events, outside) recorder arrays (runner.Recorder)."""
+    md, dd, hp, h_mj, heun, clock, work, psi, rbuf, ctrl = mj
+    h_tw, c, ma, mrb, minv, wbz, tau = twin
+    u, sig, events, outside = scheme[10], scheme[7], scheme[8], scheme[9]
+    rt, rx, ry, ru, rr, rpose, rsig, rev, rout = rec
+    ny = y.shape[0]
+    r = np.empty(9)
+    for k in range(k0, k1):
+        prog[0] = k
+        t = k * dt
+        reference(t, refp, r)
+        scheme_step(t, y, r, scheme)
+        rt[k] = t
+        rx[k, :] = x
+        ry[k, :] = y
+        ru[k, :] = u
+        rr[k, :] = r
+        if on_mujoco:
+            rpose[k, :] = dd[0][0:7]
+        else:
+            mk.twin_pose(x, rpose[k])
+        rsig[k, :] = sig
+        rev[k, :] = events
+        rout[k, :] = outside
+        prog[1] = k + 1
+        for i in range(3):
+            if not math.isfinite(u[i]):
+                return INPUT_NOT_FINITE
+        if k == 0:
+            for i in range(12):
+                if not abs(x[i]) <= env[i]:
+                    return INITIAL_STATE_OUT
+        if on_mujoco:
+            ctrl[:] = u
+            mk.physics_steps(md, dd, hp, n_sub, h_mj, heun, clock, work)
+            mk.mujoco_state(dd[0], dd[1], psi, rbuf, x)
+        else:
+            tau[0], tau[4], tau[5] = u[0], u[1], u[2]
+            x[:] = mk.rk4(x, tau, h_tw, n_sub, c, ma, mrb, minv, wbz)
+        pt[0] += dt
+        for i in range(12):
+            if not abs(x[i]) <= env[i]:
+                return STATE_OUT
+        for i in range(ny):
+            y[i] = x[i] + std[i] * noise[k + 1, i] if noise.shape[0] else x[i]
+    return OK
