@@ -175,7 +175,9 @@ class TorpedoMujoco(_TorpedoBase):
       3. qfrc_applied = J^T (drag + lift - C_A(nu) nu + M_A[:, :3] (omega x v) + disturbance), the last added-mass
          term being the frame correction of the world-frame translation (`corr`, uuv_kernels.mujoco_hydro);
       4. mj_step2 (site motors for [X, M, N], integration with implicitfast).
-    Rigid-body Coriolis terms, gravity at the CG and buoyancy at CB are MuJoCo's own.
+    With integrator="heun" each step is instead the plant's second-order step from two MuJoCo dynamics evaluations
+    with the same force stage. Rigid-body Coriolis terms, gravity at the CG and buoyancy at CB are MuJoCo's own.
+    The steps run compiled (uuv_kernels.physics_steps), calling MuJoCo's C API on this model and data.
     """
 
     def __init__(self, params: UUVParams = UUVParams()):

@@ -48,3 +48,44 @@ def test_scheme_replays_recorded_ticks(label):
         sig = scheme.signals()
         for n in names:
             _close(sig[n], f[f"sig/{n}"][k], scale[n], f"{n} at tick {k}")
+
+
+@pytest.mark.parametrize("label", ["s1-mujoco", "s1-fossen-former", "s1-mujoco-sf"])
+def test_plants_replay_recorded_states(label):
+    """The compiled plants (MuJoCo steps with MuJoCo's C API from compiled code; the twin's RK4) driven by the
+    recorded inputs from the recorded initial state land on every recorded state."""
+    scn = _scn(label)
+    plant = build_case(scn).plant
+    f = _fixture(label)
+    x, u = f["x"], f["u"]
+    scale = np.abs(x).max(axis=0)
+    plant.reset(x[0])
+    for k in range(len(x) - 1):
+        plant.step(u[k], scn.dt)
+        assert np.all(np.abs(plant.state() - x[k + 1]) <= RTOL * scale), k
+
+
+@pytest.mark.parametrize("label", FULL)
+def test_closed_loop_metrics_agree_with_the_numpy_run(label):
+    """Full-length runs (lean path): the same outcome; steady position MSE, the surge-estimate MSE and the event count
+    within 2 %; a divergence at the same time (within one tick). The other five velocity-estimate MSEs (1e-5 and
+    below) are transient-dominated on the MuJoCo plant: in the numpy code a 1-ulp change of x(0) moved them by up to
+    41 % (uuv-s3, heave) while the position MSEs moved < 1.6 % and the event counts < 1.8 %; they are held to 2 % on
+    the twin and to the same order (a factor 1.5) on MuJoCo."""
+    res = simulate(_scn(label))
+    f = _fixture(label)
+    want = {k.split("full/")[1]: f[k] for k in f if k.startswith("full/")}
+    got = full_metrics(res)
+    assert bool(got["status_ok"]) == bool(want["status_ok"]), res.reason
+    assert abs(int(got["n_ticks"]) - int(want["n_ticks"])) <= 1
+    assert abs(int(got["events"]) - int(want["events"])) <= 0.02 * int(want["events"])
+    if not want["status_ok"]:
+        assert str(got["reason"]) == str(want["reason"])
+        return
+    np.testing.assert_allclose(got["position_mse"], want["position_mse"], rtol=0.02)
+    np.testing.assert_allclose(got["chi2_mse"][0], want["chi2_mse"][0], rtol=0.02, atol=1e-12)
+    if res.scenario.plant == "fossen":
+        np.testing.assert_allclose(got["chi2_mse"], want["chi2_mse"], rtol=0.02, atol=1e-12)
+    else:
+        ratio = got["chi2_mse"][1:] / want["chi2_mse"][1:]
+        assert np.all((ratio > 1 / 1.5) & (ratio < 1.5)), ratio

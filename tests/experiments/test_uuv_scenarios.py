@@ -246,3 +246,24 @@ def test_tables_2_and_3_inconsistent():
     from mjtestbed.experiments.scenarios.uuv import _table3_bound
     for norm in ("spectral", "frobenius"):
         assert _table3_bound("uuv-s1", norm) > 4 * get_scenario("uuv-s1").paper["table3"]["chi2_1"]
+
+
+@pytest.mark.parametrize("name, plant, scheme, overrides, duration", [
+    ("uuv-s1", "mujoco", "nn-observer-ppc-etc", [], 2.0),
+    ("uuv-s3", "fossen", "nn-observer-ppc-etc", ["setup.noise_std=0.01,0.01,0.01,0.002,0.002,0.002"], 2.0),
+    ("uuv-s2", "mujoco", "state-feedback-ppc-etc", ["setup.noise_std=0.01", "plant_params.integrator=implicitfast"],
+     1.0),
+    ("uuv-s2", "mujoco", "nn-observer-ppc-etc", ["scheme_params.norm=frobenius"], 2.0),   # diverges at 0.70 s
+])
+def test_lean_path_equals_python_loop_bit_for_bit(name, plant, scheme, overrides, duration):
+    """The compiled loop (Case.compiled) gives the Python loop's numbers bit for bit: both plants, both schemes,
+    sensor noise, MuJoCo's own integrator and the plant's second-order step, a divergence."""
+    from tests.experiments.test_lean_loop import _python_path, _same
+
+    scn = replace(apply_overrides(replace(get_scenario(name), plant=plant, scheme=scheme), overrides),
+                  duration=duration)
+    lean = simulate(scn)
+    assert lean.case.compiled is not None
+    _same(lean, _python_path(scn))
+    if "scheme_params.norm=frobenius" in overrides:
+        assert lean.status == "diverged" and "state theta" in lean.reason
