@@ -21,6 +21,7 @@ import numpy as np
 
 from mjtestbed.experiments.registry import get_scenario
 from mjtestbed.experiments.runner import simulate
+from mjtestbed.models import uuv_kernels
 from mjtestbed.models.uuv import TorpedoFossen, TorpedoMujoco, UUVParams
 
 X0 = np.array([0, 0, 0, 0.1, 0.05, 0.2, 1.5, 0.2, 0.1, 0.1, 0.05, 0.1])
@@ -55,13 +56,14 @@ def split_steps(n: int, timestep: float) -> float:
 
 
 def plant_steps(n: int, timestep: float, **kw) -> float:
-    """n physics steps of the plant's own step (forces + exact added mass unless switched off)."""
+    """n physics steps of the plant's own step (forces + exact added mass unless switched off), in one compiled
+    call (uuv_kernels.physics_steps, as the lean loop runs them)."""
     plant = TorpedoMujoco(UUVParams(timestep=timestep, **kw))
     plant.reset(X0)
-    zero = plant._dist
+    args = (plant.md, plant.dd, plant.hp, n, timestep, plant._heun, plant._clock, plant._work)
+    uuv_kernels.physics_steps(*args[:3], 1, *args[4:])           # compiled or loaded before the timing
     t0 = time.perf_counter()
-    for _ in range(n):
-        plant._physics_step(zero)
+    uuv_kernels.physics_steps(*args)
     return time.perf_counter() - t0
 
 
