@@ -27,7 +27,10 @@ HYDRO_FIELDS = ("X_uu", "Y_vv", "Y_rr", "Y_uv", "Y_ur", "Z_ww", "Z_qq", "Z_uw", 
 @njit(cache=True)
 def add_coriolis(mat, nu, out):
     """out += -C(nu) nu for the symmetric (6, 6) mat."""
-    a = mat @ nu
+    a = np.zeros(6)
+    for i in range(6):
+        for j in range(6):
+            a[i] += mat[i, j] * nu[j]
     u, v, w, p, q, r = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
     out[0] += a[1] * r - a[2] * q
     out[1] += a[2] * p - a[0] * r
@@ -76,7 +79,11 @@ def derivative(x, tau, c, ma, mrb, minv, wbz, out):
     out[3] = p + qs * st / ct
     out[4] = q * cf - r * sf
     out[5] = qs / ct
-    out[6:12] = minv @ f
+    for i in range(6):
+        acc = 0.0
+        for j in range(6):
+            acc += minv[i, j] * f[j]
+        out[6 + i] = acc
 
 
 @njit(cache=True)
@@ -103,8 +110,11 @@ def mujoco_hydro(xmat, qvel, c, ma, corr, ma_flu, madr, rows, cols, dist, M, qfr
     corr (6, 3): M_A[:, 0:3], the frame correction of the world-frame translation (mujoco_notes.md §3.2, all six
     rows); ma_flu: M_A in FLU; dist (6,): body wrench, FRD."""
     R = xmat.reshape(3, 3)
-    vb = R.T @ qvel[0:3]
-    nu = np.array([vb[0], -vb[1], -vb[2], qvel[3], -qvel[4], -qvel[5]])
+    nu = np.empty(6)
+    for i in range(3):
+        vb = R[0, i] * qvel[0] + R[1, i] * qvel[1] + R[2, i] * qvel[2]       # R^T v
+        nu[i] = vb if i == 0 else -vb
+    nu[3], nu[4], nu[5] = qvel[3], -qvel[4], -qvel[5]
     f = np.empty(6)
     hydro_force(c, ma, nu, f)
     u, v, w, p, q, r = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
@@ -113,11 +123,22 @@ def mujoco_hydro(xmat, qvel, c, ma, corr, ma_flu, madr, rows, cols, dist, M, qfr
         f[i] += corr[i, 0] * cx + corr[i, 1] * cy + corr[i, 2] * cz + dist[i]
     if madr.size:
         J = np.eye(6)
-        J[0:3, 0:3] = R.T
-        madd = J.T @ ma_flu @ J
-        for k in range(madr.size):
-            M[madr[k]] += madd[rows[k], cols[k]]
-    qfrc[0:3] = R @ np.array([f[0], -f[1], -f[2]])
+        for i in range(3):
+            for j in range(3):
+                J[i, j] = R[j, i]
+        aj = np.zeros((6, 6))                                               # M_A J
+        for i in range(6):
+            for j in range(6):
+                for k in range(6):
+                    aj[i, j] += ma_flu[i, k] * J[k, j]
+        for m in range(madr.size):                                          # (J^T M_A J)[rows, cols]
+            i, j = rows[m], cols[m]
+            acc = 0.0
+            for k in range(6):
+                acc += J[k, i] * aj[k, j]
+            M[madr[m]] += acc
+    for i in range(3):
+        qfrc[i] = R[i, 0] * f[0] - R[i, 1] * f[1] - R[i, 2] * f[2]
     qfrc[3], qfrc[4], qfrc[5] = f[3], -f[4], -f[5]
 
 

@@ -67,24 +67,27 @@ def test_plants_replay_recorded_states(label):
 
 @pytest.mark.parametrize("label", FULL)
 def test_closed_loop_metrics_agree_with_the_numpy_run(label):
-    """Full-length runs (lean path): the same outcome; steady position MSE, the surge-estimate MSE and the event count
-    within 2 %; a divergence at the same time (within one tick). The other five velocity-estimate MSEs (1e-5 and
-    below) are transient-dominated on the MuJoCo plant: in the numpy code a 1-ulp change of x(0) moved them by up to
-    41 % (uuv-s3, heave) while the position MSEs moved < 1.6 % and the event counts < 1.8 %; they are held to 2 % on
-    the twin and to the same order (a factor 1.5) on MuJoCo."""
+    """Full-length runs (lean path): the same outcome (a divergence at the same time, same reason); steady position
+    MSE and the surge-estimate MSE within 2 %; the event count within 2 % on the twin.
+
+    On the MuJoCo plant the loop amplifies rounding: 1-ulp changes of beta(0) (8 runs per setup) move the event
+    count by up to 3.8 % peak to peak and the position MSEs by up to 1.4 %; in the numpy code one such change moved
+    the five smaller velocity-estimate MSEs (1e-5 and below, transient-dominated) by up to 41 %. There the event
+    count is held to 3 % and those five MSEs to a factor 1.5."""
     res = simulate(_scn(label))
     f = _fixture(label)
     want = {k.split("full/")[1]: f[k] for k in f if k.startswith("full/")}
     got = full_metrics(res)
+    twin = res.scenario.plant == "fossen"
     assert bool(got["status_ok"]) == bool(want["status_ok"]), res.reason
     assert abs(int(got["n_ticks"]) - int(want["n_ticks"])) <= 1
-    assert abs(int(got["events"]) - int(want["events"])) <= 0.02 * int(want["events"])
+    assert abs(int(got["events"]) - int(want["events"])) <= (0.02 if twin else 0.03) * int(want["events"])
     if not want["status_ok"]:
         assert str(got["reason"]) == str(want["reason"])
         return
     np.testing.assert_allclose(got["position_mse"], want["position_mse"], rtol=0.02)
     np.testing.assert_allclose(got["chi2_mse"][0], want["chi2_mse"][0], rtol=0.02, atol=1e-12)
-    if res.scenario.plant == "fossen":
+    if twin:
         np.testing.assert_allclose(got["chi2_mse"], want["chi2_mse"], rtol=0.02, atol=1e-12)
     else:
         ratio = got["chi2_mse"][1:] / want["chi2_mse"][1:]
