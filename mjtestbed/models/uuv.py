@@ -19,7 +19,6 @@ M = M_RB + M_A (mjtestbed.models.uuv_params), D(nu) nu and C_A(nu) nu from mjtes
 
 from __future__ import annotations
 
-import math
 from importlib import resources
 
 import mujoco

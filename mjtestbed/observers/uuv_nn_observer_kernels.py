@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from mjtestbed.kernels import njit
 
 L1, L2, L3, DELTA, SIGMA, INV_B2, SPECTRAL, R2, LAM = range(9)
