@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mjtestbed.controllers import event_trigger_kernels as K
 from mjtestbed.errors import ConfigError
 
 
@@ -11,7 +12,7 @@ class RelativeThresholdTrigger:
     """Holds the transmitted input U per channel; transmits the new value when |U_bar - U| >= rho |U| + gamma2.
 
     Checked once per control tick, so at most one event per channel per tick. The first check after reset always
-    transmits (t_0 = 0). Arrays of shape (channels,).
+    transmits (t_0 = 0). Arrays of shape (channels,). Compiled (controllers/event_trigger_kernels.py).
     """
 
     def __init__(self, rho: np.ndarray, gamma2: np.ndarray):
@@ -23,19 +24,14 @@ class RelativeThresholdTrigger:
         self.rho, self.gamma2 = rho, gamma2
         self.held = np.zeros_like(rho)
         self.fired = np.zeros(rho.shape, dtype=bool)
-        self._first = True
+        self.first = np.ones(1)         # 1.0 until the first check after reset
 
     def reset(self) -> None:
         self.held[:] = 0.0
         self.fired[:] = False
-        self._first = True
+        self.first[0] = 1.0
 
     def update(self, u_bar: np.ndarray) -> np.ndarray:
         """Apply eq. (39) to the continuous control u_bar; returns the held input (the same array each call)."""
-        if self._first:
-            self.fired[:] = True
-            self._first = False
-        else:
-            np.greater_equal(np.abs(u_bar - self.held), self.rho * np.abs(self.held) + self.gamma2, out=self.fired)
-        np.copyto(self.held, u_bar, where=self.fired)
+        K.update(np.asarray(u_bar, dtype=float), self.rho, self.gamma2, self.held, self.fired, self.first)
         return self.held

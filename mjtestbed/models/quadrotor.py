@@ -10,6 +10,8 @@ Input of the decoupled plant (eq. (3)), shape (6,): the channel inputs [U_1..U_6
 (phi, theta, psi, z, x, y), in N: (u_phi, u_theta, u_psi, u_l cos phi cos theta - m g, u_l(...), u_l(...)).
 Disturbance, shape (6,): [d_x, d_y, d_z, d_phi, d_theta, d_psi] in m/s^2 and rad/s^2, added to the accelerations of
 eq. (1) / (3); the MuJoCo plant applies them as the world force m*d_xyz and the body torque I*d_angles.
+The arithmetic of every plant (derivatives, RK4, mixer, limits, MuJoCo conversions) is compiled in
+models/quadrotor_kernels.py; the classes own the buffers and call it.
 """
 
 from __future__ import annotations
@@ -22,14 +24,9 @@ import mujoco
 import numpy as np
 
 from mjtestbed.errors import ConfigError
+from mjtestbed.models import quadrotor_kernels as K
 from mjtestbed.models.base import PlantSpec, as_vector, substeps
-from mjtestbed.models.integrators import rk4_step
-from mjtestbed.models.rotations import (
-    body_rates_to_euler_rates,
-    euler_rates_to_body_rates,
-    euler_to_quat,
-    quat_to_euler,
-)
+from mjtestbed.models.rotations import euler_rates_to_body_rates, euler_to_quat
 
 STATE_NAMES = ("x", "y", "z", "phi", "theta", "psi", "xdot", "ydot", "zdot", "phidot", "thetadot", "psidot")
 STATE_UNITS = ("m",) * 3 + ("rad",) * 3 + ("m/s",) * 3 + ("rad/s",) * 3
@@ -82,11 +79,15 @@ class Mixer:
 
     def to_rotors(self, u: np.ndarray) -> np.ndarray:
         """(4,) paper inputs -> (4,) rotor thrusts."""
-        return self.inverse @ u
+        out = np.empty(4)
+        K.mix(self.inverse, np.asarray(u, dtype=float), out)
+        return out
 
     def to_inputs(self, f: np.ndarray) -> np.ndarray:
         """(4,) rotor thrusts -> (4,) paper inputs."""
-        return self.matrix @ f
+        out = np.empty(4)
+        K.mix(self.matrix, np.asarray(f, dtype=float), out)
+        return out
 
 
 def _spec(timestep: float, inputs: tuple[str, ...] = INPUT_NAMES) -> PlantSpec:
@@ -107,54 +108,42 @@ class _QuadrotorBase:
         self.mixer = Mixer(params.arm, params.yaw_torque_per_thrust)
         self.t = 0.0
         self._zero_d = np.zeros(6)
-
-    def _limited(self, u: np.ndarray) -> np.ndarray:
-        """Paper inputs after the rotor-thrust limits (if any); unchanged when unlimited."""
-        lim = self.params.rotor_thrust_limits
-        if lim is None:
-            return u
-        return self.mixer.to_inputs(np.clip(self.mixer.to_rotors(u), lim[0], lim[1]))
+        lim = params.rotor_thrust_limits
+        self.kp = np.array([params.mass, params.gravity, params.arm, *params.inertia, *params.drag])  # kernels' P
+        self.lim = np.array([0.0, 0.0, 0.0] if lim is None else [1.0, lim[0], lim[1]])
+        self._work = np.zeros(68)
 
     def output(self) -> np.ndarray:
         """Full state: the paper's controller uses state feedback."""
         return self.state()
 
 
-def _attitude_acceleration(p: QuadrotorParams, x: np.ndarray, m_phi: float, m_theta: float, m_psi: float,
-                           d: np.ndarray) -> tuple[float, float, float]:
-    """Last three rows of eq. (1), identical in (3): (L/I) u + gyroscopic product - a L rate / I + d (rad/s^2)."""
-    L = p.arm
-    ix, iy, iz = p.inertia
-    aphi, ath, apsi = p.drag[3:]
-    dphi, dth, dpsi = x[9], x[10], x[11]
-    return (L / ix * m_phi + dth * dpsi * (iy - iz) / ix - aphi * L / ix * dphi + d[3],
-            L / iy * m_theta + dphi * dpsi * (iz - ix) / iy - ath * L / iy * dth + d[4],
-            L / iz * m_psi + dphi * dth * (ix - iy) / iz - apsi * L / iz * dpsi + d[5])
-
-
 class _RK4Plant(_QuadrotorBase):
     """An analytic quadrotor: `derivative(x, u, d)` integrated with fixed-step RK4 (substeps of params.timestep)."""
+
+    kind = K.COUPLED
 
     def __init__(self, params: QuadrotorParams = QuadrotorParams(), inputs: tuple[str, ...] = INPUT_NAMES):
         super().__init__(params, inputs)
         self._x = np.zeros(12)
 
     def reset(self, x0=None) -> None:
-        self._x = _initial_state(x0).copy()
+        self._x[:] = _initial_state(x0)
         self.t = 0.0
 
     def derivative(self, x: np.ndarray, u: np.ndarray, d: np.ndarray) -> np.ndarray:
-        raise NotImplementedError
+        """Right-hand side: (12,) state, input, (6,) disturbance -> (12,) state derivative."""
+        out = np.empty(12)
+        K.derivative(self.kind, self.kp, np.asarray(x, dtype=float), np.asarray(u, dtype=float),
+                     np.asarray(d, dtype=float), out)
+        return out
 
     def step(self, u, dt: float, disturbance=None) -> None:
         """Advance dt seconds with u and the disturbance held constant (zero-order hold)."""
-        u = self._limited(np.asarray(u, dtype=float))
-        d = self._zero_d if disturbance is None else disturbance
-        n = substeps(dt, self.params.timestep)
-        h = dt / n
-        f = lambda _t, x: self.derivative(x, u, d)  # noqa: E731
-        for _ in range(n):
-            self._x = rk4_step(f, self.t, self._x, h)
+        u = np.asarray(u, dtype=float)
+        d = self._zero_d if disturbance is None else np.asarray(disturbance, dtype=float)
+        K.rk4_plant_step(self.kind, self.kp, self.lim, self.mixer.matrix, self.mixer.inverse, self._x, u, d, dt,
+                         substeps(dt, self.params.timestep), self._work)
         self.t += dt
 
     def state(self) -> np.ndarray:
@@ -165,24 +154,10 @@ class _RK4Plant(_QuadrotorBase):
 
 
 class QuadrotorAnalytic(_RK4Plant):
-    """Eq. (1) exactly as written: the lift u_l acts on x, y, z through the attitude (the coupled plant)."""
+    """Eq. (1) exactly as written: the lift u_l acts on x, y, z through the attitude (the coupled plant).
+    `derivative(x, u (4,), d)`: its right-hand side (models/quadrotor_kernels.py: derivative_eq1)."""
 
-    def derivative(self, x: np.ndarray, u: np.ndarray, d: np.ndarray) -> np.ndarray:
-        """Right-hand side of eq. (1): (12,) state, (4,) input, (6,) disturbance -> (12,) state derivative."""
-        p = self.params
-        m, g = p.mass, p.gravity
-        ax, ay, az = p.drag[:3]
-        phi, th, psi = x[3], x[4], x[5]
-        vx, vy, vz = x[6], x[7], x[8]
-        ul = u[0]
-        cf, sf, ct, st, cs, ss = math.cos(phi), math.sin(phi), math.cos(th), math.sin(th), math.cos(psi), math.sin(psi)
-        return np.array([
-            vx, vy, vz, x[9], x[10], x[11],
-            ul / m * (cf * st * cs + sf * ss) - ax / m * vx + d[0],
-            ul / m * (cf * st * ss - sf * cs) - ay / m * vy + d[1],
-            ul / m * cf * ct - g - az / m * vz + d[2],
-            *_attitude_acceleration(p, x, u[1], u[2], u[3], d),
-        ])
+    kind = K.COUPLED
 
 
 class QuadrotorDecoupled(_RK4Plant):
@@ -192,28 +167,17 @@ class QuadrotorDecoupled(_RK4Plant):
     The positions follow their own inputs: xddot = U_x/m - a_x xdot/m + d_x (likewise y; z with U_z = u_l cos phi
     cos theta - m g, so no separate g), independent of the attitude. The attitude rows are eq. (1)'s, including the
     gyroscopic products that eq. (2) puts in F_1..F_3. This is the plant the proof of Theorem 1 analyses; no lift
-    or rotor realises U_4..U_6, so `rotor_thrust_limits` does not apply.
+    or rotor realises U_4..U_6, so `rotor_thrust_limits` does not apply. `derivative(x, u (6,), d)`: its right-hand
+    side (models/quadrotor_kernels.py: derivative_eq3).
     """
+
+    kind = K.DECOUPLED
 
     def __init__(self, params: QuadrotorParams = QuadrotorParams()):
         if params.rotor_thrust_limits is not None:
             raise ConfigError("plant_params.rotor_thrust_limits: the decoupled plant (eq. (3)) has no rotors; "
                               "use null")
         super().__init__(params, CHANNEL_INPUT_NAMES)
-
-    def derivative(self, x: np.ndarray, u: np.ndarray, d: np.ndarray) -> np.ndarray:
-        """Right-hand side of eq. (3): (12,) state, (6,) channel inputs, (6,) disturbance -> (12,) derivative."""
-        p = self.params
-        m = p.mass
-        ax, ay, az = p.drag[:3]
-        vx, vy, vz = x[6], x[7], x[8]
-        return np.array([
-            vx, vy, vz, x[9], x[10], x[11],
-            u[4] / m - ax / m * vx + d[0],
-            u[5] / m - ay / m * vy + d[1],
-            u[3] / m - az / m * vz + d[2],
-            *_attitude_acceleration(p, x, u[0], u[1], u[2], d),
-        ])
 
 
 def load_quadrotor_model(params: QuadrotorParams = QuadrotorParams()) -> mujoco.MjModel:
@@ -247,7 +211,7 @@ class QuadrotorMujoco(_QuadrotorBase):
         self.model = load_quadrotor_model(params)
         self.data = mujoco.MjData(self.model)
         mujoco.mj_setConst(self.model, self.data)
-        self._psi = 0.0
+        self._psi = np.zeros(1)          # last psi, for unwrapping
         self._m_i = np.array([params.mass] * 3 + list(params.inertia))
         self._x = np.zeros(12)
         self._x_valid = False
@@ -260,18 +224,16 @@ class QuadrotorMujoco(_QuadrotorBase):
         self.data.qvel[:3] = x[6:9]
         self.data.qvel[3:6] = euler_rates_to_body_rates(x[3], x[4], x[9:12])
         mujoco.mj_forward(self.model, self.data)
-        self._psi = float(x[5])
+        self._psi[0] = x[5]
         self._x_valid = False
         self.t = 0.0
 
     def step(self, u, dt: float, disturbance=None) -> None:
         """Advance dt seconds: rotor thrusts from the mixer, disturbance as world force m*d and body torque I*d."""
         d = self.data
-        d.ctrl[:] = self.mixer.to_rotors(self._limited(np.asarray(u, dtype=float)))
-        if disturbance is None:
-            d.qfrc_applied[:] = 0.0
-        else:
-            np.multiply(self._m_i, disturbance, out=d.qfrc_applied)
+        K.mujoco_input(np.asarray(u, dtype=float), self._zero_d if disturbance is None else
+                       np.asarray(disturbance, dtype=float), self.mixer.matrix, self.mixer.inverse, self.lim,
+                       self._m_i, self._work, d.ctrl, d.qfrc_applied)
         mujoco.mj_step(self.model, d, nstep=substeps(dt, self.params.timestep))
         self._x_valid = False
         self.t += dt
@@ -279,18 +241,10 @@ class QuadrotorMujoco(_QuadrotorBase):
     def state(self) -> np.ndarray:
         """MuJoCo's quaternion and body rates converted to the paper's ZYX angles and Euler rates (psi unwrapped).
         Converted once per step and cached."""
-        x = self._x
         if not self._x_valid:
-            d = self.data
-            phi, theta, psi = quat_to_euler(d.qpos[3:7])
-            psi += 2.0 * math.pi * round((self._psi - psi) / (2.0 * math.pi))
-            self._psi = psi
-            x[:3] = d.qpos[:3]
-            x[3:6] = phi, theta, psi
-            x[6:9] = d.qvel[:3]
-            x[9:12] = body_rates_to_euler_rates(phi, theta, d.qvel[3:6])
+            K.mujoco_state(self.data.qpos, self.data.qvel, self._psi, self._x)
             self._x_valid = True
-        return x.copy()
+        return self._x.copy()
 
     def pose(self) -> tuple[np.ndarray, np.ndarray]:
         return self.data.qpos[:3].copy(), self.data.qpos[3:7].copy()

@@ -5,13 +5,14 @@ from __future__ import annotations
 import numpy as np
 
 from mjtestbed.errors import ConfigError
+from mjtestbed.observers import rbf_kernels as K
 
 
 class GaussianRBF:
     """Basis S_j(Z) = exp(-||Z - c_j||^2 / b^2), j = 1..n, for `channels` independent inputs Z of dimension m.
 
     centres: (n, m) shared by all channels; width b > 0. evaluate(Z (channels, m)) -> S (channels, n), written into
-    a preallocated buffer (the same array is returned each call).
+    a preallocated buffer (the same array is returned each call); compiled (observers/rbf_kernels.py).
     """
 
     def __init__(self, centres: np.ndarray, width: float, channels: int):
@@ -23,7 +24,7 @@ class GaussianRBF:
         self.centres = centres
         self.inv_b2 = 1.0 / width**2
         # ||Z - c_j||^2 / b^2 = ||Z||^2 / b^2 - Z . (2 c_j / b^2) + ||c_j||^2 / b^2, evaluated as one matrix product.
-        self._two_c_over_b2 = (2.0 * self.inv_b2) * centres.T
+        self._two_c_over_b2 = np.ascontiguousarray((2.0 * self.inv_b2) * centres.T)
         self._c2_over_b2 = self.inv_b2 * np.sum(centres**2, axis=1)
         self._out = np.empty((channels, centres.shape[0]))
 
@@ -32,10 +33,8 @@ class GaussianRBF:
         return self.centres.shape[0]
 
     def evaluate(self, z: np.ndarray) -> np.ndarray:
-        out = np.matmul(z, self._two_c_over_b2, out=self._out)
-        out -= (self.inv_b2 * np.vecdot(z, z))[:, None]
-        out -= self._c2_over_b2
-        return np.exp(out, out=out)
+        K.evaluate(np.asarray(z, dtype=float), self._two_c_over_b2, self._c2_over_b2, self.inv_b2, self._out)
+        return self._out
 
 
 def diagonal_centres(n: int, dim: int, span: float) -> np.ndarray:

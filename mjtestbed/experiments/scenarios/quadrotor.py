@@ -3,9 +3,14 @@ the paper's readings (holes) and its reproduction plan."""
 
 from __future__ import annotations
 
+import ctypes
+import functools
+import glob
 import math
+import os
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 
 from mjtestbed.controllers.quadrotor import CHANNELS, ActorCriticNNDOETC, QuadrotorGains
@@ -14,6 +19,8 @@ from mjtestbed.experiments.readings import (Finding, Hole, Reading, ReproRow, Re
                                             register_reproduction)
 from mjtestbed.experiments.registry import Analysis, Case, Vehicle, register_scenario, register_vehicle
 from mjtestbed.experiments.scenario import Scenario
+from mjtestbed.experiments.scenarios import quadrotor_kernels as K
+from mjtestbed.models.base import substeps
 from mjtestbed.models.quadrotor import (DISTURBANCE_NAMES, QuadrotorAnalytic, QuadrotorDecoupled, QuadrotorMujoco,
                                        QuadrotorParams)
 
@@ -50,27 +57,27 @@ class QuadrotorSetup:
 
 
 def _reference(setup: QuadrotorSetup):
-    out = np.zeros(8)
-    a, w, c, yaw = setup.radius, setup.omega, setup.climb_rate, setup.yaw
+    """r(t) (8,), REFERENCE_NAMES (compiled: scenarios/quadrotor_kernels.py); `.params` for the lean loop."""
+    out, refp = np.zeros(8), np.array([setup.radius, setup.omega, setup.climb_rate, setup.yaw])
 
     def reference(t: float) -> np.ndarray:
-        s, co = math.sin(w * t), math.cos(w * t)
-        out[0], out[1], out[2], out[3] = a * s, a * co, c * t, yaw
-        out[4], out[5], out[6], out[7] = a * w * co, -a * w * s, c, 0.0
+        K.reference(float(t), refp, out)
         return out
 
+    reference.params = refp
     return reference
 
 
 def _disturbance(setup: QuadrotorSetup):
-    amp, freq = np.asarray(setup.disturbance_amplitude), np.asarray(setup.disturbance_frequency)
-    use_cos = np.array([True, False, True, False, True, False])   # Sec. 4: cos, sin, cos, sin, cos, sin
+    """d(t) (6,), DISTURBANCE_NAMES (compiled: scenarios/quadrotor_kernels.py); `.params` for the lean loop."""
     buf = np.zeros(6)
+    amp, freq = (np.asarray(v, dtype=float) for v in (setup.disturbance_amplitude, setup.disturbance_frequency))
 
     def disturbance(t: float) -> np.ndarray:
-        wt = freq * t
-        return np.multiply(amp, np.where(use_cos, np.cos(wt), np.sin(wt)), out=buf)
+        K.disturbance(float(t), amp, freq, buf)
+        return buf
 
+    disturbance.params = (amp, freq)
     return disturbance
 
 
@@ -117,6 +124,71 @@ def _analysis(gains: QuadrotorGains) -> Analysis:
 _PLANTS = {"mujoco": QuadrotorMujoco, "analytic": QuadrotorAnalytic, "decoupled": QuadrotorDecoupled}
 
 
+@functools.cache
+def _mj_step():
+    """MuJoCo's C mj_step(const mjModel*, mjData*) as a ctypes function (the library the bindings loaded), or None
+    when it cannot be found (the Python loop then runs)."""
+    found = sorted(glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco.so*")))
+    if not found:
+        return None
+    fn = ctypes.CDLL(found[0]).mj_step
+    fn.argtypes, fn.restype = (ctypes.c_void_p, ctypes.c_void_p), None
+    return fn
+
+
+class CompiledLoop:
+    """The runner's lean path for the built-in scheme on a built-in quadrotor plant: ticks run inside
+    quadrotor_kernels.run_mujoco (mj_step on the plant's own model and data) or run_rk4 (reference, scheme,
+    disturbance, recording, guard, plant step, sensor per tick), on the objects' own buffers."""
+
+    codes = {K.INPUT_NOT_FINITE: "input", K.STATE_OUT: "state", K.INITIAL_STATE_OUT: "initial"}
+
+    def __init__(self, scn: Scenario, case: Case, rec, y0: np.ndarray, noise: np.ndarray | None):
+        plant = self._plant = case.plant
+        self.y = np.array(y0, dtype=float)
+        self.prog = np.zeros(2, dtype=np.int64)
+        self.pt = np.array([plant.t])
+        std = np.zeros(12) if case.noise_std is None else np.asarray(case.noise_std, dtype=float)
+        mx = plant.mixer
+        if type(plant) is QuadrotorMujoco:
+            self._run = K.run_mujoco
+            d = plant.data
+            plant.state()                          # the converted state and unwrapped psi of the reset
+            p = (plant._x, self.pt, plant._psi, mx.matrix, mx.inverse, plant.lim, plant._m_i, plant._work, _mj_step(),
+                 plant.model._address, d._address, d.qpos, d.qvel, d.ctrl, d.qfrc_applied)
+        else:
+            self._run = K.run_rk4
+            p = (plant.kind, plant.kp, plant.lim, mx.matrix, mx.inverse, plant._x, self.pt, plant._work)
+        self._args = (scn.dt, substeps(scn.dt, plant.params.timestep), np.asarray(plant.spec.envelope, dtype=float),
+                      std, np.zeros((0, 12)) if noise is None else noise, self.y, np.zeros(24),
+                      case.reference.params, case.disturbance.params, p, case.scheme.kernel_args,
+                      (rec.t, rec.x, rec.y, rec.u, rec.r, rec.d, rec.pose, rec.flat), self.prog)
+
+    @classmethod
+    def offer(cls, scn: Scenario, case: Case, rec, y0, noise):
+        """A compiled loop when the case holds the built-in scheme and plant and its own reference and disturbance
+        (else None: the Python path)."""
+        ok = (type(case.scheme) is ActorCriticNNDOETC and type(case.plant) in _PLANTS.values()
+              and hasattr(case.reference, "params") and hasattr(case.disturbance, "params")
+              and rec.flat is not None and rec.sig.keys() == case.scheme.layout.keys()
+              and (type(case.plant) is not QuadrotorMujoco or _mj_step() is not None))
+        return cls(scn, case, rec, y0, noise) if ok else None
+
+    def run(self, k0: int, k1: int) -> tuple[int, str]:
+        """Ticks k0..k1-1 -> (ticks recorded, '' or the kind of divergence: 'input', 'state', 'initial')."""
+        try:
+            code = self._run(k0, k1, *self._args)
+        finally:
+            self._plant.t = float(self.pt[0])
+            if type(self._plant) is QuadrotorMujoco:
+                self._plant._x_valid = True
+        return int(self.prog[1]), self.codes.get(code, "")
+
+    def progress(self) -> tuple[int, int]:
+        """(the tick in progress or last run, ticks recorded)."""
+        return int(self.prog[0]), int(self.prog[1])
+
+
 def build(scn: Scenario) -> Case:
     setup: QuadrotorSetup = scn.setup
     plant = _PLANTS[scn.plant](scn.plant_params)
@@ -126,7 +198,7 @@ def build(scn: Scenario) -> Case:
     noise = np.concatenate([setup.noise_std, np.zeros(6)])
     return Case(plant, scheme, x0, _reference(setup), REFERENCE_NAMES, _disturbance(setup), DISTURBANCE_NAMES,
                 noise if np.any(noise > 0) else None, _analysis(scn.scheme_params),
-                reference_position=lambda r: r[:3])
+                reference_position=lambda r: r[:3], compiled=CompiledLoop.offer)
 
 
 register_vehicle(Vehicle("quadrotor", build))
