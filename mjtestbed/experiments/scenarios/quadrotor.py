@@ -166,9 +166,10 @@ class CompiledLoop:
 
     @classmethod
     def offer(cls, scn: Scenario, case: Case, rec, y0, noise):
-        """A compiled loop when the case holds the built-in scheme and plant and its own reference and disturbance
-        (else None: the Python path)."""
+        """A compiled loop when the case holds the built-in scheme and plant (their `step` not replaced on the
+        instance) and its own reference and disturbance (else None: the Python path)."""
         ok = (type(case.scheme) is ActorCriticNNDOETC and type(case.plant) in _PLANTS.values()
+              and "step" not in vars(case.scheme) and "step" not in vars(case.plant)
               and hasattr(case.reference, "params") and hasattr(case.disturbance, "params")
               and rec.flat is not None and rec.sig.keys() == case.scheme.layout.keys()
               and (type(case.plant) is not QuadrotorMujoco or _mj_step() is not None))
