@@ -94,6 +94,21 @@ class QuadrotorGains:
             raise ConfigError(f"scheme_params.inertia: three positive values needed, got {self.inertia}")
 
 
+class _Arena:
+    """Zeroed float arrays cut from one contiguous block (the tick's data in few cache lines: the physics step in
+    between evicts it); past the block's end, arrays of their own."""
+
+    def __init__(self, size: int):
+        self.mem, self.at = np.zeros(size), 0
+
+    def __call__(self, shape) -> np.ndarray:
+        n = math.prod(np.atleast_1d(shape))
+        if self.at + n > self.mem.size:
+            return np.zeros(shape)
+        self.at += n
+        return self.mem[self.at - n:self.at].reshape(shape)
+
+
 class ActorCriticNNDOETC:
     """The paper's observer-controller. Input y: the full state (12,) of mjtestbed.models.quadrotor.
 
@@ -112,7 +127,9 @@ class ActorCriticNNDOETC:
         self.G = np.array([g.arm / ix, g.arm / iy, g.arm / iz, 1 / g.mass, 1 / g.mass, 1 / g.mass])  # eq. (2)
         self.mg = g.mass * g.gravity
         arr = lambda v: np.asarray(v, dtype=float)  # noqa: E731
-        P = self.P = np.zeros(K.NP)
+        n = g.rbf_nodes
+        alloc = _Arena(K.NP + K.NX + K.NSIG + 18 + 6 + 4 * n + 6 * n + 54 + 24 + 12 * n + 12 + 19)
+        P = self.P = alloc(K.NP)
         for at, row in ((K.P_G, self.G), (K.P_KAPPA1, arr(g.kappa1)), (K.P_KAPPA2_HALF, arr(g.kappa2) + 0.5),
                         (K.P_MINUS_INV_G, -1.0 / self.G), (K.P_G_OVER_TAU, self.G / g.tau),
                         (K.P_DT_OVER_SIGMA, dt / arr(g.sigma)), (K.P_DT_OVER_UPSILON, dt / arr(g.upsilon)),
@@ -120,20 +137,20 @@ class ActorCriticNNDOETC:
             P[at:at + 6] = row
         P[K.P_MG:] = (self.mg, g.gamma1, g.rho, g.ref_derivative_tau, dt, g.attitude_reference_start == "eq4",
                       g.lift == "norm", channel_inputs)
-        self.rbf = GaussianRBF(diagonal_centres(g.rbf_nodes, 3, g.rbf_span), g.rbf_width, 6)
-        self.nndo = SerialParallelNNDO(g.p1, g.p2, g.c)
-        self.nn = ActorCritic(6, g.rbf_nodes, g.gamma_a, g.gamma_c, (g.eta1,) * 6, (g.eta2,) * 6, dt)
-        self.trigger = RelativeThresholdTrigger(np.full(6, g.rho), np.full(6, g.gamma2))
-        X = self.X = np.zeros(K.NX)
+        self.rbf = GaussianRBF(diagonal_centres(n, 3, g.rbf_span), g.rbf_width, 6, alloc)
+        self.nndo = SerialParallelNNDO(g.p1, g.p2, g.c, alloc)
+        self.nn = ActorCritic(6, n, g.gamma_a, g.gamma_c, (g.eta1,) * 6, (g.eta2,) * 6, dt, alloc)
+        self.trigger = RelativeThresholdTrigger(np.full(6, g.rho), np.full(6, g.gamma2), alloc)
+        X = self.X = alloc(K.NX)
         self.vc, self.v1 = X[K.X_VC:K.X_VC + 6], X[K.X_V1:K.X_V1 + 6]
         self.lam = X[K.X_LAM:K.X_LAM + 12].reshape(6, 2)
         self.omega = X[K.X_OMEGA:K.X_OMEGA + 12].reshape(6, 2)
         self.r, self.rdot = X[K.X_R:K.X_R + 6], X[K.X_RDOT:K.X_RDOT + 6]
         self.r_att_filtered = X[K.X_RATT_F:K.X_RATT_F + 2]
-        self.z_in = np.zeros((6, 3))
+        self.z_in = alloc((6, 3))
         self.s = self.rbf._out
-        self.u_plant = np.zeros(6 if channel_inputs else 4)
-        self._buf = np.zeros(K.NSIG)
+        self.u_plant = alloc(6 if channel_inputs else 4)
+        self._buf = alloc(K.NSIG)
         self.layout, at = {}, 0
         for name, width in K.SIGNALS:
             self.layout[name] = slice(at, at + width)

@@ -17,17 +17,16 @@ class ActorCritic:
     dW_c = -Gamma_c [E2^2 S (W_a^T S) + eta2 W_c]    (24)
     The critic uses the actor's basis (assumed; the paper does not distinguish them). Forward Euler at the fixed
     step dt (s); gains are per channel, shape (channels,). Compiled (observers/actor_critic_kernels.py) over the
-    weights W = [W_a, W_c], outputs O = [Fa, W_c^T S] and rates R.
+    weights W = [W_a, W_c], outputs O = [Fa, W_c^T S] and rates R. alloc(shape) -> zeroed float array: where the
+    buffers live (default: their own arrays).
     """
 
-    def __init__(self, channels: int, n: int, gamma_a, gamma_c, eta1, eta2, dt: float):
+    def __init__(self, channels: int, n: int, gamma_a, gamma_c, eta1, eta2, dt: float, alloc=np.zeros):
         g_a = dt * np.asarray(gamma_a, dtype=float)
         g_c = dt * np.asarray(gamma_c, dtype=float)
+        self.R, self.W, self.O = alloc((4, channels)), alloc((2, channels, n)), alloc((2, channels))
         # dt Gamma (learning rates), 1 - dt Gamma eta (leakage)
-        self.R = np.array([g_a, g_c, 1.0 - g_a * np.asarray(eta1, dtype=float),
-                           1.0 - g_c * np.asarray(eta2, dtype=float)])
-        self.W = np.zeros((2, channels, n))
-        self.O = np.zeros((2, channels))
+        self.R[:] = (g_a, g_c, 1.0 - g_a * np.asarray(eta1, dtype=float), 1.0 - g_c * np.asarray(eta2, dtype=float))
         self.w_a, self.w_c = self.W
         self.fa, self.critic = self.O
 

@@ -17,12 +17,14 @@ class SerialParallelNNDO:
     NNDO:  dvarpi = Z2 + E2 - c (varpi + c E2 + G U + Fa),   Dhat = varpi + c E2.
     Fa = W_a^T S_a(Z) is the actor-NN output (eq. (16)). Integrated with forward Euler at the control period;
     compiled (observers/nndo_kernels.py) over the state S (rows e1_hat, e2_hat, varpi, z1, z2, d_hat) and gains Q.
+    alloc(shape) -> zeroed float array: where the buffers live (default: their own arrays).
     """
 
-    def __init__(self, p1, p2, c):
-        self.Q = np.array([np.asarray(v, dtype=float) for v in (p1, p2, c)])
+    def __init__(self, p1, p2, c, alloc=np.zeros):
+        q = np.array([np.asarray(v, dtype=float) for v in (p1, p2, c)])
+        self.Q, self.S = alloc(q.shape), alloc((6, q.shape[1]))
+        self.Q[:] = q
         self.p1, self.p2, self.c = self.Q
-        self.S = np.zeros((6, self.Q.shape[1]))
         self.e1_hat, self.e2_hat, self.varpi, self.z1, self.z2, self.d_hat = self.S
 
     def reset(self, e1: np.ndarray, e2: np.ndarray) -> None:

@@ -13,9 +13,10 @@ class GaussianRBF:
 
     centres: (n, m) shared by all channels; width b > 0. evaluate(Z (channels, m)) -> S (channels, n), written into
     a preallocated buffer (the same array is returned each call); compiled (observers/rbf_kernels.py).
+    alloc(shape) -> zeroed float array: where the buffers live (default: their own arrays).
     """
 
-    def __init__(self, centres: np.ndarray, width: float, channels: int):
+    def __init__(self, centres: np.ndarray, width: float, channels: int, alloc=np.zeros):
         centres = np.asarray(centres, dtype=float)
         if centres.ndim != 2:
             raise ConfigError(f"rbf centres: expected shape (n, m), got {centres.shape}")
@@ -24,9 +25,10 @@ class GaussianRBF:
         self.centres = centres
         self.inv_b2 = 1.0 / width**2
         # ||Z - c_j||^2 / b^2 = ||Z||^2 / b^2 - Z . (2 c_j / b^2) + ||c_j||^2 / b^2, evaluated as one matrix product.
-        self._two_c_over_b2 = np.ascontiguousarray((2.0 * self.inv_b2) * centres.T)
-        self._c2_over_b2 = self.inv_b2 * np.sum(centres**2, axis=1)
-        self._out = np.empty((channels, centres.shape[0]))
+        n, m = centres.shape
+        self._two_c_over_b2, self._c2_over_b2, self._out = alloc((m, n)), alloc(n), alloc((channels, n))
+        self._two_c_over_b2[:] = (2.0 * self.inv_b2) * centres.T
+        self._c2_over_b2[:] = self.inv_b2 * np.sum(centres**2, axis=1)
 
     @property
     def n(self) -> int:
