@@ -23,9 +23,10 @@ SIGNALS = (("e1", 6), ("e2", 6), ("d_hat", 6), ("actor", 6), ("u_bar", 6), ("u",
 S_E1, S_E2, S_DHAT, S_ACTOR, S_UBAR, S_U, S_EVENTS, S_RATT = 0, 6, 12, 18, 24, 30, 36, 42
 S_NWA, S_NWC, S_NLAM, S_VARSIGMA = 44, 50, 56, 62
 NSIG = 68
-# state: v_c, v1, Lambda_hat (6 x 2, row-major), omega (6 x 2), r, rdot, filtered r_phi, r_theta, started flag
-X_VC, X_V1, X_LAM, X_OMEGA, X_R, X_RDOT, X_RATT_F, X_STARTED = 0, 6, 12, 24, 36, 42, 48, 50
-NX = 51
+# state: v_c, v1, Lambda_hat (6 x 2, row-major), omega (6 x 2), r, rdot, filtered r_phi, r_theta, started flag;
+# then scratch: G U, v1 - rdot
+X_VC, X_V1, X_LAM, X_OMEGA, X_R, X_RDOT, X_RATT_F, X_STARTED, X_GU, X_V1_RDOT = 0, 6, 12, 24, 36, 42, 48, 50, 51, 57
+NX = 63
 # constants: per-channel rows of 6, then scalars
 (P_G, P_KAPPA1, P_KAPPA2_HALF, P_MINUS_INV_G, P_G_OVER_TAU, P_DT_OVER_SIGMA, P_DT_OVER_UPSILON,
  P_LAM_DECAY) = range(0, 48, 6)
@@ -95,21 +96,24 @@ def scheme_step(y, ref, X, P, sig, z, s, rbf_c, rbf_c2, rbf_inv_b2, N, NQ, W, O,
     ratt = sig[S_RATT:S_RATT + 2]
     started = X[X_STARTED] != 0.0
     mg = P[P_MG]
-    if not started:
-        # Tick 0: U4..U6 do not depend on r_phi, r_theta, so (4) can use the first inputs themselves.
-        ratt[0], ratt[1] = 0.0, 0.0
-        if P[P_EQ4] != 0.0:
-            law(y, ref, X, P, sig, z, s, rbf_c, rbf_c2, rbf_inv_b2, N, NQ, W, O, False)
-            attitude_references(sig[S_UBAR:S_UBAR + 6], y[5], mg, ratt)
-        X[X_RATT_F], X[X_RATT_F + 1] = ratt[0], ratt[1]
-    else:
+    if started:
         attitude_references(held, y[5], mg, ratt)               # (4) with the inputs held at the previous tick
-    law(y, ref, X, P, sig, z, s, rbf_c, rbf_c2, rbf_inv_b2, N, NQ, W, O, started)
+    else:
+        ratt[0], ratt[1] = 0.0, 0.0
+        X[X_RATT_F], X[X_RATT_F + 1] = 0.0, 0.0
+    # Tick 0 with "eq4": U4..U6 do not depend on r_phi, r_theta, so (4) can use the first inputs themselves: a first
+    # pass of the law gives them (one call site keeps the compiled tick small).
+    passes = 2 if not started and P[P_EQ4] != 0.0 else 1
+    for p in range(passes):
+        law(y, ref, X, P, sig, z, s, rbf_c, rbf_c2, rbf_inv_b2, N, NQ, W, O, started)
+        if p + 1 < passes:
+            attitude_references(sig[S_UBAR:S_UBAR + 6], y[5], mg, ratt)
+            X[X_RATT_F], X[X_RATT_F + 1] = ratt[0], ratt[1]
     tk.update(sig[S_UBAR:S_UBAR + 6], t_rho, t_gamma2, held, fired, first)      # (38)-(39)
     # Advance the controller's states by dt (forward Euler).
     dt = P[P_DT]
     e2, vs = sig[S_E2:S_E2 + 6], sig[S_VARSIGMA:S_VARSIGMA + 6]
-    g_u, v1_rdot = np.empty(6), np.empty(6)
+    g_u, v1_rdot = X[X_GU:X_GU + 6], X[X_V1_RDOT:X_V1_RDOT + 6]
     for i in range(6):
         g_u[i] = P[P_G + i] * held[i]
         v1_rdot[i] = X[X_V1 + i] - X[X_RDOT + i]

@@ -42,6 +42,13 @@ def disturbance(t, amp, freq, out):
 
 
 @njit(cache=True)
+def _row(a, k, v):
+    """a[k, :] = v (no view made)."""
+    for i in range(v.shape[0]):
+        a[k, i] = v[i]
+
+
+@njit(cache=True)
 def _control(k, dt, x, y, pose, env, refp, distp, scheme, rec, r, d, prog):
     """The tick's reference, scheme, disturbance and recording; OK or the input / initial-state divergence code."""
     t = k * dt
@@ -52,13 +59,13 @@ def _control(k, dt, x, y, pose, env, refp, distp, scheme, rec, r, d, prog):
     disturbance(t, distp[0], distp[1], d)
     rt, rx, ry, ru, rr, rd, rpose, rsig = rec
     rt[k] = t
-    rx[k, :] = x
-    ry[k, :] = y
-    ru[k, :] = u
-    rr[k, :] = r
-    rd[k, :] = d
-    rpose[k, :] = pose
-    rsig[k, :] = scheme[2]
+    _row(rx, k, x)
+    _row(ry, k, y)
+    _row(ru, k, u)
+    _row(rr, k, r)
+    _row(rd, k, d)
+    _row(rpose, k, pose)
+    _row(rsig, k, scheme[2])
     prog[1] = k + 1
     for i in range(u.shape[0]):
         if not math.isfinite(u[i]):
