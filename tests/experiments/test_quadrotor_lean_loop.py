@@ -9,19 +9,7 @@ import pytest
 from mjtestbed.experiments.registry import build_case, get_scenario
 from mjtestbed.experiments.runner import simulate
 from mjtestbed.experiments.scenario import apply_overrides
-
-
-def _python_path(scn):
-    case = build_case(scn)
-    case.compiled = None
-    return simulate(scn, case=case)
-
-
-def _same(a, b):
-    assert (a.status, a.reason) == (b.status, b.reason)
-    assert a.timeseries.keys() == b.timeseries.keys()
-    for k in a.timeseries:
-        assert np.array_equal(a.timeseries[k], b.timeseries[k]), k
+from tests.experiments.test_lean_loop import _python_path, _same
 
 
 @pytest.mark.parametrize("name, plant, overrides, duration", [
