@@ -11,9 +11,9 @@ from mjtestbed.experiments.metrics import compute_metrics
 from mjtestbed.experiments.registry import build_case
 from mjtestbed.experiments.runner import simulate
 from tests.fixtures.record_quadrotor import CASES, scenario
+from tests.replay import RTOL, fixture, replay_scheme
 
 FIXTURES = np.load(Path(__file__).parents[1] / "fixtures" / "quadrotor_replay.npz")
-RTOL = 1e-9          # of each signal's largest magnitude over the fixture (signals cross zero)
 LABELS = [c[0] for c in CASES]
 FULL = [c[0] for c in CASES if c[4]]
 
@@ -24,34 +24,16 @@ def _scenario(label, duration=None):
 
 
 def _fixture(label):
-    f = {k.split("/", 1)[1]: FIXTURES[k] for k in FIXTURES.files if k.startswith(label + "/")}
+    f = fixture(FIXTURES, label)
     f.setdefault("x", f["y"])            # noise-free cases store y = x once
     return f
-
-
-def _close(got, want, scale, what):
-    err = np.max(np.abs(np.asarray(got, dtype=float) - want))
-    assert err <= RTOL * max(scale, 1e-300), f"{what}: error {err:.3g}, scale {scale:.3g}"
 
 
 @pytest.mark.parametrize("label", LABELS)
 def test_scheme_replays_recorded_ticks(label):
     """The recorded y and r through the compiled scheme give the recorded u and every signal, tick by tick."""
     scn = _scenario(label)
-    scheme = build_case(scn).scheme
-    f = _fixture(label)
-    y, r = f["y"], f["r"]
-    names = [k[4:] for k in f if k.startswith("sig/")]
-    assert set(names) == set(scheme.signals())
-    scale = {n: np.abs(f[f"sig/{n}"]).max() for n in names}
-    u_scale = np.abs(f["u"]).max()
-    scheme.reset(0.0, y[0])
-    for k in range(len(y)):
-        u = scheme.step(k * scn.dt, y[k], r[k])
-        _close(u, f["u"][k], u_scale, f"u at tick {k}")
-        sig = scheme.signals()
-        for n in names:
-            _close(sig[n], f[f"sig/{n}"][k], scale[n], f"{n} at tick {k}")
+    replay_scheme(build_case(scn).scheme, _fixture(label), scn.dt)
 
 
 @pytest.mark.parametrize("label", LABELS)
@@ -75,7 +57,7 @@ def test_closed_loop_metrics_agree_with_the_pre_port_run(label):
     """Full-length runs: the same outcome; tracking RMSE after the transient and over the whole run, the NNDO MSEs
     and the event counts per channel within 2 %; a divergence at the same time (within one tick)."""
     res = simulate(_scenario(label))
-    full = {k.split("/full/")[1]: FIXTURES[k] for k in FIXTURES.files if k.startswith(label + "/full/")}
+    full = fixture(FIXTURES, f"{label}/full")
     assert (res.status == "ok") == bool(full["status_ok"]), res.reason
     assert abs(len(res.timeseries["t"]) - int(full["n_ticks"])) <= 1
     m = compute_metrics(res)

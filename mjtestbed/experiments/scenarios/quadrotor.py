@@ -15,6 +15,7 @@ import numpy as np
 
 from mjtestbed.controllers.quadrotor import CHANNELS, ActorCriticNNDOETC, QuadrotorGains
 from mjtestbed.errors import ConfigError, check_finite
+from mjtestbed.experiments import lean
 from mjtestbed.experiments.readings import (Finding, Hole, Reading, ReproRow, Reproduction, register_hole,
                                             register_reproduction)
 from mjtestbed.experiments.registry import Analysis, Case, Vehicle, register_scenario, register_vehicle
@@ -136,7 +137,7 @@ def _mj_step():
     return fn
 
 
-class CompiledLoop:
+class CompiledLoop(lean.CompiledLoop):
     """The runner's lean path for the built-in scheme on a built-in quadrotor plant: ticks run inside
     quadrotor_kernels.run_mujoco (mj_step on the plant's own model and data) or run_rk4 (reference, scheme,
     disturbance, recording, guard, plant step, sensor per tick), on the objects' own buffers."""
@@ -144,25 +145,24 @@ class CompiledLoop:
     codes = {K.INPUT_NOT_FINITE: "input", K.STATE_OUT: "state", K.INITIAL_STATE_OUT: "initial"}
 
     def __init__(self, scn: Scenario, case: Case, rec, y0: np.ndarray, noise: np.ndarray | None):
-        plant = self._plant = case.plant
+        plant = case.plant
         self.y = np.array(y0, dtype=float)
-        self.prog = np.zeros(2, dtype=np.int64)
-        self.pt = np.array([plant.t])
+        prog, pt = np.zeros(2, dtype=np.int64), np.array([plant.t])
         std = np.zeros(12) if case.noise_std is None else np.asarray(case.noise_std, dtype=float)
         mx = plant.mixer
         if type(plant) is QuadrotorMujoco:
-            self._run = K.run_mujoco
-            d = plant.data
-            plant.state()                          # the converted state and unwrapped psi of the reset
-            p = (plant._x, self.pt, plant._psi, mx.matrix, mx.inverse, plant.lim, plant._m_i, plant._work, _mj_step(),
+            run, d = K.run_mujoco, plant.data
+            plant.state()                # the converted state of the reset; the kernel keeps plant._x current
+            p = (plant._x, pt, plant._psi, mx.matrix, mx.inverse, plant.lim, plant._m_i, plant._work, _mj_step(),
                  plant.model._address, d._address, d.qpos, d.qvel, d.ctrl, d.qfrc_applied)
         else:
-            self._run = K.run_rk4
-            p = (plant.kind, plant.kp, plant.lim, mx.matrix, mx.inverse, plant._x, self.pt, plant._work)
-        self._args = (scn.dt, substeps(scn.dt, plant.params.timestep), np.asarray(plant.spec.envelope, dtype=float),
-                      std, np.zeros((0, 12)) if noise is None else noise, self.y, np.zeros(24),
-                      case.reference.params, case.disturbance.params, p, case.scheme.kernel_args,
-                      (rec.t, rec.x, rec.y, rec.u, rec.r, rec.d, rec.pose, rec.flat), self.prog)
+            run = K.run_rk4
+            p = (plant.kind, plant.kp, plant.lim, mx.matrix, mx.inverse, plant._x, pt, plant._work)
+        args = (scn.dt, substeps(scn.dt, plant.params.timestep), np.asarray(plant.spec.envelope, dtype=float), std,
+                np.zeros((0, 12)) if noise is None else noise, self.y, np.zeros(24), case.reference.params,
+                case.disturbance.params, p, case.scheme.kernel_args,
+                (rec.t, rec.x, rec.y, rec.u, rec.r, rec.d, rec.pose, rec.flat), prog)
+        super().__init__(run, args, plant, prog, pt)
 
     @classmethod
     def offer(cls, scn: Scenario, case: Case, rec, y0, noise):
@@ -174,20 +174,6 @@ class CompiledLoop:
               and rec.flat is not None and rec.sig.keys() == case.scheme.layout.keys()
               and (type(case.plant) is not QuadrotorMujoco or _mj_step() is not None))
         return cls(scn, case, rec, y0, noise) if ok else None
-
-    def run(self, k0: int, k1: int) -> tuple[int, str]:
-        """Ticks k0..k1-1 -> (ticks recorded, '' or the kind of divergence: 'input', 'state', 'initial')."""
-        try:
-            code = self._run(k0, k1, *self._args)
-        finally:
-            self._plant.t = float(self.pt[0])
-            if type(self._plant) is QuadrotorMujoco:
-                self._plant._x_valid = True
-        return int(self.prog[1]), self.codes.get(code, "")
-
-    def progress(self) -> tuple[int, int]:
-        """(the tick in progress or last run, ticks recorded)."""
-        return int(self.prog[0]), int(self.prog[1])
 
 
 def build(scn: Scenario) -> Case:
