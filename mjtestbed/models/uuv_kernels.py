@@ -16,9 +16,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import types
 
 from mjtestbed.kernels import njit
+from mjtestbed.models.mujoco_kernels import (mj_factorM, mj_fwdAcceleration, mj_fwdActuation, mj_fwdConstraint,
+                                             mj_fwdPosition, mj_fwdVelocity, mj_integratePos, mj_step1, mj_step2,
+                                             mju_quat2Mat)
 
 HYDRO_FIELDS = ("X_uu", "Y_vv", "Y_rr", "Y_uv", "Y_ur", "Z_ww", "Z_qq", "Z_uw", "Z_uq", "K_pp",
                 "M_ww", "M_qq", "M_uw", "M_uq", "N_vv", "N_rr", "N_uv", "N_ur")
@@ -143,34 +145,7 @@ def mujoco_hydro(xmat, qvel, c, ma, corr, ma_flu, madr, rows, cols, dist, M, qfr
 
 
 # ---------------------------------------------------------------------------------------------- the MuJoCo plant
-# MuJoCo's C API called from compiled code: the library the mujoco package loaded, made visible to numba's linker;
-# the kernels call it by symbol name (so they cache), with mjModel* / mjData* / mjtNum* passed as integers.
-def _load_mujoco_library() -> None:
-    import glob
-    import os
-
-    import mujoco
-    from llvmlite import binding
-
-    libs = sorted(glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco*")))
-    if not libs:
-        raise ImportError("the mujoco package's shared library (libmujoco*) was not found")
-    binding.load_library_permanently(libs[0])
-
-
-_load_mujoco_library()
-_P = types.uintp
-_MD = types.void(_P, _P)
-mj_step1 = types.ExternalFunction("mj_step1", _MD)
-mj_step2 = types.ExternalFunction("mj_step2", _MD)
-mj_fwdPosition = types.ExternalFunction("mj_fwdPosition", _MD)
-mj_fwdVelocity = types.ExternalFunction("mj_fwdVelocity", _MD)
-mj_fwdActuation = types.ExternalFunction("mj_fwdActuation", _MD)
-mj_fwdAcceleration = types.ExternalFunction("mj_fwdAcceleration", _MD)
-mj_fwdConstraint = types.ExternalFunction("mj_fwdConstraint", _MD)
-mj_factorM = types.ExternalFunction("mj_factorM", _MD)
-mj_integratePos = types.ExternalFunction("mj_integratePos", types.void(_P, _P, _P, types.float64))
-mju_quat2Mat = types.ExternalFunction("mju_quat2Mat", types.void(_P, _P))
+# MuJoCo's C API: models/mujoco_kernels.py
 
 
 @njit(cache=True)

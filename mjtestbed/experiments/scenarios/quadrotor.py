@@ -3,14 +3,9 @@ the paper's readings (holes) and its reproduction plan."""
 
 from __future__ import annotations
 
-import ctypes
-import functools
-import glob
 import math
-import os
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from mjtestbed.controllers.quadrotor import CHANNELS, ActorCriticNNDOETC, QuadrotorGains
@@ -125,18 +120,6 @@ def _analysis(gains: QuadrotorGains) -> Analysis:
 _PLANTS = {"mujoco": QuadrotorMujoco, "analytic": QuadrotorAnalytic, "decoupled": QuadrotorDecoupled}
 
 
-@functools.cache
-def _mj_step():
-    """MuJoCo's C mj_step(const mjModel*, mjData*) as a ctypes function (the library the bindings loaded), or None
-    when it cannot be found (the Python loop then runs)."""
-    found = sorted(glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco.so*")))
-    if not found:
-        return None
-    fn = ctypes.CDLL(found[0]).mj_step
-    fn.argtypes, fn.restype = (ctypes.c_void_p, ctypes.c_void_p), None
-    return fn
-
-
 class CompiledLoop(lean.CompiledLoop):
     """The runner's lean path for the built-in scheme on a built-in quadrotor plant: ticks run inside
     quadrotor_kernels.run_mujoco (mj_step on the plant's own model and data) or run_rk4 (reference, scheme,
@@ -153,7 +136,7 @@ class CompiledLoop(lean.CompiledLoop):
         if type(plant) is QuadrotorMujoco:
             run, d = K.run_mujoco, plant.data
             plant.state()                # the converted state of the reset; the kernel keeps plant._x current
-            p = (plant._x, pt, plant._psi, mx.matrix, mx.inverse, plant.lim, plant._m_i, plant._work, _mj_step(),
+            p = (plant._x, pt, plant._psi, mx.matrix, mx.inverse, plant.lim, plant._m_i, plant._work,
                  plant.model._address, d._address, d.qpos, d.qvel, d.ctrl, d.qfrc_applied)
         else:
             run = K.run_rk4
@@ -171,8 +154,7 @@ class CompiledLoop(lean.CompiledLoop):
         ok = (type(case.scheme) is ActorCriticNNDOETC and type(case.plant) in _PLANTS.values()
               and "step" not in vars(case.scheme) and "step" not in vars(case.plant)
               and hasattr(case.reference, "params") and hasattr(case.disturbance, "params")
-              and rec.flat is not None and rec.sig.keys() == case.scheme.layout.keys()
-              and (type(case.plant) is not QuadrotorMujoco or _mj_step() is not None))
+              and rec.flat is not None and rec.sig.keys() == case.scheme.layout.keys())
         return cls(scn, case, rec, y0, noise) if ok else None
 
 

@@ -17,6 +17,7 @@ import math
 from mjtestbed.controllers.quadrotor_kernels import scheme_step
 from mjtestbed.kernels import njit
 from mjtestbed.models import quadrotor_kernels as mk
+from mjtestbed.models.mujoco_kernels import mj_step
 from mjtestbed.models import rotations_kernels as rk
 
 # run codes (experiments/scenarios/quadrotor.py maps them to the runner's divergence kinds)
@@ -94,9 +95,9 @@ def run_mujoco(k0, k1, dt, n_sub, env, std, noise, y, scratch, refp, distp, plan
 
     y (12,): the measurement of the tick (in/out); std (12,) and noise (n + 1, 12): sensor noise (noise has 0 rows
     when noise-free); scratch (24,); refp (4,), distp = (amp, freq); plant = (x, t (1,), psi (1,), M, Minv, lim, m_i, work,
-    mj_step (ctypes), model address, data address, qpos, qvel, ctrl, qfrc_applied); scheme =
+    model address, data address, qpos, qvel, ctrl, qfrc_applied); scheme =
     ActorCriticNNDOETC.kernel_args; rec = (t, x, y, u, r, d, pose, signals) recorder arrays (runner.Recorder)."""
-    x, pt, psi, M, Minv, lim, m_i, work, step, mptr, dptr, qpos, qvel, ctrl, qfrc = plant
+    x, pt, psi, M, Minv, lim, m_i, work, mptr, dptr, qpos, qvel, ctrl, qfrc = plant
     r, d, pose = scratch[0:8], scratch[8:14], scratch[16:23]
     for k in range(k0, k1):
         pose[:] = qpos
@@ -105,7 +106,7 @@ def run_mujoco(k0, k1, dt, n_sub, env, std, noise, y, scratch, refp, distp, plan
             return code
         mk.mujoco_input(scheme[-1], d, M, Minv, lim, m_i, work, ctrl, qfrc)
         for _ in range(n_sub):
-            step(mptr, dptr)
+            mj_step(mptr, dptr)
         mk.mujoco_state(qpos, qvel, psi, x)
         pt[0] += dt
         code = _sense(k, x, y, env, std, noise)
