@@ -13,6 +13,7 @@ fast as a short one and looks the same, since each bucket keeps its extreme samp
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import sys
@@ -397,8 +398,13 @@ def signal_units(case) -> dict[str, str]:
     return units
 
 
+def _vehicle_plots(analysis, ts, scn, out_dir: Path) -> list[Path]:
+    return [Path(p) for p in analysis.plots(ts, scn, out_dir)]
+
+
 def _plot_jobs(result, out_dir: Path) -> list[tuple]:
-    """The generic figures of a run as (function, args) pairs, in the order they are listed."""
+    """The run's figures as (cost, function, args): the generic ones in the order they are listed, then the
+    vehicle's own (Analysis.plots, several figures: its cost a guess). cost: panels drawn (balances two processes)."""
     ts, analysis, scn = result.timeseries, result.case.analysis, result.scenario
     t = ts["t"]
     spec = result.case.plant.spec
@@ -406,69 +412,81 @@ def _plot_jobs(result, out_dir: Path) -> list[tuple]:
     jobs = []
     tracking = analysis.tracking(ts)
     if tracking:
-        jobs.append((plot_pairs, (t, tracking, units, out_dir / "tracking.png", f"{scn.name}: tracking ({scn.plant})")))
-        jobs.append((plot_pairs, (t, tracking, units, out_dir / "errors.png", f"{scn.name}: tracking errors",
-                                  ("actual", "reference"), True)))
+        jobs.append((len(tracking), plot_pairs, (t, tracking, units, out_dir / "tracking.png",
+                                                 f"{scn.name}: tracking ({scn.plant})")))
+        jobs.append((len(tracking), plot_pairs, (t, tracking, units, out_dir / "errors.png",
+                                                 f"{scn.name}: tracking errors", ("actual", "reference"), True)))
     estimation = analysis.estimation(ts)
     if estimation:
-        jobs.append((plot_estimation, (t, estimation, units, scn.transient, out_dir / "estimation.png",
-                                       f"{scn.name}: estimates vs truth")))
-    jobs.append((plot_events, (t, ts["u"], spec.input_names, spec.input_units, analysis.events(ts),
-                               out_dir / "inputs.png", f"{scn.name}: inputs and event instants")))
+        jobs.append((2 * len(estimation), plot_estimation, (t, estimation, units, scn.transient,
+                                                            out_dir / "estimation.png", f"{scn.name}: estimates vs truth")))
+    jobs.append((len(spec.input_names) + 1, plot_events, (t, ts["u"], spec.input_names, spec.input_units,
+                                                          analysis.events(ts), out_dir / "inputs.png",
+                                                          f"{scn.name}: inputs and event instants")))
     p3 = analysis.path3d(ts)
     if p3 is not None:
-        jobs.append((plot_path3d, (p3[0], p3[1], out_dir / "path3d.png", f"{scn.name}: 3-D path ({scn.plant})")))
+        jobs.append((2, plot_path3d, (p3[0], p3[1], out_dir / "path3d.png", f"{scn.name}: 3-D path ({scn.plant})")))
     if _norm_signals(ts):
-        jobs.append((plot_norms, (t, ts, list(analysis.events(ts)) or list(tracking), out_dir / "adaptive.png",
-                                  f"{scn.name}: adaptive parameter norms")))
+        jobs.append((len(_norm_signals(ts)), plot_norms, (t, ts, list(analysis.events(ts)) or list(tracking),
+                                                          out_dir / "adaptive.png",
+                                                          f"{scn.name}: adaptive parameter norms")))
+    jobs.append((16, _vehicle_plots, (analysis, ts, scn, out_dir)))
     return jobs
 
 
-def _in_two_processes(jobs: list[tuple]) -> list[Path]:
-    """Run the (function, args) jobs, every other one in a forked child process when PROCESSES allows, this
-    machine has more than one core and fork exists (figures are independent and matplotlib draws on one core); their return values in
-    job order. A child's failure is raised here with its message (FigureError as FigureError)."""
+def _in_two_processes(jobs: list[tuple]) -> list:
+    """Run the (cost, function, args) jobs and return their results in job order (paths, or lists of paths). When
+    PROCESSES allows, this machine has more than one core and fork exists, a forked child runs part of them
+    (figures are independent and matplotlib draws on one core): the jobs are shared out by cost, largest first,
+    and the child returns its paths through a pipe. A child's failure is raised here with its message
+    (FigureError as FigureError)."""
     if PROCESSES < 2 or len(jobs) < 2 or (os.cpu_count() or 1) < 2 or not hasattr(os, "fork"):
-        return [fn(*args) for fn, args in jobs]
+        return [fn(*args) for _, fn, args in jobs]
+    load, share = [0, 0], ([], [])
+    for i in sorted(range(len(jobs)), key=lambda i: -jobs[i][0]):
+        side = int(load[1] < load[0])
+        share[side].append(i)
+        load[side] += jobs[i][0]
     sys.stdout.flush()
     sys.stderr.flush()
     rfd, wfd = os.pipe()
     pid = os.fork()
-    if pid == 0:                                        # child: the odd jobs
+    if pid == 0:                                        # child: its share
         os.close(rfd)
         code = 0
         try:
-            for fn, args in jobs[1::2]:
-                fn(*args)
+            done = [jobs[i][1](*jobs[i][2]) for i in share[1]]
+            reply = {"results": [[str(p) for p in r] if isinstance(r, list) else str(r) for r in done]}
         except BaseException as e:                      # noqa: BLE001 - reported to the parent, which raises
-            os.write(wfd, f"{type(e).__name__}\0{e}".encode())
-            code = 1
-        os.close(wfd)
+            reply, code = {"error": [type(e).__name__, str(e)]}, 1
+        with os.fdopen(wfd, "wb") as w:
+            w.write(json.dumps(reply).encode())
         os._exit(code)
     os.close(wfd)
+    out = [None] * len(jobs)
     try:
-        mine = [fn(*args) for fn, args in jobs[0::2]]
+        for i in share[0]:
+            out[i] = jobs[i][1](*jobs[i][2])
     finally:
         with os.fdopen(rfd, "rb") as r:
-            message = r.read().decode(errors="replace")
+            raw = r.read().decode(errors="replace")
         _, status = os.waitpid(pid, 0)
-    if status != 0:
-        kind, _, text = message.partition("\0")
-        raise (FigureError if kind == "FigureError" else RuntimeError)(text or f"plot process failed ({status})")
-    out = [None] * len(jobs)
-    out[0::2] = mine
-    for i, (_, args) in enumerate(jobs[1::2]):
-        out[2 * i + 1] = next(a for a in args if isinstance(a, Path))
+    reply = json.loads(raw) if raw else {"error": ["RuntimeError", f"plot process failed (status {status})"]}
+    if "error" in reply:
+        kind, text = reply["error"]
+        raise (FigureError if kind == "FigureError" else RuntimeError)(text)
+    for i, r in zip(share[1], reply["results"]):
+        out[i] = [Path(p) for p in r] if isinstance(r, list) else Path(r)
     return out
 
 
 def write_plots(result, out_dir: Path) -> list[Path]:
-    """The generic figures (two at a time on two cores, _in_two_processes) plus the vehicle's own
-    (Analysis.plots). Returns the paths written."""
+    """The generic figures and the vehicle's own (Analysis.plots), shared between two processes on two cores
+    (_in_two_processes). Returns the paths written, generic ones first."""
     ts = result.timeseries
     if not ts or ts["t"].size < 2:
         return []
-    out_dir = Path(out_dir)
-    written = _in_two_processes(_plot_jobs(result, out_dir))
-    written.extend(Path(p) for p in result.case.analysis.plots(ts, result.scenario, out_dir))
+    written = []
+    for r in _in_two_processes(_plot_jobs(result, Path(out_dir))):
+        written.extend(r if isinstance(r, list) else [r])
     return written
