@@ -84,3 +84,18 @@ def test_failure_leaves_nothing_half_written(tmp_path, monkeypatch):
 def test_console_script_runs():
     out = subprocess.run([sys.executable, "-m", "mjtestbed.cli", "list"], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0 and "quadrotor-tuned" in out.stdout
+
+
+def test_a_run_imports_its_own_vehicle_only_and_unknown_names_still_list_every_scenario():
+    code = ("import sys\n"
+            "from mjtestbed.experiments.registry import build_case, get_scenario\n"
+            "from mjtestbed.experiments.readings import scenario_dict\n"
+            "s = get_scenario('quadrotor-tuned'); build_case(s); scenario_dict(s)\n"
+            "print(sorted(m.rsplit('.', 1)[1] for m in sys.modules if m.startswith('mjtestbed.experiments.scenarios.')))\n"
+            "try:\n"
+            "    get_scenario('nope')\n"
+            "except Exception as e:\n"
+            "    print(e)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.splitlines()
+    assert "fahv" not in out[0] and "nsv" not in out[0] and "uuv" not in out[0] and "'quadrotor'" in out[0]
+    assert "known:" in out[1] and all(v in out[1] for v in ("fahv-nominal", "nsv-nominal", "uuv-s1", "quadrotor"))

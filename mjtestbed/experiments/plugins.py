@@ -360,6 +360,6 @@ def tolerant(analysis):
         events=wrap("events", analysis.events, dict, False),
         path3d=wrap("path3d", analysis.path3d, lambda: None, False),
         extra=wrap("extra", analysis.extra, dict, False),
-        plots=wrap("plots", analysis.plots, list, False))
+        plots=None if analysis.plots is None else wrap("plots", analysis.plots, list, False))
     new.skipped = skipped
     return new

@@ -198,7 +198,9 @@ def readings_in_force(scenario: Any) -> dict[str, str]:
     """{hole: reading name} for the scenario's paper: the first reading (in the hole's order) whose options all
     match the scenario's fields, 'custom' where none does (so a reading with no options goes last). Recorded in
     config.json so a run states the interpretation it was made under."""
-    _loaded()
+    from mjtestbed.experiments.registry import load_vehicle
+
+    load_vehicle(scenario.vehicle)
     out = {}
     for name, hole in _HOLES.get(scenario.vehicle, {}).items():
         match = "custom"

@@ -32,7 +32,7 @@ class Analysis:
     path3d(ts) -> (actual (n, 3), reference (n, 3)) or None
     extra(ts, scenario) -> dict of vehicle-specific metrics (JSON-ready)
     plots(ts, scenario, out_dir) -> list of PNG paths written (vehicle-specific figures beyond the generic ones),
-        each saved through render.plots.save_figure
+        each saved through render.plots.save_figure; None: none
     units: {signal: unit} for tracked or estimated signals that are not plant states, outputs or inputs ("-" for
         dimensionless), used by the generic figures
     """
@@ -42,7 +42,7 @@ class Analysis:
     events: Callable[[dict], dict]
     path3d: Callable[[dict], tuple | None] = lambda ts: None
     extra: Callable[[dict, Scenario], dict] = lambda ts, scn: {}
-    plots: Callable[[dict, Scenario, object], list] = lambda ts, scn, out_dir: []
+    plots: Callable[[dict, Scenario, object], list] | None = None
     units: dict = field(default_factory=dict)
 
 
@@ -108,18 +108,41 @@ def register_scenario(name: str) -> Callable:
     return deco
 
 
-def _load() -> None:
-    """Import every module of mjtestbed.experiments.scenarios (each registers its vehicle and scenarios)."""
+BUILT_IN_VEHICLES = ("quadrotor", "uuv", "fahv", "nsv")     # scenario modules named after their vehicle
+_partly: set[str] = set()
+
+
+def _owner(module: str) -> str | None:
+    """The built-in vehicle a scenario module belongs to ('fahv' for fahv and fahv_kernels), else None."""
+    return next((v for v in BUILT_IN_VEHICLES if module == v or module.startswith(v + "_")), None)
+
+
+def _load(vehicle: str | None = None) -> None:
+    """Import the modules of mjtestbed.experiments.scenarios (each registers its vehicle, scenarios, holes and
+    plan): every one, or for a built-in `vehicle` every one but the other built-in vehicles' (a run imports the
+    vehicle it needs, not all four)."""
     global _loaded
     from mjtestbed.experiments import plugins
 
-    if not _loaded:
+    if vehicle not in BUILT_IN_VEHICLES:
+        vehicle = None
+    if not _loaded and (vehicle is None or vehicle not in _partly):
         from mjtestbed.experiments import scenarios
 
         for info in pkgutil.iter_modules(scenarios.__path__):
-            importlib.import_module(f"{scenarios.__name__}.{info.name}")
-        _loaded = True
+            owner = _owner(info.name)
+            if vehicle is None or owner is None or owner == vehicle:
+                importlib.import_module(f"{scenarios.__name__}.{info.name}")
+        if vehicle is None:
+            _loaded = True
+        else:
+            _partly.add(vehicle)
     plugins.load_entry_points()     # once; after the built-in vehicles, which plug-ins may extend
+
+
+def load_vehicle(vehicle: str) -> None:
+    """Register the vehicle's scenarios, holes and plan (with everything that is not another built-in vehicle)."""
+    _load(vehicle)
 
 
 def scenario_names() -> list[str]:
@@ -129,7 +152,9 @@ def scenario_names() -> list[str]:
 
 def get_scenario(name: str) -> Scenario:
     """The registered scenario, or ConfigError listing the known names."""
-    _load()
+    _load(name.split("-")[0])
+    if name not in _SCENARIOS:
+        _load()
     if name not in _SCENARIOS:
         raise ConfigError(f"scenario: unknown scenario {name!r}; known: {', '.join(sorted(_SCENARIOS))}")
     from mjtestbed.experiments.plugins import with_extras
@@ -138,7 +163,9 @@ def get_scenario(name: str) -> Scenario:
 
 
 def build_case(scenario: Scenario) -> Case:
-    _load()
+    _load(scenario.vehicle)
+    if scenario.vehicle not in _VEHICLES:
+        _load()
     if scenario.vehicle not in _VEHICLES:
         raise ConfigError(f"vehicle: unknown vehicle {scenario.vehicle!r}; known: {', '.join(sorted(_VEHICLES))}")
     case = _VEHICLES[scenario.vehicle].build(scenario)

@@ -430,7 +430,8 @@ def _plot_jobs(result, out_dir: Path) -> list[tuple]:
         jobs.append((len(_norm_signals(ts)), plot_norms, (t, ts, list(analysis.events(ts)) or list(tracking),
                                                           out_dir / "adaptive.png",
                                                           f"{scn.name}: adaptive parameter norms")))
-    jobs.append((16, _vehicle_plots, (analysis, ts, scn, out_dir)))
+    if analysis.plots is not None:
+        jobs.append((16, _vehicle_plots, (analysis, ts, scn, out_dir)))
     return jobs
 
 

@@ -88,12 +88,12 @@ def test_module_factory_reference_on_the_command_line(tmp_path, monkeypatch, cap
 
 def _install_dist(where, monkeypatch, name: str, version: str, entry_point: str) -> None:
     """A distribution visible only on this test's sys.path, with one entry point in mjtestbed.plugins."""
+    registry._load()      # the built-in vehicles and the entry points already installed, before the patching
     dist = where / f"{name.replace('-', '_')}-{version}.dist-info"
     dist.mkdir()
     (dist / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {name}\nVersion: {version}\n")
     (dist / "entry_points.txt").write_text(f"[mjtestbed.plugins]\n{entry_point}\n")
     monkeypatch.syspath_prepend(str(where))
-    registry._load()      # the built-in vehicles and the entry points already installed, before the patching
 
 
 @pytest.fixture
