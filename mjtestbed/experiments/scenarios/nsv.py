@@ -17,6 +17,7 @@ import numpy as np
 
 from mjtestbed.controllers.nsv_tsm import SCHEMES, NSVGains, NSVTerminalSliding
 from mjtestbed.errors import ConfigError, check_finite, check_positive
+from mjtestbed.experiments import lean
 from mjtestbed.experiments.scenarios import nsv_kernels as K
 from mjtestbed.experiments.readings import (Finding, Hole, Reading, Reproduction, ReproRow, register_hole,
                                             register_reproduction)
@@ -357,7 +358,7 @@ def nsv_plots(ts: dict, scn: Scenario, out_dir, lumped) -> list:
 
 
 # --- vehicle binding --------------------------------------------------------------------------------------------
-class CompiledLoop:
+class CompiledLoop(lean.CompiledLoop):
     """The runner's lean path for the built-in scheme on the NSV plant: ticks run inside nsv_kernels.run_ticks
     (reference, scheme, disturbance, recording, guard, RK4, sensor per tick), on the objects' own buffers."""
 
@@ -367,17 +368,16 @@ class CompiledLoop:
     def __init__(self, scn: Scenario, case: Case, rec, y0: np.ndarray, noise: np.ndarray | None):
         setup, plant, m = scn.setup, case.plant, case.plant.model
         self.y = np.array(y0, dtype=float)
-        self.prog = np.zeros(2, dtype=np.int64)
-        self.pt = np.array([plant.t])
-        self._plant_obj = plant
+        prog, pt = np.zeros(2, dtype=np.int64), np.array([plant.t])
         std = np.zeros(6) if case.noise_std is None else np.asarray(case.noise_std, dtype=float)
-        self._args = (scn.dt, substeps(scn.dt, plant.params.timestep), plant.params.delta_limit_deg * DEG + 1e-12,
-                      np.asarray(plant.spec.envelope, dtype=float), std,
-                      np.zeros((0, 6)) if noise is None else noise, self.y, _reference_params(setup),
-                      _disturbance_params(setup), (plant._x, self.pt, m.kp, m.aero.big, m.cnt, m._pre, m._work,
-                                                   plant.pose_params),
-                      case.scheme.kernel_args, (rec.t, rec.x, rec.y, rec.u, rec.r, rec.d, rec.pose, rec.flat,
-                                                rec.sig["saturated"]), self.prog)
+        args = (scn.dt, substeps(scn.dt, plant.params.timestep), plant.params.delta_limit_deg * DEG + 1e-12,
+                np.asarray(plant.spec.envelope, dtype=float), std,
+                np.zeros((0, 6)) if noise is None else noise, self.y, _reference_params(setup),
+                _disturbance_params(setup), (plant._x, pt, m.kp, m.aero.big, m.cnt, m._pre, m._work,
+                                             plant.pose_params),
+                case.scheme.kernel_args, (rec.t, rec.x, rec.y, rec.u, rec.r, rec.d, rec.pose, rec.flat,
+                                          rec.sig["saturated"]), prog)
+        super().__init__(K.run_ticks, args, plant, prog, pt)
 
     @classmethod
     def offer(cls, scn: Scenario, case: Case, rec, y0, noise):
@@ -385,16 +385,6 @@ class CompiledLoop:
         ok = (type(case.scheme) is NSVTerminalSliding and type(case.plant) is NSVPlant
               and rec.flat is not None and rec.sig.keys() == case.scheme.signals().keys())
         return cls(scn, case, rec, y0, noise) if ok else None
-
-    def run(self, k0: int, k1: int) -> tuple[int, str]:
-        """Ticks k0..k1-1 -> (ticks recorded, '' or the kind of divergence: 'input', 'state', 'initial', 'limit')."""
-        code = K.run_ticks(k0, k1, *self._args)
-        self._plant_obj.t = float(self.pt[0])
-        return int(self.prog[1]), self.codes.get(code, "")
-
-    def progress(self) -> tuple[int, int]:
-        """(the tick in progress or last run, ticks recorded)."""
-        return int(self.prog[0]), int(self.prog[1])
 
 
 def build(scn: Scenario) -> Case:

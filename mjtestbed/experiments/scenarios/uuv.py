@@ -11,6 +11,7 @@ import numpy as np
 
 from mjtestbed.controllers.uuv_ppc import UUVPPCETC, UUVPPCGains
 from mjtestbed.errors import ConfigError, check_finite
+from mjtestbed.experiments import lean
 from mjtestbed.experiments.readings import Finding, Hole, Reading, ReproRow, Reproduction, register_hole, \
     register_reproduction
 from mjtestbed.experiments.registry import Analysis, Case, Vehicle, register_scenario, register_vehicle
@@ -81,7 +82,7 @@ def reference_function(setup: UUVSetup):
     return reference
 
 
-class CompiledLoop:
+class CompiledLoop(lean.CompiledLoop):
     """The runner's lean path for the built-in scheme on either torpedo plant: ticks run inside
     uuv_kernels.run_ticks (reference, scheme, recording, guard, physics, sensor per tick), on the objects' own
     buffers; the MuJoCo plant's steps call MuJoCo's C API from the compiled code."""
@@ -95,9 +96,7 @@ class CompiledLoop:
         K.reference(0.0, refp, r0)
         scheme.check_start(y0, r0)
         self.y = np.array(y0, dtype=float)
-        self.prog = np.zeros(2, dtype=np.int64)
-        self.pt = np.array([plant.t])
-        self._plant = plant
+        prog, pt = np.zeros(2, dtype=np.int64), np.array([plant.t])
         on_mujoco = isinstance(plant, TorpedoMujoco)
         self.x = plant.state() if on_mujoco else plant._x
         n_sub = substeps(scn.dt, plant.params.timestep)
@@ -116,10 +115,11 @@ class CompiledLoop:
                    np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), z6),
                   0.0, False, np.zeros(1), np.zeros((5, 7)), np.zeros(1), np.zeros(9), z6)
             twin = (scn.dt / n_sub,) + plant._args + (np.zeros(6),)
-        self._args = (scn.dt, n_sub, np.asarray(plant.spec.envelope, dtype=float), std,
-                      np.zeros((0, ny)) if noise is None else noise, self.y, refp, on_mujoco, self.x, self.pt, mj,
-                      twin, scheme.kernel_args, (rec.t, rec.x, rec.y, rec.u, rec.r, rec.pose, rec.flat,
-                                                 rec.sig["events"], rec.sig["outside"]), self.prog)
+        args = (scn.dt, n_sub, np.asarray(plant.spec.envelope, dtype=float), std,
+                np.zeros((0, ny)) if noise is None else noise, self.y, refp, on_mujoco, self.x, pt, mj, twin,
+                scheme.kernel_args, (rec.t, rec.x, rec.y, rec.u, rec.r, rec.pose, rec.flat, rec.sig["events"],
+                                     rec.sig["outside"]), prog)
+        super().__init__(K.run_ticks, args, plant, prog, pt)
 
     @classmethod
     def offer(cls, scn: Scenario, case: Case, rec, y0, noise):
@@ -131,17 +131,13 @@ class CompiledLoop:
         return cls(scn, case, rec, y0, noise) if ok else None
 
     def run(self, k0: int, k1: int) -> tuple[int, str]:
-        """Ticks k0..k1-1 -> (ticks recorded, '' or the kind of divergence: 'input', 'state', 'initial')."""
-        code = K.run_ticks(k0, k1, *self._args)
-        plant = self._plant
-        plant.t = float(self.pt[0])
+        """Ticks k0..k1-1 -> (ticks recorded, '' or the kind of divergence: 'input', 'state', 'initial'); the
+        MuJoCo clock follows the plant's second-order step."""
+        out = super().run(k0, k1)
+        plant = self._plant_obj
         if isinstance(plant, TorpedoMujoco) and plant._heun:
             plant.data.time = float(plant._clock[0])
-        return int(self.prog[1]), self.codes.get(code, "")
-
-    def progress(self) -> tuple[int, int]:
-        """(the tick in progress or last run, ticks recorded)."""
-        return int(self.prog[0]), int(self.prog[1])
+        return out
 
 
 def _after(ts, t0=STEADY_STATE_T):
