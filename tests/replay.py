@@ -35,7 +35,7 @@ def replay_scheme(scheme, f: dict, dt: float) -> None:
     y, r = f["y"], f["r"]
     names = [k[4:] for k in f if k.startswith("sig/")]
     assert set(names) == set(scheme.signals())
-    scale = {n: np.abs(f[f"sig/{n}"]).max() for n in names}
+    scale = {n: np.abs(f[f"sig/{n}"].astype(float)).max() for n in names}
     scheme.reset(0.0, y[0])
     for k in range(len(y)):
         u = scheme.step(k * dt, y[k], r[k])

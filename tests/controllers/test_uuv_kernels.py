@@ -10,9 +10,10 @@ import pytest
 from mjtestbed.experiments.registry import build_case
 from mjtestbed.experiments.runner import simulate
 from tests.fixtures.record_uuv import CASES, full_metrics, scenario
+from tests.replay import RTOL, fixture, replay_scheme
 
 FIXTURES = np.load(Path(__file__).parents[1] / "fixtures" / "uuv_replay.npz")
-RTOL = 1e-9          # of each signal's largest magnitude over the fixture (signals cross zero)
+
 LABELS = [c[0] for c in CASES]
 FULL = [c[0] for c in CASES if c[5]]
 
@@ -23,12 +24,7 @@ def _scn(label, duration=None):
 
 
 def _fixture(label):
-    return {k.split("/", 1)[1]: FIXTURES[k] for k in FIXTURES.files if k.startswith(label + "/")}
-
-
-def _close(got, want, scale, what):
-    err = np.max(np.abs(np.asarray(got, dtype=float) - want))
-    assert err <= RTOL * max(scale, 1e-300), f"{what}: error {err:.3g}, scale {scale:.3g}"
+    return fixture(FIXTURES, label)
 
 
 @pytest.mark.parametrize("label", LABELS)
@@ -36,18 +32,7 @@ def test_scheme_replays_recorded_ticks(label):
     """The recorded y and r through the compiled scheme give the recorded u and every signal, tick by tick."""
     scn = _scn(label)
     scheme = build_case(scn).scheme
-    f = _fixture(label)
-    y, r = f["y"], f["r"]
-    names = [k[4:] for k in f if k.startswith("sig/")]
-    assert set(names) == set(scheme.signals())
-    scale = {n: np.abs(f[f"sig/{n}"].astype(float)).max() for n in names}
-    scheme.reset(0.0, y[0])
-    for k in range(len(y)):
-        u = scheme.step(k * scn.dt, y[k], r[k])
-        _close(u, f["u"][k], np.abs(f["u"]).max(), f"u at tick {k}")
-        sig = scheme.signals()
-        for n in names:
-            _close(sig[n], f[f"sig/{n}"][k], scale[n], f"{n} at tick {k}")
+    replay_scheme(scheme, _fixture(label), scn.dt)
 
 
 @pytest.mark.parametrize("label", ["s1-mujoco", "s1-fossen-former", "s1-mujoco-sf"])
