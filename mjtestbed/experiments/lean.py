@@ -6,12 +6,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from mjtestbed.experiments.lean_kernels import KINDS
+
 
 class CompiledLoop:
-    """run_ticks returns 0 or a divergence code (codes: {code: 'input' | 'state' | 'initial' | 'limit'}) and keeps
+    """run_ticks returns 0 or a divergence code (lean_kernels; codes: {code: 'input' | 'state' | 'initial' |
+    'limit'}) and keeps
     prog = [tick in progress, ticks recorded] (int64 (2,)) and the plant time pt (1,) current."""
 
-    codes: dict[int, str] = {}
+    codes: dict[int, str] = KINDS
 
     def __init__(self, run_ticks, args: tuple, plant, prog: np.ndarray, pt: np.ndarray):
         self._run_ticks, self._args, self._plant_obj, self.prog, self.pt = run_ticks, args, plant, prog, pt

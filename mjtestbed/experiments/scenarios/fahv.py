@@ -272,7 +272,6 @@ class CompiledLoop(lean.CompiledLoop):
     """The runner's lean path for the built-in scheme on the FAHV plant: ticks run inside fahv_kernels.run_ticks
     (reference, scheme, recording, guard, RK4, sensor per tick), on the objects' own buffers."""
 
-    codes = {K.INPUT_NOT_FINITE: "input", K.STATE_OUT: "state", K.INITIAL_STATE_OUT: "initial"}
 
     def __init__(self, scn: Scenario, case: Case, rec, y0: np.ndarray, noise: np.ndarray | None):
         plant = case.plant

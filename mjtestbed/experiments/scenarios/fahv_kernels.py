@@ -11,11 +11,11 @@ from __future__ import annotations
 import math
 
 from mjtestbed.controllers.fahv_kernels import scheme_step
+from mjtestbed.experiments import lean_kernels as lk
+from mjtestbed.experiments.lean_kernels import OK
 from mjtestbed.kernels import njit
 from mjtestbed.models import fahv_kernels as mk
 
-# run_ticks codes (experiments/runner.py reads them)
-OK, INPUT_NOT_FINITE, STATE_OUT, INITIAL_STATE_OUT = 0, 1, 2, 4
 # reference parameters refp: [V0 ft/s, h0 ft, V_step ft/s, omega_V rad/s, h_step ft, omega_h rad/s]
 NREF = 6
 
@@ -66,18 +66,14 @@ def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, plant, scheme, rec, p
         mk.pose(x, pp[0], pp[1], rpose[k])
         rsig[k, :] = sig
         prog[1] = k + 1
-        for i in range(2):
-            if not math.isfinite(u[i]):
-                return INPUT_NOT_FINITE
-        if k == 0:
-            for i in range(11):
-                if not abs(x[i]) <= env[i]:
-                    return INITIAL_STATE_OUT
+        code = lk.recorded(k, u, x, env)
+        if code != OK:
+            return code
         mk.rk4_tick(P, x, u, dt, n_sub, work)
         pt[0] += dt
-        for i in range(11):
-            if not abs(x[i]) <= env[i]:
-                return STATE_OUT
+        code = lk.inside(x, env)
+        if code != OK:
+            return code
         mk.output(x, hdot, y)
         if noise.shape[0]:
             for i in range(ny):

@@ -362,8 +362,6 @@ class CompiledLoop(lean.CompiledLoop):
     """The runner's lean path for the built-in scheme on the NSV plant: ticks run inside nsv_kernels.run_ticks
     (reference, scheme, disturbance, recording, guard, RK4, sensor per tick), on the objects' own buffers."""
 
-    codes = {K.INPUT_NOT_FINITE: "input", K.STATE_OUT: "state", K.INPUT_OVER_LIMIT: "limit",
-             K.INITIAL_STATE_OUT: "initial"}
 
     def __init__(self, scn: Scenario, case: Case, rec, y0: np.ndarray, noise: np.ndarray | None):
         setup, plant, m = scn.setup, case.plant, case.plant.model

@@ -12,13 +12,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from mjtestbed.experiments import lean_kernels as lk
+from mjtestbed.experiments.lean_kernels import INPUT_OVER_LIMIT, OK
 from mjtestbed.kernels import njit
 
 from mjtestbed.controllers.nsv_kernels import scheme_step
 from mjtestbed.models import nsv_kernels as mk
-
-# run_ticks codes (experiments/runner.py reads them)
-OK, INPUT_NOT_FINITE, STATE_OUT, INPUT_OVER_LIMIT, INITIAL_STATE_OUT = 0, 1, 2, 3, 4
 
 
 @njit(cache=True)
@@ -83,21 +83,17 @@ def run_ticks(k0, k1, dt, n_sub, lim, env, std, noise, y, refp, distp, plant, sc
         rsig[k, :] = sig
         rsat[k, :] = sat
         prog[1] = k + 1
-        for i in range(3):
-            if not math.isfinite(u[i]):
-                return INPUT_NOT_FINITE
-        if k == 0:
-            for i in range(6):
-                if not abs(x[i]) <= env[i]:
-                    return INITIAL_STATE_OUT
+        code = lk.recorded(k, u, x, env)
+        if code != OK:
+            return code
         for i in range(3):
             if not -lim <= u[i] <= lim:
                 return INPUT_OVER_LIMIT
         mk.rk4_tick(x, u, d, pt[0], dt, n_sub, P, BIG, cnt, pre, work)
         pt[0] += dt
-        for i in range(6):
-            if not abs(x[i]) <= env[i]:
-                return STATE_OUT
+        code = lk.inside(x, env)
+        if code != OK:
+            return code
         for i in range(6):
             y[i] = x[i] + std[i] * noise[k + 1, i] if noise.shape[0] else x[i]
     return OK

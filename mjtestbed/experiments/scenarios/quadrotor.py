@@ -125,7 +125,6 @@ class CompiledLoop(lean.CompiledLoop):
     quadrotor_kernels.run_mujoco (mj_step on the plant's own model and data) or run_rk4 (reference, scheme,
     disturbance, recording, guard, plant step, sensor per tick), on the objects' own buffers."""
 
-    codes = {K.INPUT_NOT_FINITE: "input", K.STATE_OUT: "state", K.INITIAL_STATE_OUT: "initial"}
 
     def __init__(self, scn: Scenario, case: Case, rec, y0: np.ndarray, noise: np.ndarray | None):
         plant = case.plant

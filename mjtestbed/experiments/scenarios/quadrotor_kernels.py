@@ -15,13 +15,12 @@ from __future__ import annotations
 import math
 
 from mjtestbed.controllers.quadrotor_kernels import scheme_step
+from mjtestbed.experiments import lean_kernels as lk
+from mjtestbed.experiments.lean_kernels import OK
 from mjtestbed.kernels import njit
 from mjtestbed.models import quadrotor_kernels as mk
 from mjtestbed.models.mujoco_kernels import mj_step
 from mjtestbed.models import rotations_kernels as rk
-
-# run codes (experiments/scenarios/quadrotor.py maps them to the runner's divergence kinds)
-OK, INPUT_NOT_FINITE, STATE_OUT, INITIAL_STATE_OUT = 0, 1, 2, 3
 
 
 @njit(cache=True)
@@ -68,22 +67,15 @@ def _control(k, dt, x, y, pose, env, refp, distp, scheme, rec, r, d, prog):
     _row(rpose, k, pose)
     _row(rsig, k, scheme[2])
     prog[1] = k + 1
-    for i in range(u.shape[0]):
-        if not math.isfinite(u[i]):
-            return INPUT_NOT_FINITE
-    if k == 0:
-        for i in range(12):
-            if not abs(x[i]) <= env[i]:
-                return INITIAL_STATE_OUT
-    return OK
+    return lk.recorded(k, u, x, env)
 
 
 @njit(cache=True)
 def _sense(k, x, y, env, std, noise):
     """The envelope check after the plant step, then the next measurement y = x + std * noise[k + 1]."""
-    for i in range(12):
-        if not abs(x[i]) <= env[i]:
-            return STATE_OUT
+    code = lk.inside(x, env)
+    if code != OK:
+        return code
     for i in range(12):
         y[i] = x[i] + std[i] * noise[k + 1, i] if noise.shape[0] else x[i]
     return OK

@@ -87,7 +87,6 @@ class CompiledLoop(lean.CompiledLoop):
     uuv_kernels.run_ticks (reference, scheme, recording, guard, physics, sensor per tick), on the objects' own
     buffers; the MuJoCo plant's steps call MuJoCo's C API from the compiled code."""
 
-    codes = {K.INPUT_NOT_FINITE: "input", K.STATE_OUT: "state", K.INITIAL_STATE_OUT: "initial"}
 
     def __init__(self, scn: Scenario, case: Case, rec, y0: np.ndarray, noise: np.ndarray | None):
         plant, scheme = case.plant, case.scheme

@@ -8,10 +8,10 @@ import math
 import numpy as np
 
 from mjtestbed.controllers.uuv_ppc_kernels import scheme_step
+from mjtestbed.experiments import lean_kernels as lk
+from mjtestbed.experiments.lean_kernels import OK
 from mjtestbed.kernels import njit
 from mjtestbed.models import uuv_kernels as mk
-
-OK, INPUT_NOT_FINITE, STATE_OUT, INITIAL_STATE_OUT = 0, 1, 2, 3
 
 
 @njit(cache=True)
@@ -60,13 +60,9 @@ def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, on_mujoco, x, pt, mj,
         rev[k, :] = events
         rout[k, :] = outside
         prog[1] = k + 1
-        for i in range(3):
-            if not math.isfinite(u[i]):
-                return INPUT_NOT_FINITE
-        if k == 0:
-            for i in range(12):
-                if not abs(x[i]) <= env[i]:
-                    return INITIAL_STATE_OUT
+        code = lk.recorded(k, u, x, env)
+        if code != OK:
+            return code
         if on_mujoco:
             ctrl[:] = u
             mk.physics_steps(md, dd, hp, n_sub, h_mj, heun, clock, work)
@@ -75,9 +71,9 @@ def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, on_mujoco, x, pt, mj,
             tau[0], tau[4], tau[5] = u[0], u[1], u[2]
             x[:] = mk.rk4(x, tau, h_tw, n_sub, c, ma, mrb, minv, wbz)
         pt[0] += dt
-        for i in range(12):
-            if not abs(x[i]) <= env[i]:
-                return STATE_OUT
+        code = lk.inside(x, env)
+        if code != OK:
+            return code
         for i in range(ny):
             y[i] = x[i] + std[i] * noise[k + 1, i] if noise.shape[0] else x[i]
     return OK
