@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import importlib
+import os
 import re
 import signal
 import sys
@@ -269,5 +270,18 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(signal.SIGTERM, previous)
 
 
+def console() -> None:
+    """The `mjtestbed` command: main()'s exit code as the process's. An interrupted command leaves with os._exit(130)
+    once its output is flushed: after main() has caught the KeyboardInterrupt that SIGINT or SIGTERM raised, the
+    interpreter's own exit sometimes still ends the process by SIGINT (seen for about one signal in six landing in
+    the first second of a run) instead of with code 130."""
+    rc = main()
+    if rc == 130:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
+    sys.exit(rc)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console()
