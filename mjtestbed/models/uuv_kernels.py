@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from mjtestbed.kernels import njit
+from mjtestbed.models import rotations_kernels as rk
 from mjtestbed.models.mujoco_kernels import (mj_factorM, mj_fwdAcceleration, mj_fwdActuation, mj_fwdConstraint,
                                              mj_fwdPosition, mj_fwdVelocity, mj_integratePos, mj_step1, mj_step2,
                                              mju_quat2Mat)
@@ -204,13 +205,9 @@ def physics_steps(md, dd, hp, n, h, heun, clock, work):
 @njit(cache=True)
 def mujoco_state(qpos, qvel, psi, rbuf, out):
     """The plant state (12,) NED/FRD from MuJoCo's z-up/FLU qpos, qvel into out: ZYX angles of the NED
-    quaternion [w, x, -y, -z] (the formula of rotations.quat_to_euler), psi unwrapped to the branch of the previous
+    quaternion [w, x, -y, -z] (rotations_kernels.quat_to_euler), psi unwrapped to the branch of the previous
     psi[0] (updated), body velocities R^T v with R from qpos (mju_quat2Mat into rbuf (9,))."""
-    w, x, y, z = qpos[3], qpos[4], -qpos[5], -qpos[6]
-    phi = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    s = 2.0 * (w * y - z * x)
-    theta = math.asin(1.0 if s > 1.0 else (-1.0 if s < -1.0 else s))
-    ps = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    phi, theta, ps = rk.quat_to_euler(qpos[3], qpos[4], -qpos[5], -qpos[6])
     ps += 2.0 * math.pi * round((psi[0] - ps) / (2.0 * math.pi))
     psi[0] = ps
     mju_quat2Mat(rbuf.ctypes.data, qpos[3:7].ctypes.data)
@@ -224,12 +221,7 @@ def mujoco_state(qpos, qvel, psi, rbuf, out):
 @njit(cache=True)
 def twin_pose(x, out):
     """Pose (7,) of the FLU body in MuJoCo's z-up world from the NED/FRD state x: [T p, q_w, q_x, -q_y, -q_z] with
-    q the quaternion of the ZYX angles (the formula of rotations.euler_to_quat) and T = diag(1, -1, -1)."""
-    cr, sr = math.cos(x[3] / 2), math.sin(x[3] / 2)
-    cp, sp = math.cos(x[4] / 2), math.sin(x[4] / 2)
-    cy, sy = math.cos(x[5] / 2), math.sin(x[5] / 2)
+    q the quaternion of the ZYX angles (rotations_kernels.euler_to_quat) and T = diag(1, -1, -1)."""
     out[0], out[1], out[2] = x[0], -x[1], -x[2]
-    out[3] = cr * cp * cy + sr * sp * sy
-    out[4] = sr * cp * cy - cr * sp * sy
-    out[5] = -(cr * sp * cy + sr * cp * sy)
-    out[6] = -(cr * cp * sy - sr * sp * cy)
+    rk.euler_to_quat(x[3], x[4], x[5], out[3:7])
+    out[5], out[6] = -out[5], -out[6]
