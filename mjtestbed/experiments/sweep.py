@@ -90,11 +90,7 @@ class SampleTask:
         from mjtestbed.render import plots
 
         with tempfile.TemporaryDirectory() as tmp:
-            processes, plots.PROCESSES = plots.PROCESSES, 1      # the sweep's workers already share the cores
-            try:
-                paths = plots.write_plots(result, Path(tmp))
-            finally:
-                plots.PROCESSES = processes
+            paths = plots.write_plots(result, Path(tmp), processes=1)     # the sweep's workers share the cores
             return {p.name: p.read_bytes() for p in paths}
 
 

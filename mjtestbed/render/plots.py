@@ -435,13 +435,13 @@ def _plot_jobs(result, out_dir: Path) -> list[tuple]:
     return jobs
 
 
-def _in_two_processes(jobs: list[tuple]) -> list:
+def _in_two_processes(jobs: list[tuple], processes: int) -> list:
     """Run the (cost, function, args) jobs and return their results in job order (paths, or lists of paths). When
-    PROCESSES allows, this machine has more than one core and fork exists, a forked child runs part of them
+    `processes` allows, this machine has more than one core and fork exists, a forked child runs part of them
     (figures are independent and matplotlib draws on one core): the jobs are shared out by cost, largest first,
     and the child returns its paths through a pipe. A child's failure is raised here with its message
     (FigureError as FigureError)."""
-    if PROCESSES < 2 or len(jobs) < 2 or (os.cpu_count() or 1) < 2 or not hasattr(os, "fork"):
+    if processes < 2 or len(jobs) < 2 or (os.cpu_count() or 1) < 2 or not hasattr(os, "fork"):
         return [fn(*args) for _, fn, args in jobs]
     load, share = [0, 0], ([], [])
     for i in sorted(range(len(jobs)), key=lambda i: -jobs[i][0]):
@@ -481,13 +481,14 @@ def _in_two_processes(jobs: list[tuple]) -> list:
     return out
 
 
-def write_plots(result, out_dir: Path) -> list[Path]:
+def write_plots(result, out_dir: Path, processes: int | None = None) -> list[Path]:
     """The generic figures and the vehicle's own (Analysis.plots), shared between two processes on two cores
-    (_in_two_processes). Returns the paths written, generic ones first."""
+    (_in_two_processes; processes: default PROCESSES, 1 draws them all here). Returns the paths written, generic
+    ones first."""
     ts = result.timeseries
     if not ts or ts["t"].size < 2:
         return []
     written = []
-    for r in _in_two_processes(_plot_jobs(result, Path(out_dir))):
+    for r in _in_two_processes(_plot_jobs(result, Path(out_dir)), PROCESSES if processes is None else processes):
         written.extend(r if isinstance(r, list) else [r])
     return written

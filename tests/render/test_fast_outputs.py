@@ -91,17 +91,16 @@ def _line_figure(path, ylabel):
 def test_figures_drawn_in_two_processes_are_all_written_and_a_childs_error_is_raised(tmp_path, monkeypatch):
     from mjtestbed.render import plots
 
-    monkeypatch.setattr(plots, "PROCESSES", 2)
     monkeypatch.setattr(plots.os, "cpu_count", lambda: 2)
     jobs = [(1, _line_figure, (tmp_path / f"f{i}.png", "y [m]")) for i in range(5)]
     several = (9, lambda: [_line_figure(tmp_path / "g0.png", "y [m]"), _line_figure(tmp_path / "g1.png", "y [m]")], ())
-    assert plots._in_two_processes(jobs + [several]) == [tmp_path / f"f{i}.png" for i in range(5)] + \
+    assert plots._in_two_processes(jobs + [several], 2) == [tmp_path / f"f{i}.png" for i in range(5)] + \
         [[tmp_path / "g0.png", tmp_path / "g1.png"]]
     assert all((tmp_path / f"{name}.png").stat().st_size > 0 for name in ("f0", "f1", "f2", "f3", "f4", "g0", "g1"))
     bad = [(2, _line_figure, (tmp_path / "ok.png", "y [m]")), (1, _line_figure, (tmp_path / "bad.png", "y"))]
     # the child draws the cheaper job
     with pytest.raises(plots.FigureError, match="bad.png: .*no unit"):
-        plots._in_two_processes(bad)
+        plots._in_two_processes(bad, 2)
     assert not (tmp_path / "bad.png").exists()
 
 
