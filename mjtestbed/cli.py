@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import atexit
 import dataclasses
 import importlib
 import os
 import re
 import signal
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -271,15 +273,20 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def console() -> None:
-    """The `mjtestbed` command: main()'s exit code as the process's. An interrupted command leaves with os._exit(130)
-    once its output is flushed: after main() has caught the KeyboardInterrupt that SIGINT or SIGTERM raised, the
-    interpreter's own exit sometimes still ends the process by SIGINT (seen for about one signal in six landing in
-    the first second of a run) instead of with code 130."""
+    """The `mjtestbed` command: main()'s exit code as the process's. It leaves through os._exit once its output is
+    flushed and the exit handlers have run (when no other thread is left): every file it wrote is complete and
+    closed by then, and the interpreter's own teardown (about 0.4 s of freeing compiled kernels and modules) does
+    nothing a finished command needs. That also keeps an interrupted command's code 130: after main() has caught
+    the KeyboardInterrupt that SIGINT or SIGTERM raised, the interpreter's own exit sometimes still ended the
+    process by SIGINT (about one signal in six landing in the first second of a run)."""
     rc = main()
-    if rc == 130:
+    if rc == 130 or threading.active_count() == 1:
         sys.stdout.flush()
         sys.stderr.flush()
-        os._exit(130)
+        atexit._run_exitfuncs()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(rc)
     sys.exit(rc)
 
 

@@ -18,7 +18,7 @@ import matplotlib.image
 import matplotlib.patches
 import numpy as np
 
-from mjtestbed.render import plots
+from mjtestbed.render import painters
 from mjtestbed.render.plots import decimate_indices
 
 
@@ -90,11 +90,11 @@ def capture():
         return original(self, fname, *args, **kwargs)
 
     matplotlib.figure.Figure.savefig = savefig
-    processes, plots.PROCESSES = plots.PROCESSES, 1       # figures drawn in a child process would not be seen
+    processes, painters.PROCESSES = painters.PROCESSES, 1     # figures drawn in a painter process would not be seen
     try:
         yield saved
     finally:
-        plots.PROCESSES = processes
+        painters.PROCESSES = processes
         matplotlib.figure.Figure.savefig = original
 
 

@@ -74,7 +74,7 @@ def test_failure_leaves_nothing_half_written(tmp_path, monkeypatch):
     def boom(*a, **k):
         raise RuntimeError("plotting failed")
 
-    monkeypatch.setattr(plots, "write_plots", boom)
+    monkeypatch.setattr(plots, "save_figure", boom)      # drawn here or in a painter process, the run fails
     with pytest.raises(RuntimeError):
         main(["run", "quadrotor-tuned", "--plant", "analytic", "--duration", "0.2", "--out", str(tmp_path / "r"),
               "--quiet"])

@@ -109,7 +109,8 @@ def test_real_time_factor_counts_the_loop_and_a_short_run_warns(capsys):
     res = simulate(scn, frame_callback=lambda *a: time.sleep(0.05), frame_dt=0.01)
     assert res.callback_s >= 0.5 and res.wall_time_s < res.callback_s
     m = compute_metrics(res)
-    assert m["real_time_factor"] == pytest.approx(0.1 / res.wall_time_s)
+    assert res.timed_s == pytest.approx(0.1 - scn.dt)        # the first tick, loading the kernels, is set-up
+    assert m["real_time_factor"] == pytest.approx(res.timed_s / res.wall_time_s)
     assert m["warnings"] and "transient" in m["warnings"][0]
 
 

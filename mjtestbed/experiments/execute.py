@@ -51,11 +51,11 @@ def run_to_directory(scenario: Scenario, out_dir: Path, *, video: bool = False, 
 
     `case`: a prebuilt case (e.g. with a user's scheme object in it); default build_case(scenario). An existing
     out_dir is replaced (callers check it first: results.check_output_dir)."""
-    from mjtestbed.render.plots import write_plots
+    from mjtestbed.render.painters import Painters
 
     case = case or build_case(scenario)
     out_dir = Path(out_dir)
-    with run_directory(out_dir) as tmp:
+    with run_directory(out_dir) as tmp, Painters(scenario, case) as painters:   # forked now, to draw later
         extra_manifest = {}
         callback, closer = None, None
         if video:
@@ -75,7 +75,7 @@ def run_to_directory(scenario: Scenario, out_dir: Path, *, video: bool = False, 
         write_json(tmp / "config.json", scenario_dict(scenario))
         write_json(tmp / "metrics.json", metrics)
         write_timeseries(tmp / "timeseries.npz", result, compress=compress)
-        plots = write_plots(result, tmp)
+        plots = painters.draw(result, tmp)
         extra_manifest["plots"] = [p.name for p in plots]
         if getattr(case.analysis, "skipped", None):
             extra_manifest["skipped"] = dict(case.analysis.skipped)   # plots included

@@ -48,8 +48,10 @@ def input_stats(u: np.ndarray, names: tuple[str, ...]) -> dict:
 
 def compute_metrics(result: RunResult) -> dict:
     """The metrics dict: scenario, plant, scheme, status, durations, tracking, estimation, events, paper, extra,
-    warnings. wall_time_s and real_time_factor count the simulation loop only (video rendering excluded)."""
+    warnings. wall_time_s and real_time_factor count the simulation loop only (video rendering and the loading
+    of compiled kernels excluded: RunResult.timed_s)."""
     scn, ts, analysis = result.scenario, result.timeseries, result.case.analysis
+    timed = result.simulated_s if result.timed_s is None else result.timed_s
     t = ts.get("t", np.zeros(0))
     after = t >= scn.transient
     tracking = analysis.tracking(ts) if t.size else {}
@@ -66,7 +68,7 @@ def compute_metrics(result: RunResult) -> dict:
         "duration_s": result.simulated_s,
         "dt_s": scn.dt,
         "wall_time_s": result.wall_time_s,
-        "real_time_factor": result.simulated_s / result.wall_time_s if result.wall_time_s > 0 else None,
+        "real_time_factor": timed / result.wall_time_s if result.wall_time_s > 0 and timed > 0 else None,
         "tracking": {"transient_s": scn.transient, "rmse": rmse, "rmse_after_transient": rmse_after,
                      "max_abs_after_transient": max_after},
         "estimation": {"mse_after_transient": mse_after},

@@ -14,6 +14,7 @@ is recorded with its distribution's name and version, which every run's manifest
 from __future__ import annotations
 
 import dataclasses
+import functools
 import importlib
 import inspect
 import os
@@ -45,8 +46,11 @@ class Entry:
     version: str | None = None
 
     def provenance(self) -> dict:
+        """Name, label, source, module and the distribution (name, version) providing it; for an extra registered
+        outside an entry point the distribution is looked up now, when a run uses it, not at registration."""
+        dist, version = (self.distribution, self.version) if self.distribution else _module_version(self.module)
         return {"name": self.name, "label": self.label, "source": self.source, "module": self.module,
-                "distribution": self.distribution, "version": self.version}
+                "distribution": dist, "version": version}
 
 
 _ENTRIES: dict[tuple[str, str, str], Entry] = {}    # (kind, vehicle, name) -> Entry
@@ -59,11 +63,17 @@ def is_reference(name: str) -> bool:
     return isinstance(name, str) and ":" in name
 
 
+@functools.lru_cache(maxsize=None)
+def _packages_distributions() -> dict:
+    """importlib.metadata.packages_distributions(), read once: it scans every installed distribution (~0.5 s)."""
+    return metadata.packages_distributions()
+
+
 def _module_version(module: str) -> tuple[str | None, str | None]:
     """(distribution, version) that provides the top-level package of `module`, or (None, None)."""
     top = module.split(".")[0]
     try:
-        dists = metadata.packages_distributions().get(top) or []
+        dists = _packages_distributions().get(top) or []
     except Exception:  # noqa: BLE001 - a broken environment must not stop a run
         dists = []
     for d in dists:
@@ -82,8 +92,6 @@ def _register(kind: str, vehicle: str, name: str, factory: Callable, label: str,
                           f"got {type(factory).__name__}")
     dist, version = _current_dist[-1]
     module = getattr(factory, "__module__", "") or ""
-    if dist is None:
-        dist, version = _module_version(module)
     old = _ENTRIES.get((kind, vehicle, name))
     if old is not None and old.factory is not factory:
         raise ConfigError(f"{kind} {name!r} for vehicle {vehicle!r} is registered twice "

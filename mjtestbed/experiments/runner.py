@@ -73,9 +73,11 @@ class RunResult:
     timeseries: dict[str, np.ndarray]
     status: str            # "ok" or "diverged"
     reason: str            # "" or "diverged at t=... s: <signal>=<value>"
-    wall_time_s: float     # the simulation loop alone (time spent in frame_callback excluded)
+    wall_time_s: float     # the simulation loop alone: frame_callback's time and set-up excluded (see timed_s)
     simulated_s: float
     callback_s: float = 0.0   # time spent in frame_callback (in-loop video rendering)
+    timed_s: float | None = None  # simulated time wall_time_s covers (None: simulated_s). The Python loop starts
+    # its clock at the second tick: in the first, a fresh process loads the compiled kernels the tick calls
 
 
 def _divergence(x, u, envelope, spec) -> str:
@@ -138,8 +140,11 @@ def simulate(
     status, reason = "ok", ""
     callback_s = 0.0
     wall0 = time.perf_counter()
+    wall0_tick, callback0 = 0, 0.0
     try:
         for k in range(n):
+            if k == 1:              # the first tick, which loads the kernels it calls, is set-up: not timed
+                wall0, callback0, wall0_tick = time.perf_counter(), callback_s, 1
             t = k * dt
             r = case.reference(t)
             u = scheme.step(t, y, r)
@@ -173,10 +178,11 @@ def simulate(
     finally:
         if bar is not None:
             bar.close()
-    wall = time.perf_counter() - wall0 - callback_s
+    wall = time.perf_counter() - wall0 - (callback_s - callback0)
     ts = rec.arrays() if rec is not None else {}
     simulated = rec.k * dt if rec is not None else 0.0
-    return RunResult(scenario, case, ts, status, reason, wall, simulated, callback_s)
+    return RunResult(scenario, case, ts, status, reason, wall, simulated, callback_s,
+                     max(simulated - wall0_tick * dt, 0.0))
 
 
 CHUNK = 1000     # ticks per compiled call on the lean path (the progress bar advances between calls)
@@ -204,6 +210,7 @@ def _simulate_compiled(scenario: Scenario, case: Case, sensor_rng, progress: boo
         from tqdm import tqdm
 
         bar = tqdm(total=n, desc=scenario.name, unit="tick", mininterval=0.5, leave=False)
+    loop.run(0, 0)              # no tick: loads the compiled loop before the clock starts
     wall0 = time.perf_counter()
     k = 0
     try:

@@ -90,7 +90,7 @@ class SampleTask:
         from mjtestbed.render import plots
 
         with tempfile.TemporaryDirectory() as tmp:
-            paths = plots.write_plots(result, Path(tmp), processes=1)     # the sweep's workers share the cores
+            paths = plots.write_plots(result, Path(tmp))     # in this worker: the sweep's workers share the cores
             return {p.name: p.read_bytes() for p in paths}
 
 

@@ -13,10 +13,7 @@ fast as a short one and looks the same, since each bucket keeps its extreme samp
 
 from __future__ import annotations
 
-import json
-import os
 import re
-import sys
 from pathlib import Path
 
 import matplotlib
@@ -29,9 +26,9 @@ import numpy as np  # noqa: E402
 WIDTH_IN = 8.0              # figure width, inches: 640 px at DPI
 DPI = 80
 MIN_FONT_PX_AT_640 = 8.0    # smallest text height (px) when the PNG is scaled to 640 px wide
+FIGURE_COST = 2             # a figure's drawing time besides its panels (title, layout, PNG), in panels
 MAX_POINTS = 2000           # most points drawn per line: 1000 min/max buckets, more than the pixel columns of a panel
 CHECK_KEY = "mjtestbed-figure-check"
-PROCESSES = 2               # processes that draw a run's figures (1: all in this one; see _in_two_processes)
 _UNIT = re.compile(r"\[[^\]?]+\]")
 
 
@@ -402,93 +399,49 @@ def _vehicle_plots(analysis, ts, scn, out_dir: Path) -> list[Path]:
     return [Path(p) for p in analysis.plots(ts, scn, out_dir)]
 
 
-def _plot_jobs(result, out_dir: Path) -> list[tuple]:
+def plot_jobs(result, out_dir: Path) -> list[tuple]:
     """The run's figures as (cost, function, args): the generic ones in the order they are listed, then the
-    vehicle's own (Analysis.plots, several figures: its cost a guess). cost: panels drawn (balances two processes)."""
+    vehicle's own (Analysis.plots, several figures: its cost a guess). cost: drawing time in panels (a panel
+    ~0.06 s here), a figure's own part included (FIGURE_COST); render.painters shares the jobs out by it."""
     ts, analysis, scn = result.timeseries, result.case.analysis, result.scenario
     t = ts["t"]
     spec = result.case.plant.spec
     units = signal_units(result.case)
+    out = out_dir
     jobs = []
     tracking = analysis.tracking(ts)
     if tracking:
-        jobs.append((len(tracking), plot_pairs, (t, tracking, units, out_dir / "tracking.png",
+        jobs.append((len(tracking), plot_pairs, (t, tracking, units, out / "tracking.png",
                                                  f"{scn.name}: tracking ({scn.plant})")))
-        jobs.append((len(tracking), plot_pairs, (t, tracking, units, out_dir / "errors.png",
+        jobs.append((len(tracking), plot_pairs, (t, tracking, units, out / "errors.png",
                                                  f"{scn.name}: tracking errors", ("actual", "reference"), True)))
     estimation = analysis.estimation(ts)
     if estimation:
         jobs.append((2 * len(estimation), plot_estimation, (t, estimation, units, scn.transient,
-                                                            out_dir / "estimation.png", f"{scn.name}: estimates vs truth")))
+                                                            out / "estimation.png", f"{scn.name}: estimates vs truth")))
     jobs.append((len(spec.input_names) + 1, plot_events, (t, ts["u"], spec.input_names, spec.input_units,
-                                                          analysis.events(ts), out_dir / "inputs.png",
+                                                          analysis.events(ts), out / "inputs.png",
                                                           f"{scn.name}: inputs and event instants")))
     p3 = analysis.path3d(ts)
     if p3 is not None:
-        jobs.append((2, plot_path3d, (p3[0], p3[1], out_dir / "path3d.png", f"{scn.name}: 3-D path ({scn.plant})")))
+        jobs.append((2, plot_path3d, (p3[0], p3[1], out / "path3d.png", f"{scn.name}: 3-D path ({scn.plant})")))
     if _norm_signals(ts):
         jobs.append((len(_norm_signals(ts)), plot_norms, (t, ts, list(analysis.events(ts)) or list(tracking),
-                                                          out_dir / "adaptive.png",
-                                                          f"{scn.name}: adaptive parameter norms")))
+                                                          out / "adaptive.png", f"{scn.name}: adaptive parameter norms")))
+    jobs = [(FIGURE_COST + panels, fn, args) for panels, fn, args in jobs]
     if analysis.plots is not None:
-        jobs.append((16, _vehicle_plots, (analysis, ts, scn, out_dir)))
+        jobs.append((16, _vehicle_plots, (analysis, ts, scn, out)))
     return jobs
 
 
-def _in_two_processes(jobs: list[tuple], processes: int) -> list:
-    """Run the (cost, function, args) jobs and return their results in job order (paths, or lists of paths). When
-    `processes` allows, this machine has more than one core and fork exists, a forked child runs part of them
-    (figures are independent and matplotlib draws on one core): the jobs are shared out by cost, largest first,
-    and the child returns its paths through a pipe. A child's failure is raised here with its message
-    (FigureError as FigureError)."""
-    if processes < 2 or len(jobs) < 2 or (os.cpu_count() or 1) < 2 or not hasattr(os, "fork"):
-        return [fn(*args) for _, fn, args in jobs]
-    load, share = [0, 0], ([], [])
-    for i in sorted(range(len(jobs)), key=lambda i: -jobs[i][0]):
-        side = int(load[1] < load[0])
-        share[side].append(i)
-        load[side] += jobs[i][0]
-    sys.stdout.flush()
-    sys.stderr.flush()
-    rfd, wfd = os.pipe()
-    pid = os.fork()
-    if pid == 0:                                        # child: its share
-        os.close(rfd)
-        code = 0
-        try:
-            done = [jobs[i][1](*jobs[i][2]) for i in share[1]]
-            reply = {"results": [[str(p) for p in r] if isinstance(r, list) else str(r) for r in done]}
-        except BaseException as e:                      # noqa: BLE001 - reported to the parent, which raises
-            reply, code = {"error": [type(e).__name__, str(e)]}, 1
-        with os.fdopen(wfd, "wb") as w:
-            w.write(json.dumps(reply).encode())
-        os._exit(code)
-    os.close(wfd)
-    out = [None] * len(jobs)
-    try:
-        for i in share[0]:
-            out[i] = jobs[i][1](*jobs[i][2])
-    finally:
-        with os.fdopen(rfd, "rb") as r:
-            raw = r.read().decode(errors="replace")
-        _, status = os.waitpid(pid, 0)
-    reply = json.loads(raw) if raw else {"error": ["RuntimeError", f"plot process failed (status {status})"]}
-    if "error" in reply:
-        kind, text = reply["error"]
-        raise (FigureError if kind == "FigureError" else RuntimeError)(text)
-    for i, r in zip(share[1], reply["results"]):
-        out[i] = [Path(p) for p in r] if isinstance(r, list) else Path(r)
-    return out
-
-
-def write_plots(result, out_dir: Path, processes: int | None = None) -> list[Path]:
-    """The generic figures and the vehicle's own (Analysis.plots), shared between two processes on two cores
-    (_in_two_processes; processes: default PROCESSES, 1 draws them all here). Returns the paths written, generic
-    ones first."""
+def write_plots(result, out_dir: Path) -> list[Path]:
+    """The generic figures and the vehicle's own (Analysis.plots), drawn in this process (render.painters draws them
+    in processes forked before a run). Returns the paths written, generic ones first."""
     ts = result.timeseries
     if not ts or ts["t"].size < 2:
         return []
     written = []
-    for r in _in_two_processes(_plot_jobs(result, Path(out_dir)), PROCESSES if processes is None else processes):
+    for _, fn, args in plot_jobs(result, Path(out_dir)):
+        r = fn(*args)
         written.extend(r if isinstance(r, list) else [r])
     return written

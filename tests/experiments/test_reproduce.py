@@ -213,11 +213,11 @@ def test_output_dir_safety_and_bad_input(plans, tmp_path, capsys):
 
 
 def test_readings_in_force_recorded_in_config(plans, tmp_path, monkeypatch):
-    import mjtestbed.render.plots as plots
     from mjtestbed.experiments.execute import run_to_directory
+    from mjtestbed.render.painters import Painters
     from mjtestbed.experiments.scenario import apply_overrides
 
-    monkeypatch.setattr(plots, "write_plots", lambda result, out: [])     # figures are not the point here
+    monkeypatch.setattr(Painters, "draw", lambda self, result, out: [])     # figures are not the point here
     scn = apply_overrides(get_scenario("fahv-nominal"), ["duration=0.05", "scheme_params.k_gamma=1.0"])
     run_to_directory(scn, tmp_path / "run")
     assert json.loads((tmp_path / "run" / "config.json").read_text())["readings"] == \

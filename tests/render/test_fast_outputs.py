@@ -79,31 +79,6 @@ def test_timeseries_round_trips_stored_or_deflated(tmp_path, monkeypatch, compre
         assert np.array_equal(arrays[k], v) and arrays[k].dtype == v.dtype
 
 
-def _line_figure(path, ylabel):
-    fig, ax = plt.subplots()
-    ax.plot([0.0, 1.0], [0.0, 1.0], label="a")
-    ax.plot([0.0, 1.0], [1.0, 0.0], label="b")
-    ax.legend()
-    ax.set(title="t", xlabel="t [s]", ylabel=ylabel)
-    return save_figure(fig, path)
-
-
-def test_figures_drawn_in_two_processes_are_all_written_and_a_childs_error_is_raised(tmp_path, monkeypatch):
-    from mjtestbed.render import plots
-
-    monkeypatch.setattr(plots.os, "cpu_count", lambda: 2)
-    jobs = [(1, _line_figure, (tmp_path / f"f{i}.png", "y [m]")) for i in range(5)]
-    several = (9, lambda: [_line_figure(tmp_path / "g0.png", "y [m]"), _line_figure(tmp_path / "g1.png", "y [m]")], ())
-    assert plots._in_two_processes(jobs + [several], 2) == [tmp_path / f"f{i}.png" for i in range(5)] + \
-        [[tmp_path / "g0.png", tmp_path / "g1.png"]]
-    assert all((tmp_path / f"{name}.png").stat().st_size > 0 for name in ("f0", "f1", "f2", "f3", "f4", "g0", "g1"))
-    bad = [(2, _line_figure, (tmp_path / "ok.png", "y [m]")), (1, _line_figure, (tmp_path / "bad.png", "y"))]
-    # the child draws the cheaper job
-    with pytest.raises(plots.FigureError, match="bad.png: .*no unit"):
-        plots._in_two_processes(bad, 2)
-    assert not (tmp_path / "bad.png").exists()
-
-
 def test_a_best_legend_moves_to_the_emptiest_corner(tmp_path):
     from mjtestbed.render import plots
 

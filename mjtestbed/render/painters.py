@@ -1,0 +1,165 @@
+"""A run's figures drawn by processes forked before its simulation.
+
+matplotlib draws on one core, and importing it and drawing a run's figures take longer than many runs' simulation
+loop. So `run_to_directory` forks the painters first, while the process holds the built case but has not loaded its
+kernels. Each painter imports the figure code (render.plots) while the run simulates, at a lower priority so the
+loop keeps its core. Once the run has written timeseries.npz, every painter reads it, lists the run's figures
+(plots._plot_jobs, the same list in every process), and draws its share, split by cost. The parent imports no
+matplotlib at all. Figures are independent, so the files are the same as those drawn in one process.
+
+No painters are forked when PROCESSES < 2, the machine has one core, os.fork is missing, or other threads run
+(a notebook's kernel, a dask worker): the figures are then drawn in this process after the run (plots.write_plots),
+as in a sweep's workers.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sys
+import threading
+from pathlib import Path
+
+PROCESSES = 2       # painter processes per run (1: draw in the running process once it has simulated)
+NICE = 5            # painters' niceness increment while the run simulates (the loop's timing keeps its core)
+
+
+def shares(costs: list[float], n: int) -> list[list[int]]:
+    """Job indices for each of n processes: largest cost first, each to the process with the least so far."""
+    load, out = [0.0] * n, [[] for _ in range(n)]
+    for i in sorted(range(len(costs)), key=lambda i: -costs[i]):
+        k = min(range(n), key=load.__getitem__)
+        out[k].append(i)
+        load[k] += costs[i]
+    return out
+
+
+class Painters:
+    """Context manager: `processes` painters forked on entry; draw(result, out_dir) has them draw the run's figures
+    (the paths written, in plots.write_plots' order; an analysis part a painter skipped is merged into
+    case.analysis.skipped). On exit the painters are reaped, and killed when the run ends by an exception."""
+
+    def __init__(self, scenario, case, processes: int | None = None):
+        self.scenario, self.case = scenario, case
+        n = PROCESSES if processes is None else processes
+        alone = threading.active_count() == 1           # forking beside other threads can inherit a held lock
+        self.n = n if n >= 2 and alone and (os.cpu_count() or 1) >= 2 and hasattr(os, "fork") else 1
+        self.children: list[tuple[int, int, int]] = []     # (pid, write fd, read fd)
+
+    def __enter__(self) -> Painters:
+        if self.n > 1:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            for k in range(self.n):
+                self.children.append(self._fork(k))
+        return self
+
+    def __exit__(self, kind, value, tb) -> None:
+        for pid, wfd, rfd in self.children:
+            for fd in (wfd, rfd):
+                try:
+                    os.close(fd)
+                except OSError:
+                    pass
+            if kind is not None:
+                try:
+                    os.kill(pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+            try:
+                os.waitpid(pid, 0)
+            except ChildProcessError:
+                pass
+        self.children = []
+
+    def _fork(self, k: int) -> tuple[int, int, int]:
+        from_parent, to_child = os.pipe()          # (read end, write end)
+        from_child, to_parent = os.pipe()
+        pid = os.fork()
+        if pid == 0:
+            os.close(to_child)
+            os.close(from_child)
+            for other_pid, wfd, rfd in self.children:      # the earlier painters' pipes are theirs
+                os.close(wfd)
+                os.close(rfd)
+            _paint(self.scenario, self.case, k, self.n, from_parent, to_parent)     # never returns
+        os.close(from_parent)
+        os.close(to_parent)
+        return pid, to_child, from_child
+
+    def draw(self, result, out_dir: Path) -> list[Path]:
+        """The run's figures from out_dir/timeseries.npz (written by then), drawn by the painters."""
+        if not self.children:
+            from mjtestbed.render.plots import write_plots
+
+            return write_plots(result, Path(out_dir))
+        order = json.dumps({"dir": str(out_dir)}).encode() + b"\n"
+        for _, wfd, _ in self.children:
+            try:
+                os.write(wfd, order)
+            except BrokenPipeError:                     # it has ended already; its reply says why
+                pass
+        replies = [_read_all(rfd) for _, _, rfd in self.children]
+        drawn: dict[int, list[str]] = {}
+        for raw in replies:
+            reply = json.loads(raw) if raw else {"error": ["RuntimeError", "a figure process ended without reply"]}
+            if "error" in reply:
+                kind, text = reply["error"]
+                if kind == "FigureError":
+                    from mjtestbed.render.plots import FigureError
+
+                    raise FigureError(text)
+                raise RuntimeError(text)
+            drawn.update({int(i): paths for i, paths in reply["paths"].items()})
+            skipped = getattr(result.case.analysis, "skipped", None)
+            if skipped is not None:
+                for part, names in reply["skipped"].items():
+                    skipped[part] = sorted(set(skipped.get(part, [])) | set(names))
+        return [Path(p) for i in sorted(drawn) for p in drawn[i]]
+
+
+def _read_all(fd: int) -> bytes:
+    chunks = []
+    while chunk := os.read(fd, 1 << 16):
+        chunks.append(chunk)
+    return b"".join(chunks)
+
+
+def _paint(scenario, case, k: int, n: int, orders: int, replies: int) -> None:
+    """A painter's life: import the figure code, wait for the run directory (EOF: the run ended without one),
+    draw share k of n of its figures, reply {"paths": {job: [paths]}, "skipped": {...}} or {"error": [kind, text]}
+    and leave without running the parent's exit handlers."""
+    code = 0
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)      # an interrupt is the parent's to handle: it kills us
+        os.nice(NICE)
+        from types import SimpleNamespace
+
+        from mjtestbed.experiments.results import load_timeseries
+        from mjtestbed.render import plots
+
+        line = b""
+        while not line.endswith(b"\n"):
+            chunk = os.read(orders, 1 << 12)
+            if not chunk:
+                os._exit(0)
+            line += chunk
+        out_dir = Path(json.loads(line)["dir"])
+        ts, _ = load_timeseries(out_dir / "timeseries.npz")
+        result = SimpleNamespace(timeseries=ts, case=case, scenario=scenario)
+        jobs = plots.plot_jobs(result, out_dir) if ts["t"].size >= 2 else []
+        mine = shares([cost for cost, _, _ in jobs], n)[k] if jobs else []
+        paths = {}
+        for i in mine:
+            _, fn, args = jobs[i]
+            r = fn(*args)
+            paths[i] = [str(p) for p in (r if isinstance(r, list) else [r])]
+        reply = {"paths": paths, "skipped": dict(getattr(case.analysis, "skipped", None) or {})}
+    except BaseException as e:                          # noqa: BLE001 - reported to the parent, which raises
+        reply, code = {"error": [type(e).__name__, str(e)]}, 1
+    try:
+        with os.fdopen(replies, "wb") as w:
+            w.write(json.dumps(reply).encode())
+    finally:
+        os._exit(code)
