@@ -333,6 +333,11 @@ def _finite_entry(v) -> bool:
     return all(np.all(np.isfinite(np.asarray(a, dtype=float))) for a in arrays)
 
 
+def _with_panels(wrapped: Callable, fn: Callable) -> Callable:
+    wrapped.panels = getattr(fn, "panels", None)     # what render.plots.plot_jobs weighs a figure by
+    return wrapped
+
+
 def tolerant(analysis):
     """The Analysis with every function reading only the signals the run provides: an entry that needs a missing
     scheme signal is dropped, and `analysis.skipped` names {part: [missing signals]} (written to metrics.json)."""
@@ -368,6 +373,7 @@ def tolerant(analysis):
         events=wrap("events", analysis.events, dict, False),
         path3d=wrap("path3d", analysis.path3d, lambda: None, False),
         extra=wrap("extra", analysis.extra, dict, False),
-        plots=None if analysis.plots is None else wrap("plots", analysis.plots, list, False))
+        plots=None if analysis.plots is None else tuple(_with_panels(wrap("plots", fn, list, False), fn)
+                                                        for fn in analysis.figures()))
     new.skipped = skipped
     return new

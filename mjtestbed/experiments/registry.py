@@ -31,8 +31,9 @@ class Analysis:
     events(ts) -> {channel: bool (n,)}   (True at the ticks where the channel's input was transmitted)
     path3d(ts) -> (actual (n, 3), reference (n, 3)) or None
     extra(ts, scenario) -> dict of vehicle-specific metrics (JSON-ready)
-    plots(ts, scenario, out_dir) -> list of PNG paths written (vehicle-specific figures beyond the generic ones),
-        each saved through render.plots.save_figure; None: none
+    plots: the vehicle-specific figures beyond the generic ones: a tuple of functions (ts, scenario, out_dir) ->
+        list of PNG paths written, each saved through render.plots.save_figure (VehicleFigure builds one), or one
+        such function, or None. Separate functions are drawn side by side (render.painters).
     units: {signal: unit} for tracked or estimated signals that are not plant states, outputs or inputs ("-" for
         dimensionless), used by the generic figures
     """
@@ -42,8 +43,39 @@ class Analysis:
     events: Callable[[dict], dict]
     path3d: Callable[[dict], tuple | None] = lambda ts: None
     extra: Callable[[dict, Scenario], dict] = lambda ts, scn: {}
-    plots: Callable[[dict, Scenario, object], list] | None = None
+    plots: tuple[Callable[[dict, Scenario, object], list], ...] | Callable[[dict, Scenario, object], list] | None = None
     units: dict = field(default_factory=dict)
+
+    def figures(self) -> tuple:
+        """The vehicle's figure functions (plots as a tuple)."""
+        return () if self.plots is None else tuple(self.plots) if isinstance(self.plots, (tuple, list)) \
+            else (self.plots,)
+
+    def draw(self, ts: dict, scenario: Scenario, out_dir) -> list:
+        """Every vehicle figure of a run, drawn here in order: the PNG paths written."""
+        return [p for fn in self.figures() for p in fn(ts, scenario, out_dir)]
+
+
+@dataclass(frozen=True)
+class VehicleFigure:
+    """One vehicle figure as an Analysis.plots function: draw(ts, scenario, plt) -> matplotlib Figure, saved as
+    out_dir/name through render.plots.save_figure. panels: its axes, for sharing figures between processes
+    (render.plots.plot_jobs). Draws nothing for a run of fewer than two samples."""
+
+    name: str
+    draw: Callable
+    panels: int = 4
+
+    def __call__(self, ts: dict, scenario: Scenario, out_dir) -> list:
+        if len(ts.get("t", ())) < 2:
+            return []
+        from pathlib import Path
+
+        from mjtestbed.render.plots import plt, save_figure
+
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        return [save_figure(self.draw(ts, scenario, plt), out / self.name)]
 
 
 @dataclass

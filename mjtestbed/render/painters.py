@@ -3,9 +3,12 @@
 matplotlib draws on one core, and importing it and drawing a run's figures take longer than many runs' simulation
 loop. So `run_to_directory` forks the painters first, while the process holds the built case but has not loaded its
 kernels. Each painter imports the figure code (render.plots) while the run simulates, at a lower priority so the
-loop keeps its core. Once the run has written timeseries.npz, every painter reads it, lists the run's figures
-(plots._plot_jobs, the same list in every process), and draws its share, split by cost. The parent imports no
-matplotlib at all. Figures are independent, so the files are the same as those drawn in one process.
+loop keeps its core. Once the run has written timeseries.npz, every painter reads it and lists the run's figures
+(plots.plot_jobs: the same list, largest cost first, in every process). The painters then take the figures one at a
+time from a ticket pipe, as make's job server hands out jobs: each ticket (one byte, read atomically) is the position
+of the next figure in that list, so a painter that finishes early takes the next figure and cost estimates need only
+be rough. The parent imports no matplotlib at all. Figures are independent, so the files are the same as those
+drawn in one process.
 
 No painters are forked when PROCESSES < 2, the machine has one core, os.fork is missing, or other threads run
 (a notebook's kernel, a dask worker): the figures are then drawn in this process after the run (plots.write_plots),
@@ -22,17 +25,8 @@ import threading
 from pathlib import Path
 
 PROCESSES = 2       # painter processes per run (1: draw in the running process once it has simulated)
+TICKETS = 256       # figures a run can hand out (one ticket byte each)
 NICE = 5            # painters' niceness increment while the run simulates (the loop's timing keeps its core)
-
-
-def shares(costs: list[float], n: int) -> list[list[int]]:
-    """Job indices for each of n processes: largest cost first, each to the process with the least so far."""
-    load, out = [0.0] * n, [[] for _ in range(n)]
-    for i in sorted(range(len(costs)), key=lambda i: -costs[i]):
-        k = min(range(n), key=load.__getitem__)
-        out[k].append(i)
-        load[k] += costs[i]
-    return out
 
 
 class Painters:
@@ -46,13 +40,18 @@ class Painters:
         alone = threading.active_count() == 1           # forking beside other threads can inherit a held lock
         self.n = n if n >= 2 and alone and (os.cpu_count() or 1) >= 2 and hasattr(os, "fork") else 1
         self.children: list[tuple[int, int, int]] = []     # (pid, write fd, read fd)
+        self._tickets = -1
 
     def __enter__(self) -> Painters:
         if self.n > 1:
             sys.stdout.flush()
             sys.stderr.flush()
-            for k in range(self.n):
-                self.children.append(self._fork(k))
+            self._tickets, tickets_in = os.pipe()
+            os.write(tickets_in, bytes(range(TICKETS)))
+            os.close(tickets_in)                            # the painters read them to the end: no more
+            for _ in range(self.n):
+                self.children.append(self._fork())
+            os.close(self._tickets)
         return self
 
     def __exit__(self, kind, value, tb) -> None:
@@ -73,7 +72,7 @@ class Painters:
                 pass
         self.children = []
 
-    def _fork(self, k: int) -> tuple[int, int, int]:
+    def _fork(self) -> tuple[int, int, int]:
         from_parent, to_child = os.pipe()          # (read end, write end)
         from_child, to_parent = os.pipe()
         pid = os.fork()
@@ -83,7 +82,7 @@ class Painters:
             for other_pid, wfd, rfd in self.children:      # the earlier painters' pipes are theirs
                 os.close(wfd)
                 os.close(rfd)
-            _paint(self.scenario, self.case, k, self.n, from_parent, to_parent)     # never returns
+            _paint(self.scenario, self.case, self._tickets, from_parent, to_parent)     # never returns
         os.close(from_parent)
         os.close(to_parent)
         return pid, to_child, from_child
@@ -126,9 +125,9 @@ def _read_all(fd: int) -> bytes:
     return b"".join(chunks)
 
 
-def _paint(scenario, case, k: int, n: int, orders: int, replies: int) -> None:
-    """A painter's life: import the figure code, wait for the run directory (EOF: the run ended without one),
-    draw share k of n of its figures, reply {"paths": {job: [paths]}, "skipped": {...}} or {"error": [kind, text]}
+def _paint(scenario, case, tickets: int, orders: int, replies: int) -> None:
+    """A painter's life: import the figure code, wait for the run directory (EOF: the run ended without one), draw
+    the figures whose tickets it takes, reply {"paths": {job: [paths]}, "skipped": {...}} or {"error": [kind, text]}
     and leave without running the parent's exit handlers."""
     code = 0
     try:
@@ -149,11 +148,13 @@ def _paint(scenario, case, k: int, n: int, orders: int, replies: int) -> None:
         ts, _ = load_timeseries(out_dir / "timeseries.npz")
         result = SimpleNamespace(timeseries=ts, case=case, scenario=scenario)
         jobs = plots.plot_jobs(result, out_dir) if ts["t"].size >= 2 else []
-        mine = shares([cost for cost, _, _ in jobs], n)[k] if jobs else []
+        if len(jobs) > TICKETS:
+            raise RuntimeError(f"{len(jobs)} figures: more than the {TICKETS} a run hands out")
+        order = sorted(range(len(jobs)), key=lambda i: -jobs[i][0])
         paths = {}
-        for i in mine:
-            _, fn, args = jobs[i]
-            r = fn(*args)
+        while (ticket := os.read(tickets, 1)) and ticket[0] < len(order):
+            i = order[ticket[0]]
+            r = jobs[i][1](*jobs[i][2])
             paths[i] = [str(p) for p in (r if isinstance(r, list) else [r])]
         reply = {"paths": paths, "skipped": dict(getattr(case.analysis, "skipped", None) or {})}
     except BaseException as e:                          # noqa: BLE001 - reported to the parent, which raises

@@ -395,14 +395,14 @@ def signal_units(case) -> dict[str, str]:
     return units
 
 
-def _vehicle_plots(analysis, ts, scn, out_dir: Path) -> list[Path]:
-    return [Path(p) for p in analysis.plots(ts, scn, out_dir)]
+def _vehicle_figures(fn, ts, scn, out_dir: Path) -> list[Path]:
+    return [Path(p) for p in fn(ts, scn, out_dir)]
 
 
 def plot_jobs(result, out_dir: Path) -> list[tuple]:
     """The run's figures as (cost, function, args): the generic ones in the order they are listed, then the
-    vehicle's own (Analysis.plots, several figures: its cost a guess). cost: drawing time in panels (a panel
-    ~0.06 s here), a figure's own part included (FIGURE_COST); render.painters shares the jobs out by it."""
+    vehicle's own (Analysis.figures()). cost: drawing time in panels (a panel ~0.06 s here), a figure's own part
+    included (FIGURE_COST); render.painters hands the jobs out largest first."""
     ts, analysis, scn = result.timeseries, result.case.analysis, result.scenario
     t = ts["t"]
     spec = result.case.plant.spec
@@ -429,8 +429,9 @@ def plot_jobs(result, out_dir: Path) -> list[tuple]:
         jobs.append((len(_norm_signals(ts)), plot_norms, (t, ts, list(analysis.events(ts)) or list(tracking),
                                                           out / "adaptive.png", f"{scn.name}: adaptive parameter norms")))
     jobs = [(FIGURE_COST + panels, fn, args) for panels, fn, args in jobs]
-    if analysis.plots is not None:
-        jobs.append((16, _vehicle_plots, (analysis, ts, scn, out)))
+    for fn in analysis.figures():       # tight layout draws them twice; a function of unknown figures: a guess
+        panels = getattr(fn, "panels", None)
+        jobs.append((2 * (FIGURE_COST + panels) if panels else 16, _vehicle_figures, (fn, ts, scn, out)))
     return jobs
 
 

@@ -115,7 +115,7 @@ def test_same_seed_gives_bit_identical_timeseries_and_seed_changes_the_draws():
 def test_vehicle_plots_are_written(tmp_path):
     scn, res = _run("fahv-nominal-tuned", "it2-observer-cfb", duration=2.0)
     with figures.capture() as figs:
-        paths = res.case.analysis.plots(res.timeseries, scn, tmp_path)
+        paths = res.case.analysis.draw(res.timeseries, scn, tmp_path)
     assert len(paths) == 4
     for p in paths:
         assert Path(p).suffix == ".png" and Path(p).parent == tmp_path and Path(p).name in figs

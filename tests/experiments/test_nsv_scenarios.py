@@ -98,7 +98,7 @@ def test_analysis_and_plots(tmp_path):
     m = compute_metrics(res)
     json.dumps(m, default=float)
     with figures.capture() as figs:
-        paths = an.plots(ts, scn, tmp_path)
+        paths = an.draw(ts, scn, tmp_path)
     assert len(paths) == 5 and {Path(p).name for p in paths} <= set(figs)
     for p in paths:
         figures.check_png(p, figs[Path(p).name])

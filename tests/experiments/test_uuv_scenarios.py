@@ -129,7 +129,7 @@ def test_plots_written(tmp_path):
     scn = replace(get_scenario("uuv-s1"), plant="fossen", duration=3.0)
     res = simulate(scn)
     with figures.capture() as figs:
-        paths = res.case.analysis.plots(res.timeseries, scn, tmp_path)
+        paths = res.case.analysis.draw(res.timeseries, scn, tmp_path)
     assert len(paths) >= 5
     for p in paths:
         assert Path(p).suffix == ".png" and Path(p).name in figs

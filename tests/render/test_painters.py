@@ -24,10 +24,20 @@ def _short(name="quadrotor-tuned", **over):
     return apply_overrides(get_scenario(name), ["duration=0.6", *[f"{k}={v}" for k, v in over.items()]])
 
 
-def test_shares_balance_the_costs_largest_first():
-    assert painters.shares([26, 8, 8, 7, 4, 5], 2) == [[0, 4], [1, 2, 3, 5]]
-    assert painters.shares([1.0, 1.0, 1.0], 3) == [[0], [1], [2]]
-    assert painters.shares([], 2) == [[], []]
+def test_two_painters_share_the_figures_and_draw_each_once(tmp_path, forking, monkeypatch):
+    original, log = plots.save_figure, tmp_path / "drawn.txt"
+
+    def logged(fig, path, **kw):
+        with open(log, "a") as f:                       # one short append per figure: whole lines
+            f.write(f"{os.getpid()} {path.name}\n")
+        return original(fig, path, **kw)
+
+    monkeypatch.setattr(plots, "save_figure", logged)
+    _, _, run = run_to_directory(_short("uuv-s1"), tmp_path / "run")
+    drawn = [line.split() for line in log.read_text().splitlines()]
+    names = sorted(name for _, name in drawn)
+    assert names == sorted(read_json(run / "manifest.json")["plots"]) and len(names) == 11
+    assert len({pid for pid, _ in drawn}) == 2 and str(os.getpid()) not in {pid for pid, _ in drawn}
 
 
 def test_painters_write_the_same_figures_as_one_process(tmp_path, forking, monkeypatch):

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -27,7 +26,7 @@ from mjtestbed.experiments.readings import (
     register_hole,
     register_reproduction,
 )
-from mjtestbed.experiments.registry import Analysis, Case, Vehicle, register_scenario, register_vehicle
+from mjtestbed.experiments.registry import Analysis, Case, Vehicle, VehicleFigure, register_scenario, register_vehicle
 from mjtestbed.experiments.scenario import Scenario, apply_overrides, rng
 from mjtestbed.experiments.scenarios import fahv_kernels as K
 from mjtestbed.models.fahv import POSE_SCALE, FahvPlant, calibrate_modal_loads, table1_state, trim
@@ -165,18 +164,9 @@ def _extra(ts: dict, scn: Scenario) -> dict:
     return out
 
 
-def _plots(ts: dict, scn: Scenario, out_dir) -> list:
-    """Figures like TP Figs. 2-8: tracking, other states, backstepping errors and adaptive parameters, observer."""
-    if len(ts.get("t", ())) == 0:
-        return []
-    from mjtestbed.render.plots import plt, save_figure
-
-    t, x, r, u = ts["t"], ts["x"], ts["r"], ts["u"]
-    paths = []
-
-    def save(fig, name):
-        paths.append(save_figure(fig, Path(out_dir) / name))
-
+def _fig_tracking(ts: dict, scn: Scenario, plt):
+    """Velocity and altitude against their commands, and the tracking errors (cf. TP Figs. 2, 6, 8)."""
+    t, x, r = ts["t"], ts["x"], ts["r"]
     fig, ax = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
     ax[0, 0].plot(t, x[:, 0], label="V")
     ax[0, 0].plot(t, r[:, 0], "--", label="V_d")
@@ -193,8 +183,13 @@ def _plots(ts: dict, scn: Scenario, out_dir) -> list:
     for a in ax[1]:
         a.set_xlabel("t [s]")
     fig.suptitle(f"{scn.name} / {scn.scheme}: tracking (cf. TP Fig. 2/6/8)")
-    save(fig, "fahv_tracking.png")
+    return fig
 
+
+def _fig_states(ts: dict, scn: Scenario, plt):
+    """Flight-path angle, attack angle and pitch rate against their virtual commands, the flexible modes, and the
+    commanded and applied inputs (cf. TP Fig. 3)."""
+    t, x, u = ts["t"], ts["x"], ts["u"]
     fig, ax = plt.subplots(3, 2, figsize=(10, 8), sharex=True)
     virt = ts["sig/virtual"]
     for a, (i, lab), j in zip((ax[0, 0], ax[1, 0], ax[0, 1]),
@@ -221,8 +216,12 @@ def _plots(ts: dict, scn: Scenario, out_dir) -> list:
     ax[2, 0].set_xlabel("t [s]")
     ax[2, 1].set_xlabel("t [s]")
     fig.suptitle("other states and inputs (cf. TP Fig. 3)")
-    save(fig, "fahv_states.png")
+    return fig
 
+
+def _fig_errors_adaptive(ts: dict, scn: Scenario, plt):
+    """Backstepping errors and the norms of the adaptive parameters (cf. TP Fig. 4)."""
+    t = ts["t"]
     fig, ax = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
     e = ts["sig/errors"]
     for a, (i, lab) in zip(ax.flat[:3], ((2, "e_gamma [rad]"), (3, "e_alpha [rad]"), (4, "e_q [rad/s]"))):
@@ -236,8 +235,12 @@ def _plots(ts: dict, scn: Scenario, out_dir) -> list:
     for a in ax[1]:
         a.set_xlabel("t [s]")
     fig.suptitle("backstepping errors and adaptive parameters (cf. TP Fig. 4)")
-    save(fig, "fahv_errors_adaptive.png")
+    return fig
 
+
+def _fig_observer(ts: dict, scn: Scenario, plt):
+    """The reduced-order observer's estimates of gamma and alpha and their errors (cf. TP Figs. 5, 7)."""
+    t, x = ts["t"], ts["x"]
     fig, ax = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
     xh = ts["sig/x_hat"]
     for j, (i, lab) in enumerate(((2, "gamma"), (3, "alpha"))):
@@ -249,8 +252,13 @@ def _plots(ts: dict, scn: Scenario, out_dir) -> list:
         ax[1, j].set_ylabel(f"{lab} - {lab}_hat [rad]")
         ax[1, j].set_xlabel("t [s]")
     fig.suptitle("observer (cf. TP Fig. 5/7)")
-    save(fig, "fahv_observer.png")
-    return paths
+    return fig
+
+
+# Figures like TP Figs. 2-8, each drawn on its own (render.painters draws them side by side)
+FIGURES = (VehicleFigure("fahv_tracking.png", _fig_tracking, 4), VehicleFigure("fahv_states.png", _fig_states, 6),
+           VehicleFigure("fahv_errors_adaptive.png", _fig_errors_adaptive, 4),
+           VehicleFigure("fahv_observer.png", _fig_observer, 4))
 
 
 def _analysis() -> Analysis:
@@ -265,7 +273,7 @@ def _analysis() -> Analysis:
     def events(ts):
         return {}     # TP's scheme is time-triggered: no events
 
-    return Analysis(tracking, estimation, events, extra=_extra, plots=_plots)
+    return Analysis(tracking, estimation, events, extra=_extra, plots=FIGURES)
 
 
 class CompiledLoop(lean.CompiledLoop):

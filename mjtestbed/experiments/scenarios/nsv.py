@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, replace
-from pathlib import Path
 
 import numpy as np
 
@@ -21,7 +20,7 @@ from mjtestbed.experiments import lean
 from mjtestbed.experiments.scenarios import nsv_kernels as K
 from mjtestbed.experiments.readings import (Finding, Hole, Reading, Reproduction, ReproRow, register_hole,
                                             register_reproduction)
-from mjtestbed.experiments.registry import Analysis, Case, Vehicle, register_scenario, register_vehicle
+from mjtestbed.experiments.registry import Analysis, Case, Vehicle, VehicleFigure, register_scenario, register_vehicle
 from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.models.base import substeps
 from mjtestbed.models.nsv import DEG, DISTURBANCE_NAMES, NSVModel, NSVParams, NSVPlant, kinematic_matrix
@@ -262,28 +261,24 @@ def _analysis(scn: Scenario) -> Analysis:
             "fit_alpha_clamped": bool(np.any(ts["x"][:, 0] < -1.0 * DEG) or np.any(ts["x"][:, 0] > 12.0 * DEG)),
         }
 
-    def plots(ts, scn_, out_dir):
-        return nsv_plots(ts, scn_, out_dir, lumped(ts))
+    # commands and responses, errors, estimates against true disturbances, surfaces, sliding variables; each drawn
+    # on its own (render.painters draws them side by side)
+    plots = (VehicleFigure("nsv_attitude.png", _fig_attitude, 3), VehicleFigure("nsv_errors.png", _fig_errors, 2),
+             VehicleFigure("nsv_estimates.png", lambda ts, scn_, plt: _fig_estimates(ts, scn_, plt, lumped(ts)), 6),
+             VehicleFigure("nsv_surfaces.png", _fig_surfaces, 1), VehicleFigure("nsv_sliding.png", _fig_sliding, 2))
 
     units = {**{f"Delta_s_{ch}": "rad/s" for ch in ANGLES}, **{f"Delta_f_{ch}": "rad/s^2" for ch in RATES},
              **{f"moment_{ax}": "N m" for ax in AXES}}
     return Analysis(tracking, estimation, events, extra=extra, plots=plots, units=units)
 
 
-def nsv_plots(ts: dict, scn: Scenario, out_dir, lumped) -> list:
-    """PNG figures: commands and responses, errors, estimates against true disturbances, surface deflections,
-    sliding variables. Returns the paths written."""
-    from mjtestbed.render.plots import plt, save_figure
+def _tag(scn: Scenario) -> str:
+    return f"{scn.name} / {scn.scheme}"
 
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    t, x, r, u = ts["t"], ts["x"], ts["r"], ts["u"]
-    paths = []
-    tag = f"{scn.name} / {scn.scheme}"
 
-    def save(fig, name):
-        paths.append(str(save_figure(fig, out_dir / name)))
-
+def _fig_attitude(ts: dict, scn: Scenario, plt):
+    """Raw and filtered attitude commands and the responses."""
+    t, x, r, tag = ts["t"], ts["x"], ts["r"], _tag(scn)
     fig, axs = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
     for i, ch in enumerate(ANGLES):
         axs[i].plot(t, r[:, 6 + i] / DEG, "k:", lw=1, label="raw command")
@@ -293,8 +288,12 @@ def nsv_plots(ts: dict, scn: Scenario, out_dir, lumped) -> list:
     axs[0].legend(fontsize=8)
     fig.suptitle(f"commands and responses: {tag}")
     axs[-1].set_xlabel("t [s]")
-    save(fig, "nsv_attitude.png")
+    return fig
 
+
+def _fig_errors(ts: dict, scn: Scenario, plt):
+    """Attitude and rate tracking errors."""
+    t, x, r, tag = ts["t"], ts["x"], ts["r"], _tag(scn)
     fig, axs = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     for i, ch in enumerate(ANGLES):
         axs[0].plot(t, (x[:, i] - r[:, i]) / DEG, label=ch)
@@ -307,8 +306,12 @@ def nsv_plots(ts: dict, scn: Scenario, out_dir, lumped) -> list:
     axs[1].legend(fontsize=8)
     fig.suptitle(f"tracking errors: {tag}")
     axs[-1].set_xlabel("t [s]")
-    save(fig, "nsv_errors.png")
+    return fig
 
+
+def _fig_estimates(ts: dict, scn: Scenario, plt, lumped):
+    """The slow- and fast-loop disturbance estimates against the true lumped terms (lumped: (slow, fast) (n, 3))."""
+    t, tag = ts["t"], _tag(scn)
     slow, fast = lumped
     fig, axs = plt.subplots(3, 2, figsize=(8, 7), sharex=True)
     for i in range(3):
@@ -327,8 +330,12 @@ def nsv_plots(ts: dict, scn: Scenario, out_dir, lumped) -> list:
     for ax in axs[-1]:
         ax.set_xlabel("t [s]")
     fig.suptitle(f"estimates against truth: {tag}", fontsize=10)
-    save(fig, "nsv_estimates.png")
+    return fig
 
+
+def _fig_surfaces(ts: dict, scn: Scenario, plt):
+    """Control-surface deflections and their limits."""
+    t, u, tag = ts["t"], ts["u"], _tag(scn)
     fig, ax = plt.subplots(figsize=(8, 4))
     for i, n in enumerate(("delta_a (right elevon)", "delta_e (left elevon)", "delta_r (rudder)")):
         ax.plot(t, u[:, i] / DEG, label=n)
@@ -339,8 +346,12 @@ def nsv_plots(ts: dict, scn: Scenario, out_dir, lumped) -> list:
     ax.set_xlabel("t [s]")
     ax.legend(fontsize=8)
     ax.set_title(f"control surfaces: {tag}")
-    save(fig, "nsv_surfaces.png")
+    return fig
 
+
+def _fig_sliding(ts: dict, scn: Scenario, plt):
+    """The sliding variables |Pi| and |S| against their tolerances."""
+    t, tag = ts["t"], _tag(scn)
     fig, axs = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     for i in range(3):
         axs[0].semilogy(t, np.abs(ts["sig/Pi"][:, i]) + 1e-12, label=f"|Pi_{ANGLES[i]}|")
@@ -353,8 +364,7 @@ def nsv_plots(ts: dict, scn: Scenario, out_dir, lumped) -> list:
     axs[1].set_ylabel("|S| [rad/s]")
     fig.suptitle(f"sliding variables: {tag}")
     axs[-1].set_xlabel("t [s]")
-    save(fig, "nsv_sliding.png")
-    return paths
+    return fig
 
 
 # --- vehicle binding --------------------------------------------------------------------------------------------

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from pathlib import Path
 
 import numpy as np
 
@@ -14,7 +13,8 @@ from mjtestbed.errors import ConfigError, check_finite
 from mjtestbed.experiments import lean
 from mjtestbed.experiments.readings import Finding, Hole, Reading, ReproRow, Reproduction, register_hole, \
     register_reproduction
-from mjtestbed.experiments.registry import Analysis, Case, Vehicle, register_scenario, register_vehicle
+from mjtestbed.experiments.registry import Analysis, Case, Vehicle, VehicleFigure, register_scenario, \
+    register_vehicle
 from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.experiments.scenarios import uuv_kernels as K
 from mjtestbed.models.base import substeps
@@ -218,30 +218,17 @@ def _analysis(gains: UUVPPCGains) -> Analysis:
                 k: (tr_mse[k] / paper["table3"][k] if tr_mse[k] is not None else None) for k in tr_mse}
         return out
 
-    def plots(ts, scn, out_dir):
-        return uuv_plots(ts, scn, Path(out_dir), gains)
-
     units = {f"chi2_{i + 1}": ("m/s", "rad/s")[i // 3] for i in range(6)}     # Omega nu, Omega dimensionless
-    return Analysis(tracking, estimation, events, path3d, extra, plots, units)
+    return Analysis(tracking, estimation, events, path3d, extra, FIGURES, units)
 
 
-def uuv_plots(ts, scn, out_dir: Path, gains: UUVPPCGains) -> list:
-    """Figures like the paper's Figs. 2-7 for one run: 3-D path, errors with their prescribed bounds, estimates and
-    estimation errors, NN outputs, event-driven inputs with inter-event times and the cumulative event count."""
-    from mjtestbed.render.plots import plt, save_figure
+def _label(scn: Scenario) -> str:
+    return f"{scn.name} / {scn.plant} / {scn.scheme}"
 
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    t, x, r = ts["t"], ts["x"], ts["r"]
-    if t.size < 2:
-        return []
-    label = f"{scn.name} / {scn.plant} / {scn.scheme}"
-    paths = []
 
-    def save(fig, name):
-        paths.append(save_figure(fig, out_dir / name))
-
-    # Fig. 2: 3-D path (NED; depth drawn downwards)
+def _fig_path3d(ts, scn: Scenario, plt):
+    """Fig. 2: the 3-D path against the desired one (NED; depth drawn downwards)."""
+    x, r, label = ts["x"], ts["r"], _label(scn)
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
     ax.plot(r[:, 0], r[:, 1], -r[:, 2], "k--", lw=1.2, label="desired")
@@ -252,9 +239,13 @@ def uuv_plots(ts, scn, out_dir: Path, gains: UUVPPCGains) -> list:
     ax.set_zlabel("-z (up) [m]")
     ax.set_title(label, fontsize=9)
     ax.legend(fontsize=8)
-    save(fig, "uuv_path3d.png")
+    return fig
 
-    # Fig. 3: errors gamma_i with -phi1 rho_i, phi2 rho_i; and the error phase portrait
+
+def _fig_errors_bounds(ts, scn: Scenario, plt):
+    """Fig. 3: the errors gamma_i between their prescribed bounds -phi1 rho_i and phi2 rho_i, and the error phase
+    portrait."""
+    t, x, r, label, gains = ts["t"], ts["x"], ts["r"], _label(scn), scn.scheme_params
     rho = gains.rho(t[:, None])[0]
     gam = x[:, :3] - r[:, :3]
     fig = plt.figure(figsize=(8, 6.5))
@@ -274,9 +265,12 @@ def uuv_plots(ts, scn, out_dir: Path, gains: UUVPPCGains) -> list:
     ax.set_title("error phase portrait", fontsize=9)
     for axis, i in zip("xyz", range(3)):
         getattr(ax, f"set_{axis}label")(f"gamma_{i + 1} [m]", fontsize=8)
-    save(fig, "uuv_errors_bounds.png")
+    return fig
 
-    # Figs. 4-5: estimates and estimation errors
+
+def _fig_estimates(ts, scn: Scenario, plt):
+    """Figs. 4-5: the observer's estimates and estimation errors."""
+    t, x, label = ts["t"], ts["x"], _label(scn)
     fig, axes = plt.subplots(4, 2, figsize=(8, 10), sharex=True)
     fig.suptitle(label, fontsize=9)
     c1h, nuh, om = ts["sig/chi1_hat"], ts["sig/nu_hat"], ts["sig/Omega"][:, 0]
@@ -309,9 +303,12 @@ def uuv_plots(ts, scn, out_dir: Path, gains: UUVPPCGains) -> list:
         ax.set_ylabel(f"chi_2 tilde [{('m/s', 'rad/s')[k]}]")
         ax.set_xlabel("t [s]")
         ax.legend(fontsize=8, ncol=2)
-    save(fig, "uuv_estimates.png")
+    return fig
 
-    # Fig. 6: NN outputs Phi_j^T Theta_j
+
+def _fig_nn_outputs(ts, scn: Scenario, plt):
+    """Fig. 6: the NN outputs Phi_j^T Theta_j."""
+    t, label = ts["t"], _label(scn)
     nn = ts["sig/nn"]
     fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
     for k in range(2):
@@ -323,9 +320,12 @@ def uuv_plots(ts, scn, out_dir: Path, gains: UUVPPCGains) -> list:
         axes[k].grid(alpha=0.3)
     fig.suptitle(label + " -- NN outputs", fontsize=9)
     axes[1].set_xlabel("t [s]")
-    save(fig, "uuv_nn_outputs.png")
+    return fig
 
-    # Fig. 7: event-driven inputs, inter-event times, cumulative events
+
+def _fig_inputs_events(ts, scn: Scenario, plt):
+    """Fig. 7: the event-driven inputs, the inter-event times and the cumulative event count."""
+    t, label = ts["t"], _label(scn)
     u, ev = ts["u"], ts["sig/events"][:, 0].astype(bool)
     fig, axes = plt.subplots(4, 1, figsize=(8, 8), sharex=True)
     for i, (nm, unit) in enumerate((("eta_X", "N"), ("eta_M", "N m"), ("eta_N", "N m"))):
@@ -342,8 +342,13 @@ def uuv_plots(ts, scn, out_dir: Path, gains: UUVPPCGains) -> list:
     ax2.set_ylabel("cumulative events [-]", color="tab:red")
     ax.set_xlabel("t [s]")
     fig.suptitle(f"{label} -- {int(ev.sum())} events of {t.size} ticks", fontsize=9)
-    save(fig, "uuv_inputs_events.png")
-    return paths
+    return fig
+
+
+# Figures like the paper's Figs. 2-7, each drawn on its own (render.painters draws them side by side)
+FIGURES = (VehicleFigure("uuv_path3d.png", _fig_path3d, 2), VehicleFigure("uuv_errors_bounds.png", _fig_errors_bounds, 5),
+           VehicleFigure("uuv_estimates.png", _fig_estimates, 8), VehicleFigure("uuv_nn_outputs.png", _fig_nn_outputs, 2),
+           VehicleFigure("uuv_inputs_events.png", _fig_inputs_events, 5))
 
 
 def build(scn: Scenario) -> Case:
