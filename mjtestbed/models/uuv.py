@@ -208,7 +208,7 @@ class TorpedoMujoco(_TorpedoBase):
         self.md = (m._address, d._address)
         self.dd = (d.qpos, d.qvel, d.qacc, d.xmat, d.M, d.qfrc_applied)
         self.hp = (self._body, self.hydro.coefficients, self.hydro.MA, self.corr, self.MA_flu, self._madr_used,
-                   self._rows, self._cols, self._dist)
+                   self._rows, self._cols, self._dist, np.zeros((3, 6, 6)))
 
     def reset(self, x0=None) -> None:
         x = _initial_state(x0)

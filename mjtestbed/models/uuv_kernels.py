@@ -104,33 +104,31 @@ def rk4(x, tau, h, n, c, ma, mrb, minv, wbz):
 
 
 @njit(cache=True)
-def mujoco_hydro(xmat, qvel, c, ma, corr, ma_flu, madr, rows, cols, dist, M, qfrc):
+def mujoco_hydro(xmat, qvel, c, ma, corr, ma_flu, madr, rows, cols, dist, M, qfrc, work):
     """The MuJoCo plant's force stage (after the position and velocity stages), in place on MjData arrays:
     M[madr] += (J^T M_A J)[rows, cols] with J = diag(R^T, I) (exact added mass; skipped when M_A = 0), and
     qfrc = J^T (drag + lift - C_A(nu) nu + corr (omega x v) + dist) in MuJoCo's z-up/FLU coordinates.
 
     xmat (9,): body (FLU) -> world rotation; qvel (6,): [world linear velocity, body angular velocity];
     corr (6, 3): M_A[:, 0:3], the frame correction of the world-frame translation (mujoco_notes.md §3.2, all six
-    rows); ma_flu: M_A in FLU; dist (6,): body wrench, FRD."""
+    rows); ma_flu: M_A in FLU; dist (6,): body wrench, FRD; work (3, 6, 6): scratch."""
     R = xmat.reshape(3, 3)
-    nu = np.empty(6)
+    nu, f, J, aj = work[0, 0], work[0, 1], work[1], work[2]
     for i in range(3):
         vb = R[0, i] * qvel[0] + R[1, i] * qvel[1] + R[2, i] * qvel[2]       # R^T v
         nu[i] = vb if i == 0 else -vb
     nu[3], nu[4], nu[5] = qvel[3], -qvel[4], -qvel[5]
-    f = np.empty(6)
     hydro_force(c, ma, nu, f)
     u, v, w, p, q, r = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
     cx, cy, cz = q * w - r * v, r * u - p * w, p * v - q * u
     for i in range(6):
         f[i] += corr[i, 0] * cx + corr[i, 1] * cy + corr[i, 2] * cz + dist[i]
     if madr.size:
-        J = np.eye(6)
-        for i in range(3):
-            for j in range(3):
-                J[i, j] = R[j, i]
-        aj = np.zeros((6, 6))                                               # M_A J
         for i in range(6):
+            for j in range(6):
+                J[i, j] = R[j, i] if i < 3 and j < 3 else (1.0 if i == j else 0.0)
+                aj[i, j] = 0.0
+        for i in range(6):                                                  # M_A J
             for j in range(6):
                 for k in range(6):
                     aj[i, j] += ma_flu[i, k] * J[k, j]
@@ -153,9 +151,9 @@ def mujoco_hydro(xmat, qvel, c, ma, corr, ma_flu, madr, rows, cols, dist, M, qfr
 def apply_forces(md, dd, hp):
     """After the position and velocity stages: edit d.M (+ mj_factorM when M_A != 0) and write qfrc_applied
     (mujoco_hydro). md = (mjModel*, mjData*) as integers; dd = (qpos, qvel, qacc, xmat, M, qfrc_applied) of the
-    MjData; hp = (body, c, M_A, corr, M_A in FLU, madr, rows, cols, dist)."""
-    body, c, ma, corr, ma_flu, madr, rows, cols, dist = hp
-    mujoco_hydro(dd[3][body], dd[1], c, ma, corr, ma_flu, madr, rows, cols, dist, dd[4], dd[5])
+    MjData; hp = (body, c, M_A, corr, M_A in FLU, madr, rows, cols, dist, scratch (3, 6, 6))."""
+    body, c, ma, corr, ma_flu, madr, rows, cols, dist, work = hp
+    mujoco_hydro(dd[3][body], dd[1], c, ma, corr, ma_flu, madr, rows, cols, dist, dd[4], dd[5], work)
     if madr.size:
         mj_factorM(md[0], md[1])
 

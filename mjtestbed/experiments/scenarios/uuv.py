@@ -111,7 +111,7 @@ class CompiledLoop(lean.CompiledLoop):
         else:
             mj = ((0, 0), (np.zeros(7), z6, z6, np.zeros((1, 9)), z6, z6),
                   (0, np.zeros(18), z66, np.zeros((6, 3)), z66, np.zeros(0, dtype=np.int64),
-                   np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), z6),
+                   np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), z6, np.zeros((3, 6, 6))),
                   0.0, False, np.zeros(1), np.zeros((5, 7)), np.zeros(1), np.zeros(9), z6)
             twin = (scn.dt / n_sub,) + plant._args + (np.zeros(6),)
         args = (scn.dt, n_sub, np.asarray(plant.spec.envelope, dtype=float), std,
