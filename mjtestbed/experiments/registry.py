@@ -11,6 +11,7 @@ import importlib
 import pkgutil
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -69,8 +70,6 @@ class VehicleFigure:
     def __call__(self, ts: dict, scenario: Scenario, out_dir) -> list:
         if len(ts.get("t", ())) < 2:
             return []
-        from pathlib import Path
-
         from mjtestbed.render.plots import plt, save_figure
 
         out = Path(out_dir)

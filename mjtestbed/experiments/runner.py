@@ -140,11 +140,11 @@ def simulate(
     status, reason = "ok", ""
     callback_s = 0.0
     wall0 = time.perf_counter()
-    wall0_tick, callback0 = 0, 0.0
+    untimed, callback0 = 0, 0.0          # ticks before the clock started; callback time by then
     try:
         for k in range(n):
             if k == 1:              # the first tick, which loads the kernels it calls, is set-up: not timed
-                wall0, callback0, wall0_tick = time.perf_counter(), callback_s, 1
+                wall0, callback0, untimed = time.perf_counter(), callback_s, 1
             t = k * dt
             r = case.reference(t)
             u = scheme.step(t, y, r)
@@ -182,7 +182,7 @@ def simulate(
     ts = rec.arrays() if rec is not None else {}
     simulated = rec.k * dt if rec is not None else 0.0
     return RunResult(scenario, case, ts, status, reason, wall, simulated, callback_s,
-                     max(simulated - wall0_tick * dt, 0.0))
+                     max(simulated - untimed * dt, 0.0))
 
 
 CHUNK = 1000     # ticks per compiled call on the lean path (the progress bar advances between calls)

@@ -4,10 +4,10 @@ matplotlib draws on one core, and importing it and drawing a run's figures take 
 loop. So `run_to_directory` forks the painters first, while the process holds the built case but has not loaded its
 kernels. Each painter imports the figure code (render.plots) while the run simulates, at a lower priority so the
 loop keeps its core. Once the run has written timeseries.npz, every painter reads it and lists the run's figures
-(plots.plot_jobs: the same list, largest cost first, in every process). The painters then take the figures one at a
-time from a ticket pipe, as make's job server hands out jobs: each ticket (one byte, read atomically) is the position
-of the next figure in that list, so a painter that finishes early takes the next figure and cost estimates need only
-be rough. The parent imports no matplotlib at all. Figures are independent, so the files are the same as those
+(plots.plot_jobs, ordered largest cost first: the same list in every process). The painters then take the figures
+one at a time from a ticket pipe, as make's job server hands out jobs: each ticket (one byte, read atomically) is the
+position of the next figure in that list, so a painter that finishes early takes the next figure and cost estimates
+need only be rough. The parent imports no matplotlib at all. Figures are independent, so the files are the same as those
 drawn in one process.
 
 No painters are forked when PROCESSES < 2, the machine has one core, os.fork is missing, or other threads run
@@ -79,7 +79,7 @@ class Painters:
         if pid == 0:
             os.close(to_child)
             os.close(from_child)
-            for other_pid, wfd, rfd in self.children:      # the earlier painters' pipes are theirs
+            for _, wfd, rfd in self.children:              # the earlier painters' pipes are theirs
                 os.close(wfd)
                 os.close(rfd)
             _paint(self.scenario, self.case, self._tickets, from_parent, to_parent)     # never returns
