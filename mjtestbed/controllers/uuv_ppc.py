@@ -169,7 +169,8 @@ class UUVPPCETC:
         self._sig["outside"] = np.zeros(3, dtype=bool)
         self.kernel_args = (G, self.M, np.ascontiguousarray(self.M[1:4][:, [0, 4, 5]]),
                             np.linalg.inv(self.M[1:4, 1:4]), self.z, self.X, np.zeros((5, self.nz)), self._buf,
-                            self._sig["events"], self._sig["outside"], self.eta, self.obs.kernel_args)
+                            self._sig["events"], self._sig["outside"], self.eta, self.obs.kernel_args,
+                            np.zeros((K.N_SCRATCH, 6)))
         self.t0 = 0.0
 
     # --------------------------------------------------------------------------------------------------------------

@@ -5,14 +5,13 @@ Scheme buffers (the tuple `sch` of scheme_step, UUVPPCETC.kernel_args):
     G (34,): gains, the G_* offsets below; M (6, 6); M1bar (3, 3) = M[1:4][:, [0, 4, 5]]; M2inv (3, 3) =
     M[1:4, 1:4]^-1; z (13 + 6 n + 3,) = [observer states, tau_1..3]; X (32,): the X_* offsets below;
     ks (5, nz): RK4 stages and the stage argument; sig: the signal buffer (SIGNALS order); events, outside (3,)
-    bool; u (3,): the transmitted input; obs: the observer's buffers (uuv_nn_observer_kernels).
+    bool; u (3,): the transmitted input; obs: the observer's buffers (uuv_nn_observer_kernels); W (N_SCRATCH, 6):
+    scratch rows (the W_* offsets below), so that a tick allocates nothing.
 """
 
 from __future__ import annotations
 
 import math
-
-import numpy as np
 
 from mjtestbed.kernels import njit
 from mjtestbed.observers import uuv_nn_observer_kernels as OK
@@ -37,21 +36,26 @@ N_SIGNALS = _o
 S_CHI1, S_CHI2, S_NU, S_OMEGA, S_NN, S_GAMMA, S_RHO, S_Y1, S_Y2, S_S, S_VS, S_VSBAR, S_TAU, S_ETA_CHECK, S_ETA, \
     S_E, S_THR, S_VARPI, S_NORM_PHI = (OFFSETS[name] for name, _ in SIGNALS)
 IDX = (0, 4, 5)         # U rows of eta_X, eta_M, eta_N (0-based)
+# scratch rows of W: per-tick vectors of scheme_step, Q and K/Omega (3 rows each), and stage's own
+W_GAMMA, W_RHO, W_RHO_DOT, W_E, W_LAM, W_Y1, W_H, W_B, W_Q, W_KO, W_VS, W_U, W_UDOT, W_Y2, W_S, W_EC = (
+    0, 1, 2, 3, 4, 5, 6, 7, 8, 11, 14, 15, 16, 17, 18, 19)
+W_TMP, W_VARRHO, W_C2H = 20, 21, 22
+N_SCRATCH = 23
 
 
 @njit(cache=True)
 def stage(z, out, chi1, sch):
     """d/dt of [observer states, tau] with the measurement, eta, varpi and sbar' held; returns varrho (6,), the
     input-free part of d chi2_hat / dt (state feedback: Omega' nu)."""
-    G, M, M1bar, M2inv, X, obs = sch[0], sch[1], sch[2], sch[3], sch[5], sch[11]
+    G, M, M1bar, M2inv, X, obs, W = sch[0], sch[1], sch[2], sch[3], sch[5], sch[11], sch[12]
     n = z.shape[0] - 3
     if G[G_STATE_FEEDBACK] != 0.0:
         out[:] = 0.0
         om = z[12]
         dom = -(obs[0][OK.LAM]) * om + obs[0][OK.L3]
         out[12] = dom
-        varrho = np.empty(6)
-        c2h = np.empty(6)
+        varrho = W[W_VARRHO]
+        c2h = W[W_C2H]
         for i in range(6):
             varrho[i] = dom * X[X_NU + i]
             c2h[i] = om * X[X_NU + i]
@@ -59,7 +63,7 @@ def stage(z, out, chi1, sch):
         OK.rhs(z, chi1, X[X_VARPI:X_VARPI + 6], obs, out)
         varrho = obs[9]
         c2h = z[6:12]
-    tmp = np.empty(3)
+    tmp = W[W_TMP]
     for i in range(3):                                               # (28) before M2bar^-1
         mv = 0.0
         for k in range(6):
@@ -101,8 +105,8 @@ def integrate(chi1, fired, sch):
 def scheme_step(t, y, ref, sch):
     """One control tick: y (6,) outputs (12,: the full state for state feedback), ref (9,) = [beta_d, beta_d',
     beta_d''] -> sch's u (the transmitted [eta_X, eta_M, eta_N]), signals, and the states advanced to t + dt."""
-    G, M, z, X, ks, sig, events, outside, u, obs = (sch[0], sch[1], sch[4], sch[5], sch[6], sch[7], sch[8], sch[9],
-                                                     sch[10], sch[11])
+    G, M, z, X, ks, sig, events, outside, u, obs, W = (sch[0], sch[1], sch[4], sch[5], sch[6], sch[7], sch[8],
+                                                        sch[9], sch[10], sch[11], sch[12])
     sf = G[G_STATE_FEEDBACK] != 0.0
     started = X[X_STARTED] != 0.0
     n = z.shape[0] - 3
@@ -119,7 +123,7 @@ def scheme_step(t, y, ref, sch):
             z[6 + i] = om * X[X_NU + i]
     mu1 = G[G_MU1]
     # --- prescribed performance (14)-(19) ---
-    gamma, rho, rho_dot, e = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    gamma, rho, rho_dot, e = W[W_GAMMA], W[W_RHO], W[W_RHO_DOT], W[W_E]
     any_out = False
     for i in range(3):
         gamma[i] = chi1[i] - ref[i]
@@ -134,18 +138,19 @@ def scheme_step(t, y, ref, sch):
             lo, hi = -G[G_PHI1 + i] * (1.0 - G[G_MARGIN]), G[G_PHI2 + i] * (1.0 - G[G_MARGIN])
             e[i] = min(max(e[i], lo), hi)
             gamma[i] = e[i] * rho[i]
-    Lam, Y1, H, b = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    Lam, Y1, H, b = W[W_LAM], W[W_Y1], W[W_H], W[W_B]
     for i in range(3):
         p1, p2 = G[G_PHI1 + i], G[G_PHI2 + i]
         Lam[i] = math.log((p1 * p2 + p2 * e[i]) / (p1 * p2 - p1 * e[i]))                      # (15)
         H[i] = 1.0 / (gamma[i] + p1 * rho[i]) - 1.0 / (gamma[i] - p2 * rho[i])
-    Q = np.empty((3, 3))
+    Q = W[W_Q:W_Q + 3, 0:3]
     for i in range(3):
         Y1[i] = R[0, i] * Lam[0] + R[1, i] * Lam[1] + R[2, i] * Lam[2]                          # (14)
         for j in range(3):
             Q[i, j] = R[0, i] * H[0] * R[0, j] + R[1, i] * H[1] * R[1, j] + R[2, i] * H[2] * R[2, j]
     Y1[0] -= mu1
-    KO = np.zeros((3, 3))                                                                         # K / Omega (19)
+    KO = W[W_KO:W_KO + 3, 0:3]                                                                    # K / Omega (19)
+    KO[:, :] = 0.0
     KO[0, 0], KO[1, 0], KO[2, 0] = Q[0, 0] / om, Q[1, 0] / om, Q[2, 0] / om
     KO[1, 2], KO[2, 1] = -mu1 / om, mu1 / om
     c2h = z[6:12]
@@ -156,7 +161,8 @@ def scheme_step(t, y, ref, sch):
         b[i] = -G[G_KAPPA1 + i] * Y1[i] - (Q[i, 1] / om * c2h[1] + Q[i, 2] / om * c2h[2]) + w
     # (22): K_Om varsigma = b in closed form (K is lower-triangular up to the mu_1 pair)
     su = om * b[0] / Q[0, 0]
-    vs = np.array([su, (om * b[2] - Q[2, 0] * su) / mu1, (Q[1, 0] * su - om * b[1]) / mu1])
+    vs = W[W_VS]
+    vs[0], vs[1], vs[2] = su, (om * b[2] - Q[2, 0] * su) / mu1, (Q[1, 0] * su - om * b[1]) / mu1
     # --- first-order filter (20): exact solution for varsigma linear between ticks (first-order hold) ---
     a = G[G_ALPHA]
     h = G[G_DT]
@@ -182,9 +188,10 @@ def scheme_step(t, y, ref, sch):
     # --- varrho, tau', U', control (24)-(28) at t_k ---
     k1 = ks[0]
     varrho = stage(z, k1, chi1, sch)
-    U = np.array([X[X_SBAR], z[n], z[n + 1], z[n + 2], X[X_SBAR + 1], X[X_SBAR + 2]])
-    Udot = np.array([X[X_SBAR_DOT], k1[n], k1[n + 1], k1[n + 2], X[X_SBAR_DOT + 1], X[X_SBAR_DOT + 2]])
-    Y2, s, ec = np.empty(6), np.empty(3), np.empty(3)
+    U, Udot, Y2, s, ec = W[W_U], W[W_UDOT], W[W_Y2], W[W_S], W[W_EC]
+    U[0], U[1], U[2], U[3], U[4], U[5] = X[X_SBAR], z[n], z[n + 1], z[n + 2], X[X_SBAR + 1], X[X_SBAR + 2]
+    Udot[0], Udot[1], Udot[2] = X[X_SBAR_DOT], k1[n], k1[n + 1]
+    Udot[3], Udot[4], Udot[5] = k1[n + 2], X[X_SBAR_DOT + 1], X[X_SBAR_DOT + 2]
     for i in range(6):
         Y2[i] = c2h[i] - U[i]
     de2, s2 = 0.0, 0.0
