@@ -1,7 +1,8 @@
 """The divergence guard of every compiled loop (the runner's rule, experiments/runner.py) and its codes.
 
 A loop records tick k, then calls `recorded` (the input finite; at k = 0 the initial state inside the envelope),
-steps the plant, then calls `inside` (the new state inside the envelope); the first non-OK code ends the chunk and
+steps the plant, then calls `inside` (the new state inside the envelope; `sensed` adds the next measurement when the
+outputs are the first states); the first non-OK code ends the chunk and
 lean.CompiledLoop.codes names it for the runner.
 """
 
@@ -35,4 +36,16 @@ def inside(x, env):
     for i in range(env.shape[0]):
         if not abs(x[i]) <= env[i]:
             return STATE_OUT
+    return OK
+
+
+@njit(cache=True)
+def sensed(k, x, y, env, std, noise):
+    """After the plant step of tick k: `inside`, then the next measurement of a plant whose outputs are its first
+    y.size states, y = x[:ny] + std * noise[k + 1] (noise has 0 rows when noise-free)."""
+    code = inside(x, env)
+    if code != OK:
+        return code
+    for i in range(y.shape[0]):
+        y[i] = x[i] + std[i] * noise[k + 1, i] if noise.shape[0] else x[i]
     return OK

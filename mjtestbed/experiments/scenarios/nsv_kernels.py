@@ -91,9 +91,7 @@ def run_ticks(k0, k1, dt, n_sub, lim, env, std, noise, y, refp, distp, plant, sc
                 return INPUT_OVER_LIMIT
         mk.rk4_tick(x, u, d, pt[0], dt, n_sub, P, BIG, cnt, pre, work)
         pt[0] += dt
-        code = lk.inside(x, env)
+        code = lk.sensed(k, x, y, env, std, noise)
         if code != OK:
             return code
-        for i in range(6):
-            y[i] = x[i] + std[i] * noise[k + 1, i] if noise.shape[0] else x[i]
     return OK

@@ -71,17 +71,6 @@ def _control(k, dt, x, y, pose, env, refp, distp, scheme, rec, r, d, prog):
 
 
 @njit(cache=True)
-def _sense(k, x, y, env, std, noise):
-    """The envelope check after the plant step, then the next measurement y = x + std * noise[k + 1]."""
-    code = lk.inside(x, env)
-    if code != OK:
-        return code
-    for i in range(12):
-        y[i] = x[i] + std[i] * noise[k + 1, i] if noise.shape[0] else x[i]
-    return OK
-
-
-@njit(cache=True)
 def run_mujoco(k0, k1, dt, n_sub, env, std, noise, y, scratch, refp, distp, plant, scheme, rec, prog):
     """Ticks k0..k1-1 on the MuJoCo plant; returns OK or a divergence code (prog = [tick, ticks recorded]).
 
@@ -101,7 +90,7 @@ def run_mujoco(k0, k1, dt, n_sub, env, std, noise, y, scratch, refp, distp, plan
             mj_step(mptr, dptr)
         mk.mujoco_state(qpos, qvel, psi, x)
         pt[0] += dt
-        code = _sense(k, x, y, env, std, noise)
+        code = lk.sensed(k, x, y, env, std, noise)
         if code != OK:
             return code
     return OK
@@ -121,7 +110,7 @@ def run_rk4(k0, k1, dt, n_sub, env, std, noise, y, scratch, refp, distp, plant, 
             return code
         mk.rk4_plant_step(kind, P, lim, M, Minv, x, scheme[-1], d, dt, n_sub, work)
         pt[0] += dt
-        code = _sense(k, x, y, env, std, noise)
+        code = lk.sensed(k, x, y, env, std, noise)
         if code != OK:
             return code
     return OK

@@ -40,7 +40,6 @@ def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, on_mujoco, x, pt, mj,
     h_tw, c, ma, mrb, minv, wbz, tau = twin
     u, sig, events, outside = scheme[10], scheme[7], scheme[8], scheme[9]
     rt, rx, ry, ru, rr, rpose, rsig, rev, rout = rec
-    ny = y.shape[0]
     r = np.empty(9)
     for k in range(k0, k1):
         prog[0] = k
@@ -71,9 +70,7 @@ def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, on_mujoco, x, pt, mj,
             tau[0], tau[4], tau[5] = u[0], u[1], u[2]
             x[:] = mk.rk4(x, tau, h_tw, n_sub, c, ma, mrb, minv, wbz)
         pt[0] += dt
-        code = lk.inside(x, env)
+        code = lk.sensed(k, x, y, env, std, noise)
         if code != OK:
             return code
-        for i in range(ny):
-            y[i] = x[i] + std[i] * noise[k + 1, i] if noise.shape[0] else x[i]
     return OK
