@@ -335,6 +335,7 @@ def _finite_entry(v) -> bool:
 
 def _with_panels(wrapped: Callable, fn: Callable) -> Callable:
     wrapped.panels = getattr(fn, "panels", None)     # what render.plots.plot_jobs weighs a figure by
+    wrapped.layout = getattr(fn, "layout", None)
     return wrapped
 
 

@@ -61,20 +61,26 @@ class Analysis:
 class VehicleFigure:
     """One vehicle figure as an Analysis.plots function: draw(ts, scenario, plt) -> matplotlib Figure, saved as
     out_dir/name through render.plots.save_figure. panels: its axes, for sharing figures between processes
-    (render.plots.plot_jobs). Draws nothing for a run of fewer than two samples."""
+    (render.plots.plot_jobs). layout: render.plots.fixed_layout's margins and gaps (inches) for a figure of one
+    subplot grid, or None for save_figure's tight layout (which draws the figure twice: about twice the cost).
+    Draws nothing for a run of fewer than two samples."""
 
     name: str
     draw: Callable
     panels: int = 4
+    layout: dict | None = None
 
     def __call__(self, ts: dict, scenario: Scenario, out_dir) -> list:
         if len(ts.get("t", ())) < 2:
             return []
-        from mjtestbed.render.plots import plt, save_figure
+        from mjtestbed.render.plots import fixed_layout, plt, save_figure
 
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        return [save_figure(self.draw(ts, scenario, plt), out / self.name)]
+        fig = self.draw(ts, scenario, plt)
+        if self.layout is not None:
+            fixed_layout(fig, **self.layout)
+        return [save_figure(fig, out / self.name)]
 
 
 @dataclass

@@ -29,6 +29,7 @@ MIN_FONT_PX_AT_640 = 8.0    # smallest text height (px) when the PNG is scaled t
 FIGURE_COST = 2             # a figure's drawing time besides its panels (title, layout, PNG), in panels
 MAX_POINTS = 2000           # most points drawn per line: 1000 min/max buckets, more than the pixel columns of a panel
 CHECK_KEY = "mjtestbed-figure-check"
+PNG_COMPRESSION = 1        # zlib level of the PNGs: 1 encodes ~4x faster than the default 6, files ~1.3x larger
 _UNIT = re.compile(r"\[[^\]?]+\]")
 
 
@@ -181,6 +182,7 @@ def _place_best_legends(fig) -> None:
         leg = ax.get_legend()
         if leg is None or leg._loc not in (0, None) or hasattr(ax, "get_zlim"):
             continue
+        ax.viewLim                                    # applies pending autoscaling (a figure not drawn yet)
         to_axes = ax.transScale + ax.transLimits
         pts = [to_axes.transform(np.column_stack(ln.get_data(orig=False))) for ln in ax.get_lines()
                if np.size(ln.get_xdata()) > 0]
@@ -226,7 +228,7 @@ def save_figure(fig, path: Path, *, rect=(0.0, 0.0, 1.0, 1.0)) -> Path:
     dpi = max(DPI, 640.0 / fig.get_size_inches()[0])
     tmp = path.with_name(f".{path.stem}.tmp.png")
     try:
-        fig.savefig(tmp, dpi=dpi, metadata={CHECK_KEY: "passed"})
+        fig.savefig(tmp, dpi=dpi, metadata={CHECK_KEY: "passed"}, pil_kwargs={"compress_level": PNG_COMPRESSION})
         tmp.replace(path)
     finally:
         plt.close(fig)
@@ -431,7 +433,8 @@ def plot_jobs(result, out_dir: Path) -> list[tuple]:
     jobs = [(FIGURE_COST + panels, fn, args) for panels, fn, args in jobs]
     for fn in analysis.figures():       # tight layout draws them twice; a function of unknown figures: a guess
         panels = getattr(fn, "panels", None)
-        jobs.append((2 * (FIGURE_COST + panels) if panels else 16, _vehicle_figures, (fn, ts, scn, out)))
+        draws = 1 if getattr(fn, "layout", None) is not None else 2
+        jobs.append((draws * (FIGURE_COST + panels) if panels else 16, _vehicle_figures, (fn, ts, scn, out)))
     return jobs
 
 

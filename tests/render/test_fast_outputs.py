@@ -91,3 +91,19 @@ def test_a_best_legend_moves_to_the_emptiest_corner(tmp_path):
     plots._place_best_legends(fig)
     assert leg._loc in (3, 4)                          # lower left or lower right
     plt.close(fig)
+
+
+def test_a_best_legend_is_placed_from_the_autoscaled_limits_of_a_figure_not_drawn_yet():
+    """Before a figure is drawn its axes keep the limits of an empty axes (autoscaling waits for the draw); the
+    placement must use the data's limits, here far from 0..1 (with the stale ones every corner counts 0 and the
+    first, upper right, would win)."""
+    from mjtestbed.render import plots
+
+    fig, ax = plt.subplots()
+    t = np.linspace(100.0, 200.0, 400)
+    ax.plot(t, 1700.0 + 3.0 * (t - 100.0), label="rises")     # from the lower left into the upper right
+    ax.plot(t, 1700.0 + 0.0 * t, label="flat")                # along the bottom
+    leg = ax.legend()
+    plots._place_best_legends(fig)
+    assert leg._loc == 2                                      # upper left: the one empty corner
+    plt.close(fig)

@@ -346,9 +346,11 @@ def _fig_inputs_events(ts, scn: Scenario, plt):
 
 
 # Figures like the paper's Figs. 2-7, each drawn on its own (render.painters draws them side by side)
-FIGURES = (VehicleFigure("uuv_path3d.png", _fig_path3d, 2), VehicleFigure("uuv_errors_bounds.png", _fig_errors_bounds, 5),
-           VehicleFigure("uuv_estimates.png", _fig_estimates, 8), VehicleFigure("uuv_nn_outputs.png", _fig_nn_outputs, 2),
-           VehicleFigure("uuv_inputs_events.png", _fig_inputs_events, 5))
+FIGURES = (VehicleFigure("uuv_path3d.png", _fig_path3d, 2, dict(left=0.3, right=0.3, bottom=0.3, top=0.4)),
+           VehicleFigure("uuv_errors_bounds.png", _fig_errors_bounds, 5, dict(hspace=0.8)),
+           VehicleFigure("uuv_estimates.png", _fig_estimates, 8, {}),
+           VehicleFigure("uuv_nn_outputs.png", _fig_nn_outputs, 2, {}),
+           VehicleFigure("uuv_inputs_events.png", _fig_inputs_events, 5, dict(right=0.95)))
 
 
 def build(scn: Scenario) -> Case:
