@@ -29,7 +29,7 @@ MIN_FONT_PX_AT_640 = 8.0    # smallest text height (px) when the PNG is scaled t
 FIGURE_COST = 2             # a figure's drawing time besides its panels (title, layout, PNG), in panels
 MAX_POINTS = 2000           # most points drawn per line: 1000 min/max buckets, more than the pixel columns of a panel
 CHECK_KEY = "mjtestbed-figure-check"
-PNG_COMPRESSION = 1        # zlib level of the PNGs: 1 encodes ~4x faster than the default 6, files ~1.3x larger
+PNG_COMPRESSION = 1         # zlib level of the PNGs: 1.6x faster to encode than the default 6, files no larger
 _UNIT = re.compile(r"\[[^\]?]+\]")
 
 
@@ -431,7 +431,7 @@ def plot_jobs(result, out_dir: Path) -> list[tuple]:
         jobs.append((len(_norm_signals(ts)), plot_norms, (t, ts, list(analysis.events(ts)) or list(tracking),
                                                           out / "adaptive.png", f"{scn.name}: adaptive parameter norms")))
     jobs = [(FIGURE_COST + panels, fn, args) for panels, fn, args in jobs]
-    for fn in analysis.figures():       # tight layout draws them twice; a function of unknown figures: a guess
+    for fn in analysis.figures():       # a tight layout draws a figure twice; unknown figures: a guess
         panels = getattr(fn, "panels", None)
         draws = 1 if getattr(fn, "layout", None) is not None else 2
         jobs.append((draws * (FIGURE_COST + panels) if panels else 16, _vehicle_figures, (fn, ts, scn, out)))

@@ -30,7 +30,7 @@ def _texts_outside_canvas(fig) -> list[str]:
         for axis in ax._axis_map.values():
             # the ticks inside the view, those the draw drew (a 3-D axis places its tick labels only while drawing)
             drawn = [] if hasattr(ax, "get_zlim") else axis._update_ticks()
-            texts += [axis.label, axis.get_offset_text(), *(tick.label1 for tick in drawn), *(tick.label2 for tick in drawn)]
+            texts += [axis.label, axis.get_offset_text(), *(t.label1 for t in drawn), *(t.label2 for t in drawn)]
         if ax.get_legend() is not None:
             texts += ax.get_legend().get_texts()
     w, h = fig.canvas.get_width_height()

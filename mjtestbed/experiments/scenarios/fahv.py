@@ -256,7 +256,8 @@ def _fig_observer(ts: dict, scn: Scenario, plt):
 
 
 # Figures like TP Figs. 2-8, each drawn on its own (render.painters draws them side by side)
-FIGURES = (VehicleFigure("fahv_tracking.png", _fig_tracking, 4, {}), VehicleFigure("fahv_states.png", _fig_states, 6, {}),
+FIGURES = (VehicleFigure("fahv_tracking.png", _fig_tracking, 4, {}),
+           VehicleFigure("fahv_states.png", _fig_states, 6, {}),
            VehicleFigure("fahv_errors_adaptive.png", _fig_errors_adaptive, 4, {}),
            VehicleFigure("fahv_observer.png", _fig_observer, 4, dict(hspace=0.6)))
 

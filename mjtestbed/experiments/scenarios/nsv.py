@@ -263,7 +263,8 @@ def _analysis(scn: Scenario) -> Analysis:
 
     # commands and responses, errors, estimates against true disturbances, surfaces, sliding variables; each drawn
     # on its own (render.painters draws them side by side)
-    plots = (VehicleFigure("nsv_attitude.png", _fig_attitude, 3, {}), VehicleFigure("nsv_errors.png", _fig_errors, 2, {}),
+    plots = (VehicleFigure("nsv_attitude.png", _fig_attitude, 3, {}),
+             VehicleFigure("nsv_errors.png", _fig_errors, 2, {}),
              VehicleFigure("nsv_estimates.png", lambda ts, scn_, plt: _fig_estimates(ts, scn_, plt, lumped(ts)), 6,
                            dict(top=0.85, wspace=1.1)),
              VehicleFigure("nsv_surfaces.png", _fig_surfaces, 1, dict(top=0.4)),
