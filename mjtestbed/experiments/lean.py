@@ -1,6 +1,6 @@
 """The loop object of a vehicle's lean path (Case.compiled; experiments/runner.py drives it): a compiled
-`run_ticks(k0, k1, *args)` kernel over the case's own buffers, run in chunks. A vehicle subclasses it with its kernel,
-its codes and the arguments."""
+`run_ticks(k0, k1, *args)` kernel over the case's own buffers, run in chunks. A vehicle subclasses it with its kernel
+and the arguments."""
 
 from __future__ import annotations
 
@@ -11,8 +11,7 @@ from mjtestbed.experiments.lean_kernels import KINDS
 
 class CompiledLoop:
     """run_ticks returns 0 or a divergence code (lean_kernels; codes: {code: 'input' | 'state' | 'initial' |
-    'limit'}) and keeps
-    prog = [tick in progress, ticks recorded] (int64 (2,)) and the plant time pt (1,) current."""
+    'limit'}) and keeps prog = [tick in progress, ticks recorded] (int64 (2,)) and the plant time pt (1,) current."""
 
     codes: dict[int, str] = KINDS
 

@@ -333,9 +333,9 @@ def _finite_entry(v) -> bool:
     return all(np.all(np.isfinite(np.asarray(a, dtype=float))) for a in arrays)
 
 
-def _with_panels(wrapped: Callable, fn: Callable) -> Callable:
-    wrapped.panels = getattr(fn, "panels", None)     # what render.plots.plot_jobs weighs a figure by
-    wrapped.layout = getattr(fn, "layout", None)
+def _with_figure_hints(wrapped: Callable, fn: Callable) -> Callable:
+    """wrapped, carrying fn's panels and layout: what render.plots.plot_jobs weighs a figure by."""
+    wrapped.panels, wrapped.layout = getattr(fn, "panels", None), getattr(fn, "layout", None)
     return wrapped
 
 
@@ -374,7 +374,7 @@ def tolerant(analysis):
         events=wrap("events", analysis.events, dict, False),
         path3d=wrap("path3d", analysis.path3d, lambda: None, False),
         extra=wrap("extra", analysis.extra, dict, False),
-        plots=None if analysis.plots is None else tuple(_with_panels(wrap("plots", fn, list, False), fn)
+        plots=None if analysis.plots is None else tuple(_with_figure_hints(wrap("plots", fn, list, False), fn)
                                                         for fn in analysis.figures()))
     new.skipped = skipped
     return new

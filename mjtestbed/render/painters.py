@@ -154,8 +154,7 @@ def _paint(scenario, case, tickets: int, orders: int, replies: int) -> None:
         paths = {}
         while (ticket := os.read(tickets, 1)) and ticket[0] < len(order):
             i = order[ticket[0]]
-            r = jobs[i][1](*jobs[i][2])
-            paths[i] = [str(p) for p in (r if isinstance(r, list) else [r])]
+            paths[i] = [str(p) for p in plots.draw_job(jobs[i])]
         reply = {"paths": paths, "skipped": dict(getattr(case.analysis, "skipped", None) or {})}
     except BaseException as e:                          # noqa: BLE001 - reported to the parent, which raises
         reply, code = {"error": [type(e).__name__, str(e)]}, 1

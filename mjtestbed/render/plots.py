@@ -401,15 +401,15 @@ def _vehicle_figures(fn, ts, scn, out_dir: Path) -> list[Path]:
     return [Path(p) for p in fn(ts, scn, out_dir)]
 
 
-def plot_jobs(result, out_dir: Path) -> list[tuple]:
-    """The run's figures as (cost, function, args): the generic ones in the order they are listed, then the
-    vehicle's own (Analysis.figures()). cost: drawing time in panels (a panel ~0.06 s here), a figure's own part
-    included (FIGURE_COST); render.painters hands the jobs out largest first."""
+def plot_jobs(result, out: Path) -> list[tuple]:
+    """The run's figures as (cost, function, args), to be written into the folder out (draw_job draws one): the
+    generic ones in the order they are listed, then the vehicle's own (Analysis.figures()). cost: drawing time in
+    panels (a panel ~0.06 s here), a figure's own part included (FIGURE_COST); render.painters hands the jobs out
+    largest first."""
     ts, analysis, scn = result.timeseries, result.case.analysis, result.scenario
     t = ts["t"]
     spec = result.case.plant.spec
     units = signal_units(result.case)
-    out = out_dir
     jobs = []
     tracking = analysis.tracking(ts)
     if tracking:
@@ -429,7 +429,8 @@ def plot_jobs(result, out_dir: Path) -> list[tuple]:
         jobs.append((2, plot_path3d, (p3[0], p3[1], out / "path3d.png", f"{scn.name}: 3-D path ({scn.plant})")))
     if _norm_signals(ts):
         jobs.append((len(_norm_signals(ts)), plot_norms, (t, ts, list(analysis.events(ts)) or list(tracking),
-                                                          out / "adaptive.png", f"{scn.name}: adaptive parameter norms")))
+                                                          out / "adaptive.png",
+                                                          f"{scn.name}: adaptive parameter norms")))
     jobs = [(FIGURE_COST + panels, fn, args) for panels, fn, args in jobs]
     for fn in analysis.figures():       # a tight layout draws a figure twice; unknown figures: a guess
         panels = getattr(fn, "panels", None)
@@ -438,14 +439,17 @@ def plot_jobs(result, out_dir: Path) -> list[tuple]:
     return jobs
 
 
+def draw_job(job: tuple) -> list[Path]:
+    """Draw one (cost, function, args) entry of plot_jobs: the paths it wrote."""
+    _, fn, args = job
+    r = fn(*args)
+    return r if isinstance(r, list) else [r]
+
+
 def write_plots(result, out_dir: Path) -> list[Path]:
     """The generic figures and the vehicle's own (Analysis.plots), drawn in this process (render.painters draws them
     in processes forked before a run). Returns the paths written, generic ones first."""
     ts = result.timeseries
     if not ts or ts["t"].size < 2:
         return []
-    written = []
-    for _, fn, args in plot_jobs(result, Path(out_dir)):
-        r = fn(*args)
-        written.extend(r if isinstance(r, list) else [r])
-    return written
+    return [p for job in plot_jobs(result, Path(out_dir)) for p in draw_job(job)]
