@@ -114,6 +114,7 @@ def signal_meta(result: RunResult) -> dict:
         "d": {"names": case.disturbance_names, "units": group_units(case.disturbance_names, case.disturbance_units)},
         "pose": {"names": ("px", "py", "pz", "qw", "qx", "qy", "qz"), "units": ("m",) * 3 + ("",) * 4},
         "sig": {"units": dict(getattr(case.scheme, "signal_units", None) or {})},
+        **({"world": {"units": dict(case.world_units)}} if case.world else {}),
     }
 
 

@@ -180,7 +180,7 @@ def simulate(
         if bar is not None:
             bar.close()
     wall = time.perf_counter() - wall0 - (callback_s - callback0)
-    ts = rec.arrays() if rec is not None else {}
+    ts = _with_world(rec.arrays(), case) if rec is not None else {}
     simulated = rec.k * dt if rec is not None else 0.0
     return RunResult(scenario, case, ts, status, reason, wall, simulated, callback_s,
                      max(simulated - untimed * dt, 0.0))
@@ -237,4 +237,11 @@ def _simulate_compiled(scenario: Scenario, case: Case, sensor_rng, progress: boo
             plant.step(u, dt, rec.d[j])                # the plant's own error (ConfigError) for the input
         t_fail = j * dt if kind in ("input", "initial") else (j + 1) * dt
         status, reason = "diverged", f"diverged at t={t_fail:.4f} s: {_divergence(x, u, np.asarray(spec.envelope, dtype=float), spec)}"
-    return RunResult(scenario, case, rec.arrays(), status, reason, wall, rec.k * dt, 0.0)
+    return RunResult(scenario, case, _with_world(rec.arrays(), case), status, reason, wall, rec.k * dt, 0.0)
+
+
+def _with_world(ts: dict, case: Case) -> dict:
+    """ts with the case's world series (Case.world) as 'world/<name>', trimmed to the recorded ticks."""
+    n = ts["t"].shape[0]
+    ts.update({f"world/{name}": a[:n] for name, a in case.world.items()})
+    return ts

@@ -90,6 +90,8 @@ class Case:
     and plant that offer its kernels (experiments/lean.py; runner.simulate; noise: the sensor's standard normals,
     (n_ticks + 1, ny), or None). The loop offers run(k0, k1) -> (ticks recorded, '' or the divergence kind) and
     progress() -> (tick in progress, ticks recorded).
+    world: {name: (n_ticks + 1, m) array} of the world's realisations the plant is given (an ocean current, ...),
+    one row per tick, recorded as "world/<name>" over the recorded ticks; world_units: {name: unit}.
     """
 
     plant: Plant
@@ -106,6 +108,8 @@ class Case:
     compiled: Callable | None = None
     reference_units: tuple[str, ...] = ()
     disturbance_units: tuple[str, ...] = ()
+    world: dict = field(default_factory=dict)
+    world_units: dict = field(default_factory=dict)
 
     def __post_init__(self):
         for group in ("reference", "disturbance"):

@@ -8,6 +8,8 @@ Input, shape (3,): [X, M, N] = the non-zero entries of the paper's tau = [eta_X,
 Output, shape (6,): [x, y, z, phi, theta, psi] (Assumption 3: velocities are not measured); with
     UUVParams.measure_velocities the full state (12,) (used by the full-state comparison scheme only).
 Disturbance (optional), shape (6,): body-frame generalised force [X, Y, Z, K, M, N] (FRD, at CB) added to tau.
+Ocean current (optional, `set_current`): a NED current series, one row per control tick, held over the tick; the
+hydrodynamics act on the relative velocity nu_r = nu - nu_c (uuv_kernels, Fossen 2021, Sec. 8.3).
 
 Frames: the UUV model works in Fossen's NED world / FRD body frames. MuJoCo's world is z-up and its body axes FLU;
 the two differ by the 180-degree rotation T = diag(1, -1, -1) about x, applied to world and body alike. The only
@@ -83,6 +85,28 @@ class _TorpedoBase:
         self.hydro = TorpedoHydrodynamics(params)
         self.t = 0.0
         self._tau = np.zeros(6)
+        self.current = np.zeros(3)      # the NED current (m/s) of the tick, read by the kernels
+        self.current_series = None
+        self._tick = 0
+
+    def set_current(self, series) -> None:
+        """The NED current (m/s) per control tick, (n, 3) (models.current.CurrentParams.series), or None for none.
+        Tick k (the k-th step after reset) holds row min(k, n - 1)."""
+        self.current_series = None if series is None else np.ascontiguousarray(series, dtype=float)
+        if self.current_series is not None and (self.current_series.ndim != 2 or self.current_series.shape[1] != 3):
+            raise ConfigError(f"current: expected a (n, 3) NED series, got shape {self.current_series.shape}")
+        self._hold_current(0)
+
+    def _hold_current(self, k: int) -> None:
+        self._tick = k
+        if self.current_series is None:
+            self.current[:] = 0.0
+        else:
+            self.current[:] = self.current_series[min(k, self.current_series.shape[0] - 1)]
+
+    def _next_tick(self) -> None:
+        if self.current_series is not None:
+            self._hold_current(self._tick + 1)
 
     def _input(self, u, disturbance) -> np.ndarray:
         """tau (6,) FRD = [X, 0, 0, 0, M, N] + disturbance."""
@@ -108,7 +132,7 @@ class TorpedoFossen(_TorpedoBase):
     nudot = M^-1 (tau - C_RB(nu) nu - C_A(nu) nu - D(nu) nu - g(eta));  pdot = R(Theta) v;  Thetadot = T(Theta) omega.
 
     The kernel interface (experiments/lean.py): kernel = uuv_kernels.rk4; kernel_args = (x (12,), c, M_A, M_RB,
-    M^-1, (W, B, z_g)): the state buffer (written in place) and rk4's model arguments.
+    M^-1, (W, B, z_g), the NED current (3,)): the state buffer (written in place) and rk4's model arguments.
     """
 
     kernel = staticmethod(uuv_kernels.rk4)
@@ -119,12 +143,13 @@ class TorpedoFossen(_TorpedoBase):
         self.Minv = np.linalg.inv(self.M)
         self._mrb = params.rigid_body_mass_matrix()
         self._wbz = np.array([params.weight, params.buoyancy, params.z_g])
-        self._args = (self.hydro.coefficients, self.hydro.MA, self._mrb, self.Minv, self._wbz)
+        self._args = (self.hydro.coefficients, self.hydro.MA, self._mrb, self.Minv, self._wbz, self.current)
         self._x = np.zeros(12)
         self.kernel_args = (self._x,) + self._args
 
     def reset(self, x0=None) -> None:
         self._x[:] = _initial_state(x0)
+        self._hold_current(0)
         self.t = 0.0
 
     def derivative(self, x: np.ndarray, tau: np.ndarray) -> np.ndarray:
@@ -139,6 +164,7 @@ class TorpedoFossen(_TorpedoBase):
         n = substeps(dt, self.params.timestep)
         self._x[:] = uuv_kernels.rk4(self._x, tau, dt / n, n, *self._args)
         self.t += dt
+        self._next_tick()
 
     def state(self) -> np.ndarray:
         return self._x.copy()
@@ -178,8 +204,9 @@ class TorpedoMujoco(_TorpedoBase):
       1. mj_step1 (positions, velocities, M and its factorisation, gravity + gravcomp buoyancy);
       2. d.M += J^T M_A J with J = diag(R^T, I) (qvel = [world linear velocity at CB, body angular velocity]),
          i.e. blocks R A11 R^T, R A12, A21 R^T, A22 of the full added-mass matrix (FLU), then mj_factorM;
-      3. qfrc_applied = J^T (drag + lift - C_A(nu) nu + M_A[:, :3] (omega x v) + disturbance), the last added-mass
-         term being the frame correction of the world-frame translation (`corr`, uuv_kernels.mujoco_hydro);
+      3. qfrc_applied = J^T (drag + lift - C_A(nu_r) nu_r + M_A[:, :3] (omega x v_r) + disturbance), the last
+         added-mass term being the frame correction of the world-frame translation with M_A nudot_c (`corr`,
+         uuv_kernels.mujoco_hydro; nu_r = nu without a current);
       4. mj_step2 (site motors for [X, M, N], integration with implicitfast).
     With integrator="heun" each step is instead the plant's second-order step from two MuJoCo dynamics evaluations
     with the same force stage. Rigid-body Coriolis terms, gravity at the CG and buoyancy at CB are MuJoCo's own.
@@ -221,7 +248,7 @@ class TorpedoMujoco(_TorpedoBase):
         self.md = (m._address, d._address)
         self.dd = (d.qpos, d.qvel, d.qacc, d.xmat, d.M, d.qfrc_applied)
         self.hp = (self._body, self.hydro.coefficients, self.hydro.MA, self.corr, self.MA_flu, self._madr_used,
-                   self._rows, self._cols, self._dist, np.zeros((3, 6, 6)))
+                   self._rows, self._cols, self._dist, np.zeros((3, 6, 6)), self.current)
         self.kernel_args = (self.md, self.dd, self.hp, self._heun, self._clock, self._work, self._psi, self._rbuf,
                             d.ctrl)
 
@@ -238,6 +265,7 @@ class TorpedoMujoco(_TorpedoBase):
         self._psi[0] = float(x[5])
         self._clock[0] = d.time
         self._dist[:] = 0.0          # no disturbance until a step applies one
+        self._hold_current(0)
         self.t = 0.0
 
     def step(self, u, dt: float, disturbance=None) -> None:
@@ -257,6 +285,7 @@ class TorpedoMujoco(_TorpedoBase):
         if self._heun:
             self.data.time = self._clock[0]
         self.t += dt
+        self._next_tick()
 
     def state(self) -> np.ndarray:
         out = np.empty(12)

@@ -9,6 +9,13 @@ Coefficient vector c (HYDRO_FIELDS order, Prestero's signs; all zero when hydrod
     N = N_vv v|v| + N_rr r|r| + N_uv u v + N_ur u r
 -C(nu) nu for a symmetric inertia matrix (Fossen eq. (6.43)): with a = mat nu, [a1 x omega ; a1 x v + a2 x omega].
 Restoring -g(eta) (Fossen eq. (4.6)) for W at r_g = (0, 0, z_g), B at CB.
+
+Ocean current (Fossen 2021, Sec. 8.3, relative-velocity equations of motion for an irrotational current):
+    M_RB nudot + C_RB(nu) nu + M_A nudot_r + C_A(nu_r) nu_r + D(nu_r) nu_r + g(eta) = tau,
+nu_r = nu - nu_c, nu_c = [R(Theta)^T V_c, 0] with V_c (3,) the NED current held over a physics step, so that
+nudot_c = [-omega x v_c, 0] and (M_RB + M_A) nudot = tau - C_RB(nu) nu - C_A(nu_r) nu_r - D(nu_r) nu_r - g(eta)
++ M_A[:, 0:3] (v_c x omega). vc (3,): V_c in NED (m/s); all zero: no current, and the arithmetic is the
+current-free one.
 """
 
 from __future__ import annotations
@@ -57,15 +64,43 @@ def hydro_force(c, ma, nu, out):
 
 
 @njit(cache=True)
-def derivative(x, tau, c, ma, mrb, minv, wbz, out):
+def has_current(vc):
+    """True when the NED current vc (3,) is not zero."""
+    return vc[0] != 0.0 or vc[1] != 0.0 or vc[2] != 0.0
+
+
+@njit(cache=True)
+def add_current_inertia(ma, vcb, nu, out):
+    """out += M_A[:, 0:3] (v_c x omega) = M_A nudot_c (module docstring), vcb (3,) the body (FRD) current."""
+    p, q, r = nu[3], nu[4], nu[5]
+    cx, cy, cz = vcb[1] * r - vcb[2] * q, vcb[2] * p - vcb[0] * r, vcb[0] * q - vcb[1] * p
+    for i in range(6):
+        out[i] += ma[i, 0] * cx + ma[i, 1] * cy + ma[i, 2] * cz
+
+
+@njit(cache=True)
+def derivative(x, tau, c, ma, mrb, minv, wbz, vc, out):
     """(12,) state [x, y, z, phi, theta, psi, u, v, w, p, q, r], (6,) tau -> out (12,):
-    [R1(Theta) v, R2(Theta) omega, M^-1 (tau + hydro - C_RB(nu) nu - g(eta))]. wbz = (W, B, z_g)."""
+    [R1(Theta) v, R2(Theta) omega, M^-1 (tau + hydro(nu_r) - C_RB(nu) nu - g(eta) + M_A nudot_c)].
+    wbz = (W, B, z_g); vc (3,): the NED current (module docstring)."""
     phi, th, psi = x[3], x[4], x[5]
     nu = x[6:12]
     f = np.empty(6)
-    hydro_force(c, ma, nu, f)
-    add_coriolis(mrb, nu, f)
     sf, cf, st, ct, ss, cs = math.sin(phi), math.cos(phi), math.sin(th), math.cos(th), math.sin(psi), math.cos(psi)
+    if has_current(vc):
+        a, b = st * cs, st * ss
+        vcb = np.empty(3)                                                   # R(Theta)^T V_c
+        vcb[0] = ct * cs * vc[0] + ct * ss * vc[1] - st * vc[2]
+        vcb[1] = (a * sf - ss * cf) * vc[0] + (b * sf + cs * cf) * vc[1] + ct * sf * vc[2]
+        vcb[2] = (a * cf + ss * sf) * vc[0] + (b * cf - cs * sf) * vc[1] + ct * cf * vc[2]
+        nur = nu.copy()
+        for i in range(3):
+            nur[i] -= vcb[i]
+        hydro_force(c, ma, nur, f)
+        add_current_inertia(ma, vcb, nu, f)
+    else:
+        hydro_force(c, ma, nu, f)
+    add_coriolis(mrb, nu, f)
     wb, zw = wbz[0] - wbz[1], wbz[2] * wbz[0]
     f[0] += tau[0] - wb * st
     f[1] += tau[1] + wb * ct * sf
@@ -86,34 +121,39 @@ def derivative(x, tau, c, ma, mrb, minv, wbz, out):
 
 
 @njit(cache=True)
-def rk4(x, tau, h, n, c, ma, mrb, minv, wbz):
-    """n classical RK4 steps of h with tau held; returns the new state (12,)."""
+def rk4(x, tau, h, n, c, ma, mrb, minv, wbz, vc):
+    """n classical RK4 steps of h with tau and the NED current vc (3,) held; returns the new state (12,)."""
     k1, k2, k3, k4 = np.empty(12), np.empty(12), np.empty(12), np.empty(12)
     x = x.copy()
     for _ in range(n):
-        derivative(x, tau, c, ma, mrb, minv, wbz, k1)
-        derivative(x + 0.5 * h * k1, tau, c, ma, mrb, minv, wbz, k2)
-        derivative(x + 0.5 * h * k2, tau, c, ma, mrb, minv, wbz, k3)
-        derivative(x + h * k3, tau, c, ma, mrb, minv, wbz, k4)
+        derivative(x, tau, c, ma, mrb, minv, wbz, vc, k1)
+        derivative(x + 0.5 * h * k1, tau, c, ma, mrb, minv, wbz, vc, k2)
+        derivative(x + 0.5 * h * k2, tau, c, ma, mrb, minv, wbz, vc, k3)
+        derivative(x + h * k3, tau, c, ma, mrb, minv, wbz, vc, k4)
         x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
     return x
 
 
 @njit(cache=True)
-def mujoco_hydro(xmat, qvel, c, ma, corr, ma_flu, madr, rows, cols, dist, M, qfrc, work):
+def mujoco_hydro(xmat, qvel, c, ma, corr, ma_flu, madr, rows, cols, dist, M, qfrc, work, vc):
     """The MuJoCo plant's force stage (after the position and velocity stages), in place on MjData arrays:
     M[madr] += (J^T M_A J)[rows, cols] with J = diag(R^T, I) (exact added mass; skipped when M_A = 0), and
-    qfrc = J^T (drag + lift - C_A(nu) nu + corr (omega x v) + dist) in MuJoCo's z-up/FLU coordinates.
+    qfrc = J^T (drag + lift - C_A(nu_r) nu_r + corr (omega x v_r) + dist) in MuJoCo's z-up/FLU coordinates.
 
     xmat (9,): body (FLU) -> world rotation; qvel (6,): [world linear velocity, body angular velocity];
     corr (6, 3): M_A[:, 0:3], the frame correction of the world-frame translation (mujoco_notes.md §3.2, all six
-    rows); ma_flu: M_A in FLU; dist (6,): body wrench, FRD; work (3, 6, 6): scratch."""
+    rows), which with a current also carries M_A nudot_c = corr (v_c x omega) (module docstring); ma_flu: M_A in
+    FLU; dist (6,): body wrench, FRD; work (3, 6, 6): scratch; vc (3,): the NED current (nu_r = nu without one)."""
     R = xmat.reshape(3, 3)
     nu, f, J, aj = work[0, 0], work[0, 1], work[1], work[2]
     for i in range(3):
         vb = R[0, i] * qvel[0] + R[1, i] * qvel[1] + R[2, i] * qvel[2]       # R^T v
         nu[i] = vb if i == 0 else -vb
     nu[3], nu[4], nu[5] = qvel[3], -qvel[4], -qvel[5]
+    if has_current(vc):
+        for i in range(3):                                                  # nu_r = nu - T R^T T V_c
+            vb = R[0, i] * vc[0] - R[1, i] * vc[1] - R[2, i] * vc[2]
+            nu[i] -= vb if i == 0 else -vb
     hydro_force(c, ma, nu, f)
     u, v, w, p, q, r = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
     cx, cy, cz = q * w - r * v, r * u - p * w, p * v - q * u
@@ -147,9 +187,9 @@ def mujoco_hydro(xmat, qvel, c, ma, corr, ma_flu, madr, rows, cols, dist, M, qfr
 def apply_forces(md, dd, hp):
     """After the position and velocity stages: edit d.M (+ mj_factorM when M_A != 0) and write qfrc_applied
     (mujoco_hydro). md = (mjModel*, mjData*) as integers; dd = (qpos, qvel, qacc, xmat, M, qfrc_applied) of the
-    MjData; hp = (body, c, M_A, corr, M_A in FLU, madr, rows, cols, dist, scratch (3, 6, 6))."""
-    body, c, ma, corr, ma_flu, madr, rows, cols, dist, work = hp
-    mujoco_hydro(dd[3][body], dd[1], c, ma, corr, ma_flu, madr, rows, cols, dist, dd[4], dd[5], work)
+    MjData; hp = (body, c, M_A, corr, M_A in FLU, madr, rows, cols, dist, scratch (3, 6, 6), NED current (3,))."""
+    body, c, ma, corr, ma_flu, madr, rows, cols, dist, work, vc = hp
+    mujoco_hydro(dd[3][body], dd[1], c, ma, corr, ma_flu, madr, rows, cols, dist, dd[4], dd[5], work, vc)
     if madr.size:
         mj_factorM(md[0], md[1])
 

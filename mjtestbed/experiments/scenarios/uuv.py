@@ -17,7 +17,7 @@ from mjtestbed.experiments import lean
 from mjtestbed.experiments.plugins import register_scheme
 from mjtestbed.experiments.readings import Finding, Hole, Reading, ReproRow, Reproduction, register_hole, \
     register_reproduction
-from mjtestbed.experiments.scenario import Scenario
+from mjtestbed.experiments.scenario import Scenario, rng
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import uuv_kernels as K
 from mjtestbed.experiments.scenarios.uuv_twins import TWINS
@@ -27,6 +27,7 @@ from mjtestbed.experiments.view import RunInfo, Sample, VehicleView, position_er
 from mjtestbed.models import uuv_kernels as plant_kernels
 from mjtestbed.models.actuators import ActuatorParams
 from mjtestbed.models.base import substeps
+from mjtestbed.models.current import CurrentParams
 from mjtestbed.models.rotations import euler_to_quat
 from mjtestbed.models.uuv import (DISTURBANCE_NAMES, DISTURBANCE_UNITS, TorpedoFossen, TorpedoMujoco, UUVParams,
                                   ned_to_zup)
@@ -62,6 +63,7 @@ class UUVSetup:
     rate: _THREE = (0.0, 0.0, 3.0)                     # c_i, m/s
     offset: _THREE = (0.0, 0.0, 0.0)                   # o_i, m
     noise_std: _SIX = (0.0,) * 6                       # on the outputs (m, rad); the paper has none
+    current: CurrentParams = CurrentParams()           # ocean current (models.current); the paper has none
 
     def __post_init__(self):
         check_finite("setup", initial_position=self.initial_position, initial_attitude=self.initial_attitude,
@@ -118,20 +120,22 @@ class CompiledLoop(lean.CompiledLoop):
         if on_mujoco:
             self.x = plant.state()
             mj = (plant.model.opt.timestep, plant.kernel_args)
-            twin = (0.0, (np.zeros(18), z66, z66, z66, np.zeros(3)), z6)
+            twin = (0.0, (np.zeros(18), z66, z66, z66, np.zeros(3), np.zeros(3)), z6)
             heun, clock = plant.kernel_args[3:5]
             self._clock = clock if heun else None
         else:
             self.x = plant.kernel_args[0]
             mj = (0.0, ((0, 0), (np.zeros(7), z6, z6, np.zeros((1, 9)), z6, z6),
                         (0, np.zeros(18), z66, np.zeros((6, 3)), z66, np.zeros(0, dtype=np.int64),
-                         np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), z6, np.zeros((3, 6, 6))),
+                         np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), z6, np.zeros((3, 6, 6)),
+                         np.zeros(3)),
                         False, np.zeros(1), np.zeros((5, 7)), np.zeros(1), np.zeros(9), z6))
             twin = (scn.dt / n_sub, plant.kernel_args[1:], np.zeros(6))
         args = (scn.dt, n_sub, np.asarray(plant.spec.envelope, dtype=float), std,
                 np.zeros((0, ny)) if noise is None else noise, self.y, refp, on_mujoco, self.x, pt, mj, twin,
                 scheme.kernel_args, (rec.t, rec.x, rec.y, rec.u, rec.r, rec.pose, rec.flat, rec.sig["events"],
-                                     rec.sig["outside"]), prog)
+                                     rec.sig["outside"]), prog,
+                (np.zeros((0, 3)) if plant.current_series is None else plant.current_series, plant.current))
         super().__init__(K.run_ticks, args, plant, prog, pt)
 
     @classmethod
@@ -382,9 +386,15 @@ def build(scn: Scenario) -> Case:
     noise = np.asarray(setup.noise_std)
     if state_feedback:
         noise = np.concatenate([noise, np.zeros(6)])
+    world, world_units = {}, {}
+    if setup.current.on:
+        world["current"] = setup.current.series(scn.n_ticks + 1, scn.dt, rng(scn.seed, "current"))
+        world_units["current"] = "m/s"
+        plant.set_current(world["current"])
     return Case(plant, scheme, x0, ref, REFERENCE_NAMES, None, DISTURBANCE_NAMES,
                 noise if np.any(noise > 0) else None, _analysis(gains), compiled=CompiledLoop.offer,
-                reference_units=REFERENCE_UNITS, disturbance_units=DISTURBANCE_UNITS)
+                reference_units=REFERENCE_UNITS, disturbance_units=DISTURBANCE_UNITS, world=world,
+                world_units=world_units)
 
 
 # ------------------------------------------------------------------------------------------------------ the record
@@ -566,6 +576,19 @@ def _scenario(name: str) -> Scenario:
 
 for _name in _SETUPS:
     register_scenario(_name)(lambda _n=_name: _scenario(_n))
+
+# Assumed: a 0.5 m/s tidal current (REMUS 100 cruises at 1.5 m/s) flowing towards north-east, its speed and direction
+# wandering by 0.1 m/s and 0.2 rad with 60 s correlation times (models.current, Fossen 2021, Sec. 8.3).
+CURRENT = CurrentParams(speed=0.5, direction=math.pi / 4, speed_std=0.1, direction_std=0.2)
+
+
+@register_scenario("uuv-s1-current")
+def _s1_current() -> Scenario:
+    base = _scenario("uuv-s1")
+    return replace(base, name="uuv-s1-current", setup=replace(base.setup, current=CURRENT),
+                   description=base.description + "; in an ocean current (0.5 m/s towards north-east, Gauss-Markov "
+                                                  "speed and direction)",
+                   source=base.source + "; current: assumed (models.current, Fossen 2021, Sec. 8.3)")
 
 
 # ------------------------------------------------------------------------------------------------------ readings
