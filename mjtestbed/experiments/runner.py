@@ -15,6 +15,7 @@ import numpy as np
 
 from mjtestbed.errors import ConfigError
 from mjtestbed.experiments.registry import build_case
+from mjtestbed.experiments.sensors import sensor_model
 from mjtestbed.experiments.vehicle import Case
 from mjtestbed.experiments.scenario import Scenario, rng
 
@@ -117,17 +118,20 @@ def simulate(
     noise = None if case.noise_std is None else np.asarray(case.noise_std, dtype=float)
     sensor_rng = rng(scenario.seed, "sensor")
     noise_buf = np.zeros(spec.ny)
+    sensors = sensor_model(scenario.sensors, scenario.vehicle, spec.output_names, dt, n, rng(scenario.seed, "sensors"))
+    if sensors is not None and noise is not None:
+        noise = np.where(sensors.modelled, 0.0, noise)        # a modelled channel gets its sensor's noise alone
 
     def measure() -> np.ndarray:
         y = plant.output()
         if noise is not None:
             sensor_rng.standard_normal(out=noise_buf)
             y = y + noise * noise_buf
-        return y
+        return y if sensors is None else sensors.measure(y)
 
     plant.reset(case.x0)
     x = plant.state()
-    if case.compiled is not None and frame_callback is None:
+    if case.compiled is not None and frame_callback is None and sensors is None:
         return _simulate_compiled(scenario, case, sensor_rng, progress)
     y = measure()
     scheme.reset(0.0, y)

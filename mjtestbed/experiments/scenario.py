@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from mjtestbed.errors import ConfigError
+from mjtestbed.experiments.sensors import SensorSettings
 from mjtestbed.models.actuators import ActuatorParams
 
 
@@ -31,6 +32,7 @@ class Scenario:
     duration, dt, transient: seconds (run length, control period, start of the "after transient" window).
     seed: one integer from which every random stream derives. paper: the paper's reported figures (for display).
     actuators: the actuator model between scheme and plant (models/actuators.py; none by default, as in the papers).
+    sensors: the sensor models between plant and scheme (experiments/sensors.py; none by default: the papers' noise).
     """
 
     name: str
@@ -50,6 +52,7 @@ class Scenario:
     setup: Any
     paper: dict = field(default_factory=dict)
     actuators: ActuatorParams = ActuatorParams()
+    sensors: SensorSettings = SensorSettings()
 
     def __post_init__(self):
         alias = PLANT_ALIASES.get(self.plant)
