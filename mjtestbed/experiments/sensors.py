@@ -115,17 +115,22 @@ def sensor_sets(vehicle: str) -> dict[str, SensorSet]:
 
 
 def resolve(settings: SensorSettings, vehicle: str, output_names) -> dict[str, Channel]:
-    """{output name: Channel} of the settings' set with its scales and overrides applied; ConfigError for an unknown
-    set or a channel the plant does not output."""
+    """{output name: Channel} of the settings' set with its scales and overrides applied, for the channels the plant
+    outputs (a set's sensor of an unmeasured state, e.g. a DVL, is left out); ConfigError for an unknown set or an
+    override of a channel the plant does not output."""
     sset = SETS.get((vehicle, settings.set))
     if sset is None:
         raise ConfigError(f"sensors.set: {settings.set!r} is not a sensor set of {vehicle}; known: "
                           f"{', '.join(sorted(sensor_sets(vehicle))) or 'none'}")
+    bad = [k for k in settings.channels if k not in output_names]
+    if bad:
+        raise ConfigError(f"sensors.channels: {', '.join(bad)} not an output of the plant; outputs: "
+                          f"{', '.join(output_names)}")
     out = {}
-    for name, ch in {**sset.channels, **{k: sset.channels.get(k, Channel()) for k in settings.channels}}.items():
-        if name not in output_names:
-            raise ConfigError(f"sensors: channel {name!r} is not an output of the plant; outputs: "
-                              f"{', '.join(output_names)}")
+    for name in output_names:
+        if name not in sset.channels and name not in settings.channels:
+            continue
+        ch = sset.channels.get(name, Channel())
         ch = replace(ch, density=ch.density * settings.noise_scale, walk=ch.walk * settings.walk_scale,
                      bias=ch.bias * settings.bias_scale)
         if settings.dropout is not None:
@@ -182,3 +187,18 @@ def sensor_model(settings: SensorSettings, vehicle: str, output_names, dt: float
     if not settings.on:
         return None
     return SensorModel(resolve(settings, vehicle, tuple(output_names)), output_names, dt, n_ticks, rng)
+
+
+# The rate gyro every vehicle's set uses: the ADIS16448 figures of the RotorS IMU model (F. Furrer et al., "RotorS --
+# A Modular Gazebo MAV Simulator Framework", Robot Operating System (ROS), Springer 2016; its gazebo_imu_plugin takes
+# twice the Analog Devices ADIS16448 datasheet values): noise density 2 x 0.0097 deg/s/sqrt(Hz) = 3.39e-4
+# rad/s/sqrt(Hz), bias random walk 2 x 4 deg/h/sqrt(h) = 3.88e-5 rad/s/sqrt(s), turn-on bias sigma 0.5 deg/s (here
+# a constant bias of that size); resolution 0.04 deg/s = 6.98e-4 rad/s (ADIS16448 datasheet, 25 LSB per deg/s).
+# Sampled at 500 Hz (assumed; the part outputs up to 819.2 samples/s), no delay or dropouts (assumed).
+GYRO = Channel(rate=500.0, bias=8.73e-3, walk=3.88e-5, density=3.39e-4, quantum=6.98e-4,
+               source="RotorS ADIS16448 IMU model (Furrer et al. 2016); ADIS16448 datasheet resolution")
+
+
+def gyro(rate: float = GYRO.rate, sign: float = 1.0) -> Channel:
+    """GYRO at another sample rate (Hz) and with its constant bias of the given sign."""
+    return replace(GYRO, rate=rate, bias=sign * GYRO.bias)

@@ -30,6 +30,7 @@ from mjtestbed.experiments.readings import (
     register_reproduction,
 )
 from mjtestbed.experiments.scenario import Scenario, apply_overrides, rng
+from mjtestbed.experiments.sensors import Channel, SensorSet, SensorSettings, gyro, register_sensor_set
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import fahv_kernels as K
 from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
@@ -641,6 +642,28 @@ def fahv_uncertain_tuned() -> Scenario:
 @register_scenario("fahv-noisy-tuned")
 def fahv_noisy_tuned() -> Scenario:
     return _tuned(fahv_noisy())
+
+
+# Sensor set "air-data-imu" (100 Hz control loop; the model's units: ft, ft/s). Assumed figures: air data at 50 Hz
+# with 20 ms of pneumatic and processing lag, airspeed noise 1 ft/s at 0.1 ft/s resolution, altitude noise 10 ft (the
+# standard deviation of TP's Case II variance, 100 ft^2) at 1 ft resolution, altitude rate 1 ft/s; pitch rate from the
+# gyro (sensors.GYRO) at the control rate.
+_AIR = dict(rate=50.0, delay=0.02, source="assumed: a flush air-data system")
+register_sensor_set("fahv", SensorSet(
+    "air-data-imu", "air data (airspeed, altitude, altitude rate) and the IMU's pitch rate",
+    {"V": Channel(density=1.0 / math.sqrt(50.0), quantum=0.1, **_AIR),
+     "h": Channel(density=10.0 / math.sqrt(50.0), quantum=1.0, **_AIR),
+     "q": gyro(100.0),
+     "hdot": Channel(density=1.0 / math.sqrt(50.0), quantum=0.1, **_AIR)}))
+
+
+@register_scenario("fahv-nominal-tuned-sensors")
+def fahv_nominal_tuned_sensors() -> Scenario:
+    base = fahv_nominal_tuned()
+    return dataclasses.replace(base, name="fahv-nominal-tuned-sensors", sensors=SensorSettings(set="air-data-imu"),
+                               description=base.description + "; measured by air data and an IMU (sensor set "
+                                                              "air-data-imu)",
+                               source=base.source + "; sensors: assumed, gyro from the RotorS ADIS16448 model")
 
 
 

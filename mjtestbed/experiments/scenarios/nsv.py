@@ -24,6 +24,7 @@ from mjtestbed.experiments.scenarios import nsv_kernels as K
 from mjtestbed.experiments.readings import (Finding, Hole, Reading, Reproduction, ReproRow, register_hole,
                                             register_reproduction)
 from mjtestbed.experiments.scenario import Scenario
+from mjtestbed.experiments.sensors import GYRO, Channel, SensorSet, SensorSettings, gyro, register_sensor_set
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
                                            VehicleFigure, register_scenario, register_vehicle)
@@ -553,6 +554,27 @@ def nsv_nominal() -> Scenario:
         plant_params=NSVParams(), scheme_params=NSVGains(), setup=NSVSetup(),
         paper={"note": "the paper reports no numerical results"},
     )
+
+
+# Sensor set "fads-imu" (100 Hz control loop). Assumed figures: angle of attack and sideslip from a flush air-data
+# system at 50 Hz, 0.1 deg noise, 20 ms lag, 0.01 deg resolution; bank angle from the inertial attitude at 100 Hz, 1 mrad
+# noise, its error walking with the gyro's angle random walk; body rates from the gyro (sensors.GYRO) at 100 Hz.
+_FADS = dict(rate=50.0, density=math.radians(0.1) / math.sqrt(50.0), delay=0.02, quantum=math.radians(0.01),
+             source="assumed: a flush air-data system")
+register_sensor_set("nsv", SensorSet(
+    "fads-imu", "flush air data (alpha, beta), inertial bank angle, gyro rates",
+    {"alpha": Channel(**_FADS), "beta": Channel(**_FADS),
+     "mu": Channel(rate=100.0, density=1e-3 / 10.0, walk=GYRO.density,
+                   source="assumed: inertial attitude; walk: the ADIS16448 gyro's angle random walk (RotorS)"),
+     **{a: gyro(100.0, sg) for a, sg in (("p", 1.0), ("q", -1.0), ("r", 1.0))}}))
+
+
+@register_scenario("nsv-nominal-sensors")
+def nsv_nominal_sensors() -> Scenario:
+    base = nsv_nominal()
+    return replace(base, name="nsv-nominal-sensors", sensors=SensorSettings(set="fads-imu"),
+                   description=base.description + "; measured by flush air data and an IMU (sensor set fads-imu)",
+                   source=base.source + "; sensors: assumed, gyro from the RotorS ADIS16448 model")
 
 
 # Perturbed corner (ZYK pull-bias H_L = 0.3 on m, J, C_L, C_D, C_Y, C_l, C_m, C_n; density left nominal, assumed)

@@ -19,6 +19,7 @@ from mjtestbed.experiments.readings import (Finding, Hole, Reading, ReproRow, Re
                                             register_reproduction)
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenario import Scenario
+from mjtestbed.experiments.sensors import GYRO, Channel, SensorSet, SensorSettings, gyro, register_sensor_set
 from mjtestbed.experiments.scenarios import quadrotor_kernels as K
 from mjtestbed.experiments.scenarios.quadrotor_twins import TWINS
 from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
@@ -339,6 +340,33 @@ def quadrotor_tuned() -> Scenario:
         source=base.source + "; tuned by mjtestbed: sigma_1..3 = 0.05, sigma_4..6 = 0.1",
         scheme_params=replace(base.scheme_params, sigma=(0.05, 0.05, 0.05, 0.1, 0.1, 0.1)),
     )
+
+
+# Sensor set "imu-mocap" (1 kHz control loop): motion capture for position and velocity, an IMU's attitude estimate
+# and its gyro for the angles and rates. Assumed figures, where no part is named: motion capture at 100 Hz with
+# 0.5 mm and 2 cm/s per-sample noise, 0.1 mm resolution, 10 ms latency (capture and radio link) and 1 % of frames
+# lost (occlusion); the attitude estimate at 500 Hz with 2 mrad noise and an error walking with the gyro's angle
+# random walk (3.39e-4 rad/sqrt(s), the gyro's noise density), 16-bit over +/-pi. Rates: the gyro (sensors.GYRO)
+# on the Euler rates (equal to the body rates at hover).
+_MOCAP = dict(rate=100.0, delay=0.01, dropout=0.01, source="assumed: a 100 Hz motion-capture system")
+register_sensor_set("quadrotor", SensorSet(
+    "imu-mocap", "motion capture (position, velocity), IMU attitude estimate and gyro",
+    {**{a: Channel(density=5e-4 * 0.1, quantum=1e-4, **_MOCAP) for a in ("x", "y", "z")},
+     **{a: Channel(density=0.02 * 0.1, **_MOCAP) for a in ("xdot", "ydot", "zdot")},
+     **{a: Channel(rate=500.0, density=2e-3 * math.sqrt(0.002), walk=GYRO.density, quantum=2 * math.pi / 65536,
+                   source="assumed: attitude estimate; walk: the ADIS16448 gyro's angle random walk (RotorS)")
+        for a in ("phi", "theta", "psi")},
+     **{a: gyro(sign=sg) for a, sg in (("phidot", 1.0), ("thetadot", -1.0), ("psidot", 1.0))}}))
+
+
+@register_scenario("quadrotor-tuned-sensors")
+def quadrotor_tuned_sensors() -> Scenario:
+    from dataclasses import replace
+
+    base = quadrotor_tuned()
+    return replace(base, name="quadrotor-tuned-sensors", sensors=SensorSettings(set="imu-mocap"),
+                   description=base.description + "; measured by motion capture and an IMU (sensor set imu-mocap)",
+                   source=base.source + "; sensors: RotorS ADIS16448 gyro model, motion capture assumed")
 
 
 # ------------------------------------------------------------------------------------------------ readings

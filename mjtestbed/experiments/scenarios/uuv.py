@@ -18,6 +18,7 @@ from mjtestbed.experiments.plugins import register_scheme
 from mjtestbed.experiments.readings import Finding, Hole, Reading, ReproRow, Reproduction, register_hole, \
     register_reproduction
 from mjtestbed.experiments.scenario import Scenario, rng
+from mjtestbed.experiments.sensors import Channel, SensorSet, SensorSettings, gyro, register_sensor_set
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import uuv_kernels as K
 from mjtestbed.experiments.scenarios.uuv_twins import TWINS
@@ -580,6 +581,35 @@ for _name in _SETUPS:
 # Assumed: a 0.5 m/s tidal current (REMUS 100 cruises at 1.5 m/s) flowing towards north-east, its speed and direction
 # wandering by 0.1 m/s and 0.2 rad with 60 s correlation times (models.current, Fossen 2021, Sec. 8.3).
 CURRENT = CurrentParams(speed=0.5, direction=math.pi / 4, speed_std=0.1, direction_std=0.2)
+
+
+# Sensor set "depth-ahrs-dvl" (100 Hz control loop). Assumed figures where no source is given: horizontal position
+# from DVL-aided dead reckoning at 10 Hz with 5 cm noise and an error walking at 1 cm/sqrt(s); depth from a pressure
+# sensor at 10 Hz, 1 cm noise, 1 mm resolution; roll and pitch (0.2 deg) and heading (0.5 deg) from an AHRS at
+# 50 Hz with 0.01 deg resolution; body velocities from a DVL at 5 Hz with 3 mm/s single-ping noise, 1 mm/s
+# resolution (Teledyne RDI's PD0 output unit), 5 % of pings lost (bottom lock); body rates from the gyro
+# (sensors.GYRO) at 50 Hz. The DVL channels apply where the scheme measures velocities (state feedback).
+_AHRS = dict(rate=50.0, quantum=math.radians(0.01), source="assumed: a MEMS AHRS")
+_DVL = dict(rate=5.0, density=0.003 / math.sqrt(5.0), quantum=0.001, dropout=0.05,
+            source="assumed: a 1.2 MHz DVL; resolution of Teledyne RDI's PD0 format")
+register_sensor_set("uuv", SensorSet(
+    "depth-ahrs-dvl", "dead-reckoned position, pressure depth, AHRS attitude, DVL velocities, gyro rates",
+    {"x": Channel(rate=10.0, density=0.05 / math.sqrt(10.0), walk=0.01, source="assumed: DVL dead reckoning"),
+     "y": Channel(rate=10.0, density=0.05 / math.sqrt(10.0), walk=0.01, source="assumed: DVL dead reckoning"),
+     "z": Channel(rate=10.0, density=0.01 / math.sqrt(10.0), quantum=0.001, source="assumed: pressure sensor"),
+     "phi": Channel(density=math.radians(0.2) / math.sqrt(50.0), **_AHRS),
+     "theta": Channel(density=math.radians(0.2) / math.sqrt(50.0), **_AHRS),
+     "psi": Channel(density=math.radians(0.5) / math.sqrt(50.0), **_AHRS),
+     **{a: Channel(**_DVL) for a in ("u", "v", "w")},
+     **{a: gyro(50.0, sg) for a, sg in (("p", 1.0), ("q", -1.0), ("r", 1.0))}}))
+
+
+@register_scenario("uuv-s1-sensors")
+def _s1_sensors() -> Scenario:
+    base = _scenario("uuv-s1")
+    return replace(base, name="uuv-s1-sensors", sensors=SensorSettings(set="depth-ahrs-dvl"),
+                   description=base.description + "; measured by navigation sensors (sensor set depth-ahrs-dvl)",
+                   source=base.source + "; sensors: assumed, gyro from the RotorS ADIS16448 model")
 
 
 @register_scenario("uuv-s1-current")
