@@ -5,8 +5,9 @@ the same loop in a baseline commit without the new code path (default `main`), m
 
 The baseline is exported with `git archive` into a temporary directory. Each round runs one child process per tree
 (baseline first, then this one, alternating), each timing runner.simulate of every scenario after an untimed
-warm-up run (compiled kernels loaded); the median per-tick times and their ratio (this / baseline) are printed with
-whether the two trees give bit-identical trajectories. On a shared machine compare the ratios, not the absolutes.
+warm-up run (compiled kernels loaded); the fastest round's per-tick wall and CPU times (the child's process time,
+less sensitive to a loaded machine) and their ratios (this / baseline) are printed with whether the two trees give
+bit-identical trajectories. On a shared machine compare the ratios, not the absolutes.
 """
 
 from __future__ import annotations
@@ -14,7 +15,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import statistics
 import subprocess
 import sys
 import tarfile
@@ -36,11 +36,11 @@ for item in sys.argv[2].split(","):
     scn = replace(scn, plant=plant or scn.plant)
     simulate(replace(scn, duration=min(scn.duration, 50 * scn.dt)))           # loads the compiled kernels
     scn = replace(scn, duration=float(sys.argv[1]))
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     r = simulate(scn)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     x = r.timeseries["x"]
-    out[item] = (1e6 * wall / x.shape[0], r.status, hashlib.sha256(x.tobytes()).hexdigest())
+    out[item] = (1e6 * wall / x.shape[0], 1e6 * cpu / x.shape[0], r.status, hashlib.sha256(x.tobytes()).hexdigest())
 print(json.dumps(out))
 """
 
@@ -76,15 +76,17 @@ def main() -> None:
         digest = {}
         for _ in range(args.rounds):
             for name, tree in trees.items():
-                for s, (us, status, sha) in child(tree, args.duration, args.scenarios).items():
-                    times[name][s].append(us)
+                for s, (wall, cpu, status, sha) in child(tree, args.duration, args.scenarios).items():
+                    times[name][s].append((wall, cpu))
                     digest[name, s] = (status, sha)
-    print(f"{'scenario':<24} {'baseline us/tick':>17} {'this us/tick':>13} {'ratio':>7}  bit-identical")
+    print(f"{'scenario':<22} {'us/tick wall: baseline':>23} {'this':>8} {'ratio':>6}   {'CPU: baseline':>14} "
+          f"{'this':>8} {'ratio':>6}  bit-identical")
     for s in args.scenarios.split(","):
-        b, t = statistics.median(times["baseline"][s]), statistics.median(times["this"][s])
+        (bw, bc), (tw, tc) = (tuple(min(v[i] for v in times[k][s]) for i in (0, 1)) for k in ("baseline", "this"))
         same = "yes" if digest["baseline", s] == digest["this", s] else "NO"
-        print(f"{s:<24} {b:>17.2f} {t:>13.2f} {t / b:>7.3f}  {same} ({digest['this', s][0]})")
-    print(f"(median of {args.rounds} rounds, {args.duration} s each; load average {os.getloadavg()[0]:.2f})")
+        print(f"{s:<22} {bw:>23.2f} {tw:>8.2f} {tw / bw:>6.3f}   {bc:>14.2f} {tc:>8.2f} {tc / bc:>6.3f}  {same} "
+              f"({digest['this', s][0]})")
+    print(f"(fastest of {args.rounds} rounds, {args.duration} s each; load average {os.getloadavg()[0]:.2f})")
 
 
 if __name__ == "__main__":

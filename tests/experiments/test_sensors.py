@@ -65,7 +65,7 @@ def test_white_noise_density_and_bias_walk_variance_growth():
     y, _ = _run(Channel(density=N, rate=50.0), np.zeros(10_000))
     assert abs(y[::2].std() / (N * np.sqrt(50.0)) - 1.0) < 0.03
     y, m = _run(Channel(walk=B), np.zeros(n))
-    assert np.allclose(y[1:], np.cumsum(B * np.sqrt(DT) * m.normals[1:, 0, 0]), rtol=0, atol=1e-12)
+    assert np.allclose(y[1:], np.cumsum(B * np.sqrt(DT) * m.normals[1:n, 0, 0]), rtol=0, atol=1e-12)
     walks = np.array([_run(Channel(walk=B), np.zeros(n), seed=s)[0] for s in range(300)])
     for k in (50, 150, 299):
         assert abs(walks[:, k].var() / (B**2 * k * DT) - 1.0) < 0.2, k

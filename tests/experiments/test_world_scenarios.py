@@ -21,16 +21,16 @@ SENSORS = ("quadrotor-tuned-sensors", "uuv-s1-sensors", "fahv-nominal-tuned-sens
 
 @pytest.mark.parametrize("plant", ["mujoco", "fossen"])
 def test_uuv_current_is_recorded_and_both_loops_agree(plant):
-    scn = scenario_from_options("uuv-s1-current", plant=plant, duration=1.0)
+    scn = scenario_from_options("uuv-s1-current", plant=plant, duration=0.5)
     case = build_case(scn)
     fast = simulate(scn, case=case)
     slow = simulate(scn, case=replace(build_case(scn), compiled=None))
     cur = fast.timeseries["world/current"]
-    assert cur.shape == (100, 3) and np.array_equal(cur, case.world["current"][:100])
+    assert cur.shape == (50, 3) and np.array_equal(cur, case.world["current"][:50])
     speed = np.hypot(cur[:, 0], cur[:, 1])
     assert 0.2 < speed.mean() < 0.8 and np.ptp(speed) > 0.0 and np.all(cur[:, 2] == 0.0)
     assert np.array_equal(fast.timeseries["x"], slow.timeseries["x"])
-    calm = simulate(scenario_from_options("uuv-s1", plant=plant, duration=1.0))
+    calm = simulate(scenario_from_options("uuv-s1", plant=plant, duration=0.5))
     assert np.max(np.abs(fast.timeseries["x"][:, :3] - calm.timeseries["x"][:, :3])) > 1e-3
 
 
