@@ -1,7 +1,8 @@
 """A run's timeseries as one wide table: time plus every recorded signal, each column with its unit.
 
 Column names are ``group/name [unit]``: groups x (true state), y (measured output), u (plant input), r (reference),
-d (disturbance), pose (render pose), sig (scheme signals; array signals get one column per element, ``sig/d_hat[0]``).
+d (disturbance), pose (render pose), sig (scheme signals; array signals get one column per element, ``sig/d_hat[0]``),
+world (the world's realisations given to the plant, e.g. ``world/current[0]``).
 Units come from the run's timeseries.npz metadata (results.signal_meta: the plant's spec, the case's reference and
 disturbance units and a scheme's optional ``signal_units`` mapping); a unit nobody declared is written ``[?]``,
 dimensionless ones ``[1]``.
@@ -41,10 +42,18 @@ def columns(arrays: dict, meta: dict) -> list[tuple[str, str, np.ndarray]]:
         for i, (name, unit) in enumerate(zip(names, units)):
             if a.ndim == 2 and i < a.shape[1]:
                 out.append((f"{group}/{name}", unit, a[:, i].astype(float)))
-    sig_units = meta.get("sig", {}).get("units", {}) if isinstance(meta.get("sig"), dict) else {}
-    for key in sorted(k for k in arrays if k.startswith("sig/")):
+    for prefix in ("sig", "world"):
+        out.extend(_flat_columns(arrays, meta, prefix))
+    return out
+
+
+def _flat_columns(arrays: dict, meta: dict, prefix: str) -> list[tuple[str, str, np.ndarray]]:
+    """[(name, unit, values (n,))] of the arrays '<prefix>/<name>', one column per element of an array signal."""
+    out = []
+    sig_units = meta.get(prefix, {}).get("units", {}) if isinstance(meta.get(prefix), dict) else {}
+    for key in sorted(k for k in arrays if k.startswith(prefix + "/")):
         a = np.asarray(arrays[key], dtype=float)
-        declared = sig_units.get(key[4:])
+        declared = sig_units.get(key[len(prefix) + 1:])
         flat = a.reshape(a.shape[0], -1)
         per = declared if isinstance(declared, (list, tuple)) else [declared] * flat.shape[1]
         for j in range(flat.shape[1]):

@@ -12,9 +12,11 @@ import pytest
 from mjtestbed.errors import ConfigError
 from mjtestbed.experiments.metrics import compute_metrics
 from mjtestbed.experiments.registry import build_case, get_scenario, scenario_from_options
+from mjtestbed.experiments.results import signal_meta
 from mjtestbed.experiments.runner import simulate
 from mjtestbed.experiments.scenario import rng
 from mjtestbed.experiments.sensors import Channel, SensorModel, SensorSet, register_sensor_set
+from mjtestbed.experiments.table import columns
 
 SENSORS = ("quadrotor-tuned-sensors", "uuv-s1-sensors", "fahv-nominal-tuned-sensors", "nsv-nominal-sensors")
 
@@ -29,6 +31,8 @@ def test_uuv_current_is_recorded_and_both_loops_agree(plant):
     assert cur.shape == (50, 3) and np.array_equal(cur, case.world["current"][:50])
     speed = np.hypot(cur[:, 0], cur[:, 1])
     assert 0.2 < speed.mean() < 0.8 and np.ptp(speed) > 0.0 and np.all(cur[:, 2] == 0.0)
+    units = {name: unit for name, unit, _ in columns(fast.timeseries, signal_meta(fast))}
+    assert units["world/current[0]"] == "m/s" and "world/current[2]" in units          # exports carry it
     assert np.array_equal(fast.timeseries["x"], slow.timeseries["x"])
     calm = simulate(scenario_from_options("uuv-s1", plant=plant, duration=0.5))
     assert np.max(np.abs(fast.timeseries["x"][:, :3] - calm.timeseries["x"][:, :3])) > 1e-3
