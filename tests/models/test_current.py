@@ -77,3 +77,23 @@ def test_torpedo_moving_with_the_current_stays_with_it():
         x = _drift(P(_neutral()), vc, x0, seconds=5.0)
         assert np.max(np.abs(_nu_r(x, vc))) < 1e-6
         assert np.allclose(x[:3], 5.0 * vc, atol=1e-5)
+
+
+@pytest.mark.parametrize("kw,tol", [(dict(timestep=0.001), 0.01), (dict(timestep=0.002, integrator="heun"), 0.001)])
+def test_plants_agree_in_a_gauss_markov_current(kw, tol):
+    """5 N thrust for 20 s in a wandering current (0.5 m/s, speed and direction Gauss-Markov with 5 s correlation
+    times, held per 0.1 s tick): the MuJoCo plant lands within tol of the Fossen twin after about 11 m."""
+    p = replace(UUVParams(**kw), buoyancy=UUVParams().weight)
+    series = CurrentParams(speed=0.5, direction=0.9, speed_std=0.1, direction_std=0.2, speed_time=5.0,
+                           direction_time=5.0).series(201, 0.1, np.random.default_rng(0))
+    xs = []
+    for P in (TorpedoMujoco, TorpedoFossen):
+        plant = P(p)
+        plant.set_current(series)
+        plant.reset(np.zeros(12))
+        for _ in range(200):
+            plant.step(np.array([5.0, 0.0, 0.0]), 0.1)
+            plant.state()
+        xs.append(plant.state())
+    assert np.linalg.norm(xs[1][:3]) > 10.0
+    assert np.linalg.norm(xs[0][:3] - xs[1][:3]) < tol
