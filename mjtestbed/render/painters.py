@@ -89,16 +89,25 @@ class Painters:
 
     def draw(self, result, out_dir: Path) -> list[Path]:
         """The run's figures from out_dir/timeseries.npz (written by then), drawn by the painters."""
-        if not self.children:
-            from mjtestbed.render.plots import write_plots
+        self.start(out_dir)
+        return self.collect(result, out_dir)
 
-            return write_plots(result, Path(out_dir))
+    def start(self, out_dir: Path) -> None:
+        """Have the painters start on out_dir/timeseries.npz (written by then); collect() waits for them, so other
+        work (the video) can run in between."""
         order = json.dumps({"dir": str(out_dir)}).encode() + b"\n"
         for _, wfd, _ in self.children:
             try:
                 os.write(wfd, order)
             except BrokenPipeError:                     # it has ended already; its reply says why
                 pass
+
+    def collect(self, result, out_dir: Path) -> list[Path]:
+        """The figures start(out_dir) ordered (drawn here, now, when no painter was forked)."""
+        if not self.children:
+            from mjtestbed.render.plots import write_plots
+
+            return write_plots(result, Path(out_dir))
         replies = [_read_all(rfd) for _, _, rfd in self.children]
         drawn: dict[int, list[str]] = {}
         for raw in replies:

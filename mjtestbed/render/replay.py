@@ -45,38 +45,67 @@ def load_run(run_dir: Path):
 
 
 def render_frames(ts: dict, info, *, width: int = 640, height: int = 480, camera: str | None = None,
-                  fps: float = 30.0, path: Path | None = None, progress: bool = False, keep: str = "all"):
+                  fps: float = 30.0, path: Path | None = None, progress: bool = False, keep: str = "all",
+                  workers: int | None = None):
     """Render a recorded timeseries; returns (frames, VideoSession summary).
 
     path: MP4 to write (frames are then not kept unless keep="last").
-    keep: "all" (frames list), "last" (a one-element list with the final frame) or "none"."""
-    from mjtestbed.render.video import VideoSession, check_fps, frame_ticks, sample_at
+    keep: "all" (frames list), "last" (a one-element list with the final frame) or "none".
+    workers: frame processes (render.parallel; default one per core where forking is safe); the frames are the
+    same for any number."""
+    from mjtestbed.render import parallel
+    from mjtestbed.render.video import VideoSession, VideoWriter, check_fps, frame_ticks, sample_at
 
-    ticks = frame_ticks(ts["t"], 1.0 / check_fps(fps))
-    session = VideoSession(info, width=width, height=height, camera=camera, path=path, fps=fps)
     if keep not in ("all", "last", "none"):
         raise ValueError(f"keep: 'all', 'last' or 'none', got {keep!r}")
+    ticks = frame_ticks(ts["t"], 1.0 / check_fps(fps))
+    n = parallel.default_workers(len(ticks)) if workers is None else max(1, min(int(workers), len(ticks)))
+
+    def make_session(path=None):
+        return VideoSession(info, width=width, height=height, camera=camera, path=path, fps=fps)
+
     frames = []
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=len(ticks), desc=f"render {info.scenario}", unit="frame", leave=False)
+    writer = VideoWriter(path, fps) if path is not None and n > 1 else None
+
+    def take(img):
+        if writer is not None:
+            writer.write(img)
+        if keep == "all":
+            frames.append(img)
+        elif keep == "last":
+            frames[:] = [img]
+        if bar is not None:
+            bar.update(1)
+
     try:
-        for k in ticks:
-            img = session.add(sample_at(ts, k))
-            if keep == "all":
-                frames.append(img)
-            elif keep == "last":
-                frames[:] = [img]
-            if bar is not None:
-                bar.update(1)
+        if n > 1:
+            drawn = parallel.draw_frames(make_session, lambda k: sample_at(ts, k), ticks, n,
+                                         lambda j, img: take(img))
+            summary = {"fps": fps, "size": [width, height], "camera": drawn["camera"], "frames": len(ticks),
+                       "render_s": round(drawn["render_s"], 3), "processes": n,
+                       "s_per_frame": round(drawn["render_s"] / len(ticks), 4) if ticks else None}
+            gl = drawn["gl"]
+        else:
+            session = make_session(path)
+            try:
+                for k in ticks:
+                    take(session.add(sample_at(ts, k)))
+            finally:
+                session.close()
+            summary, gl = session.summary(), session.gl
     finally:
         if bar is not None:
             bar.close()
-        session.close()
-    summary = session.summary()
-    summary["gl"] = session.gl
+        if writer is not None:
+            writer.close()
+    if gl is not None and gl.get("note"):
+        summary["note"] = gl["note"]
+    summary["gl"] = gl
     return frames, summary
 
 

@@ -64,6 +64,14 @@ def align_gl_backend() -> None:
                           "headless machines need libegl1, libegl-mesa0, libgl1-mesa-dri") from None
 
 
+_CONTEXTS = [0]         # GL contexts made in this process (render.parallel forks only before the first)
+
+
+def contexts_made() -> int:
+    """How many renderers (GL contexts) this process has made."""
+    return _CONTEXTS[0]
+
+
 def is_software(info: dict) -> bool:
     r = str(info.get("renderer", "")).lower()
     return any(s in r for s in ("llvmpipe", "softpipe", "swrast", "software"))
@@ -112,6 +120,7 @@ class PoseRenderer:
         self.cam_id = self.model.camera(self.camera).id
         self.width, self.height = width, height
         self.renderer = mujoco.Renderer(self.model, height=height, width=width, max_geom=4000)
+        _CONTEXTS[0] += 1
         self.option = mujoco.MjvOption()
         self.fog = scene.view.arena in ("sea", "sky")
         self._park = np.array([0.0, 0.0, -1.0e6, 1.0, 0.0, 0.0, 0.0])

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -18,31 +17,22 @@ from mjtestbed.experiments.runner import RunResult, simulate
 from mjtestbed.experiments.scenario import Scenario
 
 
-def _video(scenario: Scenario, case, path: Path, fps: float, size: tuple[int, int], camera: str | None,
-           extra_manifest: dict):
-    """In-loop rendering: a frame every 1/fps s of simulated time, drawn from the values recorded at that tick
-    (pose, r, u, x, signals) through render.video.VideoSession, as `mjtestbed render` does from timeseries.npz."""
-    from mjtestbed.render.video import VideoSession
-    from mjtestbed.experiments.view import RunInfo, Sample
+def _render_video(scenario: Scenario, case, result: RunResult, path: Path, fps: float, size: tuple[int, int],
+                  camera: str | None, progress: bool) -> dict:
+    """The run's video from its recorded ticks (a frame every 1/fps s of simulated time, drawn from the values
+    recorded at that tick), in frame processes (render.parallel): the same frames as `mjtestbed render` draws from
+    timeseries.npz. Returns the manifest's video summary with the wall time of drawing and encoding."""
+    from mjtestbed.experiments.view import RunInfo
+    from mjtestbed.render.replay import render_frames
 
     spec = case.plant.spec
     info = RunInfo(scenario.to_dict(), {"x": spec.state_names, "y": spec.output_names, "u": spec.input_names,
                                         "r": case.reference_names, "d": case.disturbance_names})
-    session = VideoSession(info, width=size[0], height=size[1], camera=camera, path=path, fps=fps)
-    extra_manifest["gl"] = session.gl
-
-    def callback(t, plant, r, u):
-        pos, quat = plant.pose()
-        session.add(Sample(t, np.concatenate([pos, quat]), r, u, plant.state(), case.scheme.signals()))
-
-    def closer():
-        t0 = time.perf_counter()
-        session.close()
-        extra_manifest["video"] = session.summary()
-        extra_manifest["video"]["wall_time_s"] = round(session.render_s + time.perf_counter() - t0, 3)  # s, frames
-        # and encoding (the simulation loop's own time is metrics.json's wall_time_s)
-
-    return callback, closer
+    t0 = time.perf_counter()
+    _, summary = render_frames(result.timeseries, info, width=size[0], height=size[1], camera=camera, fps=fps,
+                               path=path, progress=progress, keep="none")
+    summary["wall_time_s"] = round(time.perf_counter() - t0, 3)     # drawing and encoding
+    return summary
 
 
 def run_to_directory(scenario: Scenario, out_dir: Path, *, video: bool = False, fps: float = 30.0,
@@ -62,25 +52,17 @@ def run_to_directory(scenario: Scenario, out_dir: Path, *, video: bool = False, 
     out_dir = Path(out_dir)
     with run_directory(out_dir) as tmp, Painters(scenario, case) as painters:   # forked now, to draw later
         extra_manifest = {}
-        callback, closer = None, None
-        if video:
-            callback, closer = _video(scenario, case, tmp / "video.mp4", fps, size, camera, extra_manifest)
-
-        try:
-            result = simulate(scenario, case=case, progress=progress, frame_callback=callback,
-                              frame_dt=1.0 / fps if video else None)
-        except BaseException:
-            if closer is not None:        # e.g. Ctrl-C also stopped the encoder: keep the original exception
-                with contextlib.suppress(Exception):
-                    closer()
-            raise
-        if closer is not None:
-            closer()
+        result = simulate(scenario, case=case, progress=progress)
         metrics = compute_metrics(result, requirements)
         write_json(tmp / "config.json", scenario_dict(scenario, case.scheme))
         write_json(tmp / "metrics.json", metrics)
         write_timeseries(tmp / "timeseries.npz", result, compress=compress)
-        plots = painters.draw(result, tmp)
+        painters.start(tmp)                             # the figures are drawn while the video renders
+        if video:
+            summary = _render_video(scenario, case, result, tmp / "video.mp4", fps, size, camera, progress)
+            extra_manifest["gl"] = summary.pop("gl")
+            extra_manifest["video"] = summary
+        plots = painters.collect(result, tmp)
         extra_manifest["plots"] = [p.name for p in plots]
         if case.analysis.skipped:
             extra_manifest["skipped"] = dict(case.analysis.skipped)   # plots included
