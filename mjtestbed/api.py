@@ -219,12 +219,13 @@ def register_plant(vehicle: str, name: str, factory: Callable, *, label: str = "
     return plugins.register_plant(vehicle, name, factory, label=label, source=source)
 
 
-def export(run_dir, fmt: str = "csv", out=None) -> Path:
+def export(run_dir, fmt: str = "csv", out=None, *, force: bool = False) -> Path:
     """A run's timeseries as one wide table, `t [s]` and every signal as `name [unit]`: fmt "csv" or "parquet"
-    (needs mjtestbed[pandas]), written to out (default RUN_DIR/timeseries.FMT); returns its path."""
+    (needs mjtestbed[pandas]), written to out (default RUN_DIR/timeseries.FMT); returns its path. An existing out is
+    kept (ConfigError) unless force."""
     from mjtestbed.studies.export import export_run
 
-    return export_run(run_dir, fmt, out)
+    return export_run(run_dir, fmt, out, force=force)
 
 
 def render(run_dir, *, camera: str | None = None, size: tuple[int, int] | None = None, fps: float | None = None,

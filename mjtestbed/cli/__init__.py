@@ -88,7 +88,12 @@ def console() -> None:
     nothing a finished command needs. That also keeps an interrupted command's code 130: after main() has caught
     the KeyboardInterrupt that SIGINT or SIGTERM raised, the interpreter's own exit sometimes still ended the
     process by SIGINT (about one signal in six landing in the first second of a run)."""
-    rc = main()
+    try:
+        rc = main()
+        sys.stdout.flush()
+    except BrokenPipeError:               # the reader left (`mjtestbed list | head`): not an error of ours
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        rc = 0
     if rc == 130 or threading.active_count() == 1:
         sys.stdout.flush()
         sys.stderr.flush()

@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from mjtestbed import api
-from mjtestbed.cli.options import add_command
+from mjtestbed.cli.options import add_command, add_force
 
 
 def register(subparsers) -> None:
@@ -21,10 +21,11 @@ def register(subparsers) -> None:
     p.add_argument("run_dir", type=Path, metavar="RUN_DIR", help="a run directory (written by mjtestbed run)")
     p.add_argument("--format", default="csv", help="csv (default) or parquet")
     p.add_argument("--out", type=Path, help="output file (default RUN_DIR/timeseries.FORMAT)")
+    add_force(p)
     p.set_defaults(func=cmd_export)
 
 
 def cmd_export(args) -> int:
-    path = api.export(args.run_dir, args.format, args.out)
+    path = api.export(args.run_dir, args.format, args.out, force=args.force)
     print(f"wrote {path}")
     return 0

@@ -9,6 +9,8 @@ Per step (one control tick of the scenario's dt, input held over the tick, as th
     terminated  the state left the plant's divergence envelope (spec.envelope), became non-finite, or the plant
              refused the step (e.g. the FAHV leaving its model's altitude range)
     truncated   the scenario's duration is reached
+    info        {"t": time after the step (s)}, and when the episode ends "termination": why, e.g. "state z=-3.1
+             (envelope +/-3)", "observation not finite", the plant's refusal, or "duration reached"
 reset(seed=...) seeds the sensor noise (np_random); the initial state is the scenario's (options={"x0": x0}
 overrides it), so a seeded reset is deterministic. Keyword arguments of gymnasium.make() are scenario overrides
 (as mjtestbed.scenario takes them: duration=5, plant="analytic", setup__radius=1.0, ...).
@@ -21,6 +23,7 @@ import numpy as np
 
 from mjtestbed.errors import ConfigError
 from mjtestbed.experiments import registry
+from mjtestbed.experiments.runner import divergence
 from mjtestbed.experiments.vehicle import EnvSpec
 
 
@@ -94,18 +97,21 @@ class TrackingEnv(gym.Env):
         try:
             self.plant.step(u, self.scenario.dt, d)
             x = np.asarray(self.plant.state(), dtype=float)
-            ok = bool(np.all(np.isfinite(x)) and np.all(np.abs(x) <= self._envelope))
+            why = divergence(x, u, self._envelope, self.plant.spec)
         except (ArithmeticError, ValueError) as e:      # the plant refused the step: out of its model's range
-            x, ok = np.asarray(self.plant.state(), dtype=float), False
-            info["reason"] = f"{type(e).__name__}: {e}"
+            x = np.asarray(self.plant.state(), dtype=float)
+            why = f"the plant refused the step: {type(e).__name__}: {e}"
         self._k += 1
         info["t"] = self._k * self.scenario.dt
         obs = self._observe()
-        if not np.all(np.isfinite(obs)):
-            obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
-            ok = False
+        if not why and not np.all(np.isfinite(obs)):
+            why = "observation not finite"
+        obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
+        truncated = self._k >= self._n
+        if why or truncated:
+            info["termination"] = why or "duration reached"
         reward = self._reward(x) if np.all(np.isfinite(x)) else -1e6
-        return obs, reward, not ok, self._k >= self._n, info
+        return obs, reward, bool(why), truncated, info
 
 
 def register_envs() -> None:

@@ -81,7 +81,7 @@ class RunResult:
     # its clock at the second tick: in the first, a fresh process loads the compiled kernels the tick calls
 
 
-def _divergence(x, u, envelope, spec) -> str:
+def divergence(x, u, envelope, spec) -> str:
     """'' if x and u are finite and x lies inside the envelope, else the offending signal."""
     if not np.all(np.isfinite(u)):
         i = int(np.argmin(np.isfinite(u)))
@@ -159,13 +159,13 @@ def simulate(
                 callback_s += time.perf_counter() - c0
                 next_frame += frame_dt
             if not (np.isfinite(u).all() and (k > 0 or (np.abs(x) <= envelope).all())):
-                status, reason = "diverged", f"diverged at t={t:.4f} s: {_divergence(x, u, envelope, spec)}"
+                status, reason = "diverged", f"diverged at t={t:.4f} s: {divergence(x, u, envelope, spec)}"
                 break
             plant.step(u, dt, d)
             x = plant.state()
             if not (np.abs(x) <= envelope).all():
                 status = "diverged"
-                reason = f"diverged at t={t + dt:.4f} s: {_divergence(x, u, envelope, spec)}"
+                reason = f"diverged at t={t + dt:.4f} s: {divergence(x, u, envelope, spec)}"
                 break
             y = measure()
             if bar is not None and k % 1000 == 0:
@@ -236,5 +236,5 @@ def _simulate_compiled(scenario: Scenario, case: Case, sensor_rng, progress: boo
         if kind == "limit":
             plant.step(u, dt, rec.d[j])                # the plant's own error (ConfigError) for the input
         t_fail = j * dt if kind in ("input", "initial") else (j + 1) * dt
-        status, reason = "diverged", f"diverged at t={t_fail:.4f} s: {_divergence(x, u, np.asarray(spec.envelope, dtype=float), spec)}"
+        status, reason = "diverged", f"diverged at t={t_fail:.4f} s: {divergence(x, u, np.asarray(spec.envelope, dtype=float), spec)}"
     return RunResult(scenario, case, rec.arrays(), status, reason, wall, rec.k * dt, 0.0)

@@ -11,9 +11,10 @@ from mjtestbed.errors import ConfigError
 FORMATS = ("csv", "parquet")
 
 
-def export_run(run_dir, fmt: str = "csv", out=None) -> Path:
-    """Write the table of run_dir's timeseries.npz to `out` (default RUN_DIR/timeseries.<fmt>); returns its path."""
-    from mjtestbed.experiments.results import atomic_path, load_timeseries
+def export_run(run_dir, fmt: str = "csv", out=None, *, force: bool = False) -> Path:
+    """Write the table of run_dir's timeseries.npz to `out` (default RUN_DIR/timeseries.<fmt>); returns its path. An
+    existing out is kept (ConfigError) unless force."""
+    from mjtestbed.experiments.results import atomic_path, check_output_dir, load_timeseries
     from mjtestbed.experiments.table import columns, header
 
     if fmt not in FORMATS:
@@ -22,7 +23,7 @@ def export_run(run_dir, fmt: str = "csv", out=None) -> Path:
     arrays, meta = load_timeseries(run_dir / "timeseries.npz")
     cols = columns(arrays, meta)
     names = [header(n, u) for n, u, _ in cols]
-    out = Path(out) if out is not None else run_dir / f"timeseries.{fmt}"
+    out = check_output_dir(Path(out) if out is not None else run_dir / f"timeseries.{fmt}", force)
     if fmt == "parquet":
         try:
             import pyarrow as pa

@@ -42,11 +42,15 @@ def test_leaving_the_envelope_terminates_and_the_duration_truncates():
     x0[9] = 5.0
     env.reset(seed=0, options={"x0": x0})
     hover = np.array([19.6, 0.0, 0.0, 0.0])
-    _, reward, terminated, truncated, _ = env.step(hover)
+    _, reward, terminated, truncated, info = env.step(hover)
     assert terminated and reward < 0
+    assert info["termination"].startswith("state phi=") and "envelope +/-1.45" in info["termination"]
     env.reset(seed=0)
-    flags = [env.step(hover)[2:4] for _ in range(3)]
+    steps = [env.step(hover) for _ in range(3)]
+    flags = [s[2:4] for s in steps]
     assert flags[-1] == (False, True) and not any(t for t, _ in flags)
+    assert steps[-1][4]["termination"] == "duration reached"
+    assert all("termination" not in s[4] for s in steps[:-1])
 
 
 def test_the_reward_is_minus_the_squared_scaled_tracking_error():

@@ -75,6 +75,10 @@ def test_export_csv_has_a_unit_in_every_column(comparison):
     assert np.array_equal(z, run.timeseries["x/z"])
     df = run.to_pandas()
     assert list(df.columns) == header
+    before = (run_dir / "timeseries.csv").read_bytes()
+    assert main(["export", str(run_dir), "--format", "csv"]) == 2          # kept without --force
+    assert (run_dir / "timeseries.csv").read_bytes() == before
+    assert main(["export", str(run_dir), "--format", "csv", "--force"]) == 0
 
 
 def test_export_parquet_and_bad_input(comparison, tmp_path):
