@@ -150,7 +150,7 @@ class NSVTerminalSliding:
         self.g = gains
         self.dt = dt
         self.compensate = compensate
-        self.model = NSVModel(model_params.nominal())
+        self.model = NSVModel(model_params)       # the nominal model, used as given
         self.inertia = self.model.inertia
         self.lim = gains.delta_limit_deg * DEG
         g = gains

@@ -25,6 +25,7 @@ import numpy as np
 from mjtestbed.controllers import quadrotor_kernels as K
 from mjtestbed.controllers.event_trigger import RelativeThresholdTrigger
 from mjtestbed.errors import ConfigError, check_positive
+from mjtestbed.models.quadrotor import QuadrotorParams
 from mjtestbed.observers.actor_critic import ActorCritic
 from mjtestbed.observers.nndo import SerialParallelNNDO
 from mjtestbed.observers.rbf import GaussianRBF, diagonal_centres
@@ -62,11 +63,7 @@ class QuadrotorGains:
     # (4) from tick 1 on (a step of about -1 rad at tick 1, a ~50 rad/s kick through the dirty derivative).
     attitude_reference_start: str = "eq4"
     lift: str = "inverse"      # u_l = (U4 + m g)/(cos phi cos theta), the inverse of (2); "norm": ||(U4 + m g, U5, U6)||
-    # The controller's model (nominal Table 1 values; the plant may differ):
-    mass: float = 2.0
-    gravity: float = 9.8
-    arm: float = 0.325
-    inertia: tuple[float, float, float] = (0.082, 0.082, 0.149)
+    # The controller's model (mass, gravity, arm, inertia) is the scenario's nominal model, not a gain.
 
     def __post_init__(self):
         for name in ("sigma", "p1", "p2", "c", "gamma_a", "gamma_c", "upsilon", "kappa1", "kappa2"):
@@ -76,8 +73,7 @@ class QuadrotorGains:
                                   f"got {v}")
         check_positive("scheme_params", eta1=self.eta1, eta2=self.eta2, eta3=self.eta3, tau=self.tau,
                        gamma1=self.gamma1, gamma2=self.gamma2, rbf_span=self.rbf_span, rbf_width=self.rbf_width,
-                       ref_derivative_tau=self.ref_derivative_tau, mass=self.mass, gravity=self.gravity,
-                       arm=self.arm)
+                       ref_derivative_tau=self.ref_derivative_tau)
         if not 0 < self.rho < 1:
             raise ConfigError(f"scheme_params.rho: must lie in (0, 1), got {self.rho}")
         if not self.gamma1 > self.gamma2 / (1 - self.rho):
@@ -90,8 +86,6 @@ class QuadrotorGains:
             raise ConfigError(f"scheme_params.lift: 'inverse' or 'norm', got {self.lift!r}")
         if not (isinstance(self.rbf_nodes, int) and self.rbf_nodes >= 1):
             raise ConfigError(f"scheme_params.rbf_nodes: must be a positive integer, got {self.rbf_nodes}")
-        if len(self.inertia) != 3 or not all(x > 0 for x in self.inertia):
-            raise ConfigError(f"scheme_params.inertia: three positive values needed, got {self.inertia}")
 
 
 class _Arena:
@@ -119,17 +113,20 @@ class ActorCriticNNDOETC:
     P, the signal buffer (signals() are views of it, `layout` maps names to its slices) and the RBF, NNDO,
     actor-critic and trigger objects whose buffers the kernel advances; `kernel_args` is what scheme_step takes
     after (y, ref) (the kernel interface, experiments/lean.py).
+    model: the nominal model of eq. (2), mass (kg), gravity (m/s^2), arm (m), inertia (3,) (kg m^2) of a
+    QuadrotorParams (the scenario's `nominal`; the plant may differ).
     """
 
     paper = "quadrotor"        # the paper it implements: whose readings apply (experiments/readings.py)
     kernel = staticmethod(K.scheme_step)
 
-    def __init__(self, gains: QuadrotorGains, dt: float, channel_inputs: bool = False):
-        g = gains
-        self.gains, self.dt, self.channel_inputs = g, dt, channel_inputs
-        ix, iy, iz = g.inertia
-        self.G = np.array([g.arm / ix, g.arm / iy, g.arm / iz, 1 / g.mass, 1 / g.mass, 1 / g.mass])  # eq. (2)
-        self.mg = g.mass * g.gravity
+    def __init__(self, gains: QuadrotorGains, dt: float, channel_inputs: bool = False, *,
+                 model: QuadrotorParams = QuadrotorParams()):
+        g, m = gains, model
+        self.gains, self.model, self.dt, self.channel_inputs = g, m, dt, channel_inputs
+        ix, iy, iz = m.inertia
+        self.G = np.array([m.arm / ix, m.arm / iy, m.arm / iz, 1 / m.mass, 1 / m.mass, 1 / m.mass])  # eq. (2)
+        self.mg = m.mass * m.gravity
         arr = lambda v: np.asarray(v, dtype=float)  # noqa: E731
         n = g.rbf_nodes
         alloc = _Arena(K.NP + K.NX + K.NSIG + 18 + 6 + 4 * n + 6 * n + 54 + 24 + 12 * n + 12 + 19)

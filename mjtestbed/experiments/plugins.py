@@ -2,8 +2,11 @@
 references, and third-party plug-ins from the `mjtestbed.plugins` entry-point group.
 
 A scheme factory is called as ``factory(scenario) -> Scheme`` and a plant factory as ``factory(scenario) -> Plant``
-(a class whose constructor takes the scenario qualifies). The scenario gives dt (s), the vehicle, its plant and
-scheme parameters and its setup. A plug-in scheme or plant replaces the vehicle's own in the case the vehicle builds;
+(a class whose constructor takes the scenario qualifies). The scenario gives dt (s), the vehicle, its parameters and
+its setup. A scheme factory is handed the scenario as a scheme sees it (`scheme_view`): its `nominal` model in place
+of the true `plant_params`. A scheme factory may declare its parameters as a dataclass, its `params` attribute
+(`declared_params`): the scenario's `scheme_params` is then an instance of it, which `--set scheme_params.*`, sweeps
+and envelopes set and vary field by field, validated (`check_params`). A plug-in scheme or plant replaces the vehicle's own in the case the vehicle builds;
 references, disturbances, initial state, noise and analysis stay the scenario's, so results compare like with like.
 
 Entry points: each object in the group ``mjtestbed.plugins`` is loaded once; a callable is called with no arguments.
@@ -112,6 +115,67 @@ def register_plant(vehicle: str, name: str, factory: Callable, *, label: str = "
     return _register("plant", vehicle, name, factory, label, source)
 
 
+def scheme_view(scenario):
+    """The scenario as a scheme (and its factory) sees it: `plant_params` is the nominal model (scenario.nominal,
+    None for a vehicle that declares none), so that no scheme is handed the true plant."""
+    if scenario.plant_params is scenario.nominal:
+        return scenario
+    return dataclasses.replace(scenario, plant_params=scenario.nominal)
+
+
+def declared_params(factory) -> type | None:
+    """The dataclass a scheme factory (a function, a class or a Scheme object) declares its parameters with, its
+    `params` attribute; None when it declares none. ConfigError when `params` is not a dataclass class whose fields
+    all have defaults."""
+    params = getattr(factory, "params", None)
+    if params is None:
+        return None
+    name = getattr(factory, "__qualname__", type(factory).__name__)
+    if not (isinstance(params, type) and dataclasses.is_dataclass(params)):
+        raise ConfigError(f"scheme {name}: params must be a dataclass class (its parameters with their defaults), "
+                          f"got {params!r}")
+    try:
+        params()
+    except TypeError as e:
+        raise ConfigError(f"scheme {name}: params {params.__qualname__} needs a default for every field ({e})") \
+            from None
+    return params
+
+
+def with_params(scenario, factory):
+    """The scenario with scheme_params an instance of the factory's declared parameters (their defaults where it
+    holds another kind), checked by check_params; unchanged when the factory declares none."""
+    params = declared_params(factory)
+    if params is None:
+        return scenario
+    if not isinstance(scenario.scheme_params, params):
+        scenario = dataclasses.replace(scenario, scheme_params=params())
+    check_params(scenario.scheme_params)
+    return scenario
+
+
+def check_params(obj, path: str = "scheme_params") -> None:
+    """ConfigError naming the field for a value of a user's parameter dataclass (nested dataclasses, tuples and
+    lists walked) that is a non-finite number or not of its annotated type (float, int, bool, str)."""
+    import math
+    import typing
+
+    hints = typing.get_type_hints(type(obj))
+    for f in dataclasses.fields(obj):
+        v, where = getattr(obj, f.name), f"{path}.{f.name}"
+        if dataclasses.is_dataclass(v):
+            check_params(v, where)
+            continue
+        hint = hints.get(f.name)
+        kinds = {float: (int, float), int: (int,), bool: (bool,), str: (str,)}
+        if hint in kinds and (not isinstance(v, kinds[hint]) or (hint is not bool and isinstance(v, bool))):
+            raise ConfigError(f"{where}: expected {hint.__name__}, got {v!r}")
+        for i, x in enumerate(v if isinstance(v, (tuple, list)) else (v,)):
+            if isinstance(x, float) and not math.isfinite(x):
+                at = f"{where}[{i}]" if isinstance(v, (tuple, list)) else where
+                raise ConfigError(f"{at}: must be a finite number, got {x!r}")
+
+
 def extra_names(kind: str, vehicle: str) -> tuple[str, ...]:
     return tuple(name for (k, v, name) in _ENTRIES if k == kind and v == vehicle)
 
@@ -207,18 +271,20 @@ def _own(scenario, kind: str) -> str:
     return own[0]
 
 
-def build(scenario, vehicle_build: Callable):
-    """The case of `scenario`: the vehicle's own, with a plug-in scheme or plant swapped in where chosen."""
+def build(scenario, vehicle_build: Callable, own=None):
+    """The case of `scenario`: the vehicle's own, with a plug-in scheme or plant swapped in where chosen. own: the
+    scenario as the vehicle's own code reads it (registry.vehicle_view; default the scenario)."""
     scheme_entry = entry("scheme", scenario.vehicle, scenario.scheme)
     plant_entry = entry("plant", scenario.vehicle, scenario.plant)
-    base = scenario
+    base = scenario if own is None else own
     if scheme_entry or plant_entry:     # the vehicle builds its own case; the plug-ins then take their slots
-        base = dataclasses.replace(scenario, scheme=_own(scenario, "scheme"), plant=_own(scenario, "plant"))
+        base = dataclasses.replace(base, scheme=_own(scenario, "scheme"), plant=_own(scenario, "plant"))
     case = vehicle_build(base)
     if plant_entry:
         install(case, "plant", _call(plant_entry, scenario), plant_entry.provenance())
     if scheme_entry:
-        install(case, "scheme", _call(scheme_entry, scenario), scheme_entry.provenance())
+        install(case, "scheme", _call(scheme_entry, scheme_view(with_params(scenario, scheme_entry.factory))),
+                scheme_entry.provenance())
     if scenario_provenance(scenario.name):
         case.plugins["scenario"] = scenario_provenance(scenario.name)
     case.analysis = tolerant(case.analysis)

@@ -99,9 +99,28 @@ def scenario_from_options(name: str, *, plant: str | None = None, scheme: str | 
     for path, value in (("plant", plant), ("scheme", scheme), ("duration", duration), ("seed", seed)):
         if value is not None:
             scn = set_field(scn, path, value)
+    scn = _declared(scn)            # a user scheme's own parameters, before its fields are set
     for path, value in (values or {}).items():
         scn = set_field(scn, path, value)
-    return apply_overrides(scn, list(overrides))
+    return _declared(apply_overrides(scn, list(overrides)))
+
+
+def _declared(scn: Scenario) -> Scenario:
+    """The scenario with scheme_params of the kind its plug-in scheme's factory declares (plugins.with_params)."""
+    e = plugins.entry("scheme", scn.vehicle, scn.scheme)
+    return plugins.with_params(scn, e.factory) if e is not None else scn
+
+
+def vehicle_view(scn: Scenario) -> Scenario:
+    """The scenario as its vehicle's own code reads it: where scheme_params holds a plug-in scheme's declared
+    parameters, the registered scenario's own scheme_params in their place (the vehicle's own scheme, analysis,
+    figures and requirements read those)."""
+    if scn.name not in records.SCENARIOS:
+        return scn
+    own = get_scenario(scn.name).scheme_params
+    if type(scn.scheme_params) is type(own):
+        return scn
+    return dataclasses.replace(scn, scheme_params=own)
 
 
 def first_scenario(name: str) -> str | None:
@@ -119,7 +138,7 @@ def requirements(scenario: Scenario, extra: Sequence = ()) -> tuple:
     from mjtestbed.experiments.requirements import Requirement
 
     make = vehicle(scenario.vehicle).requirements
-    own = tuple(make(scenario)) if make is not None else ()
+    own = tuple(make(vehicle_view(scenario))) if make is not None else ()
     reqs = own + tuple(extra)
     bad = [type(r).__name__ for r in reqs if not isinstance(r, Requirement)]
     if bad:
@@ -135,7 +154,7 @@ def requirements(scenario: Scenario, extra: Sequence = ()) -> tuple:
 def build_case(scenario: Scenario) -> Case:
     """The case of a scenario: its vehicle's own, with registered or `module:Factory` schemes and plants swapped in
     where the scenario names one (experiments.plugins.build), and its actuators before the plant."""
-    case = plugins.build(scenario, vehicle_build=vehicle(scenario.vehicle).build)
+    case = plugins.build(scenario, vehicle_build=vehicle(scenario.vehicle).build, own=vehicle_view(scenario))
     case.plant = actuated(case.plant, scenario.actuators)
     return case
 
@@ -172,10 +191,13 @@ def prepare(scn: Scenario, *, scheme=None, plant=None) -> tuple[Scenario, Case]:
     check_choices(scn)
     objects = {k: v for k, v in (("scheme", scheme), ("plant", plant)) if _is_object(v)}
     provenance = {k: plugins.object_provenance(v) for k, v in objects.items()}
+    if "scheme" in objects:
+        scn = plugins.with_params(scn, objects["scheme"])
     case = build_case(scn)
     for kind in ("plant", "scheme"):      # the plant first: the scheme is checked against its input size
         if kind in objects:
-            plugins.install(case, kind, _instance(objects[kind], scn), provenance[kind])
+            made = _instance(objects[kind], plugins.scheme_view(scn) if kind == "scheme" else scn)
+            plugins.install(case, kind, made, provenance[kind])
     if provenance:
         scn = dataclasses.replace(scn, **{k: p["name"] for k, p in provenance.items()})
     return scn, case

@@ -31,6 +31,10 @@ class Scenario:
     duration, dt, transient: seconds (run length, control period, start of the "after transient" window).
     seed: one integer from which every random stream derives. paper: the paper's reported figures (for display).
     actuators: the actuator model between scheme and plant (models/actuators.py; none by default, as in the papers).
+    plant_params: the true plant's parameters, the plant's alone. nominal: the nominal model, the model knowledge
+    every scheme is given instead (an instance of the vehicle's Vehicle.nominal class, its fields and units
+    documented there; None for a vehicle that declares none). A mismatch between the two is model error, studied
+    either way: `--set plant_params.mass=2.4` changes the truth, `--set nominal.mass=2.4` the schemes' belief.
     """
 
     name: str
@@ -50,6 +54,7 @@ class Scenario:
     setup: Any
     paper: dict = field(default_factory=dict)
     actuators: ActuatorParams = ActuatorParams()
+    nominal: Any = None
 
     def __post_init__(self):
         alias = PLANT_ALIASES.get(self.plant)

@@ -302,6 +302,11 @@ class Vehicle:
         sourced or "assumed: why". A requirement over a scheme signal that a run lacks is not judged there.
         None: no requirements.
     signals: its standard signals (empty for now: the judging of runs fills it).
+    nominal: the class of its nominal model (a frozen dataclass, each field's unit and source beside it), of which
+        every scenario's `nominal` is an instance: the only model its schemes see (their factories are handed the
+        scenario with plant_params replaced by it, plugins.scheme_view), built from the scenario's nominal
+        parameters, never from plant_params (the truth, the plant's alone). `mjtestbed describe` lists its fields.
+        None: its schemes get no model.
     """
 
     name: str
@@ -319,6 +324,7 @@ class Vehicle:
     twins: Twins | None = None
     requirements: Callable[[Scenario], tuple[Requirement, ...]] | None = None
     signals: tuple = ()
+    nominal: type | None = None
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name or self.name != self.name.strip():
@@ -328,6 +334,9 @@ class Vehicle:
         if self.requirements is not None and not callable(self.requirements):
             raise ConfigError(f"vehicle {self.name}: requirements must be a function scenario -> tuple of "
                               f"Requirement, got {type(self.requirements).__name__}")
+        if self.nominal is not None and not (isinstance(self.nominal, type) and dataclasses.is_dataclass(self.nominal)):
+            raise ConfigError(f"vehicle {self.name}: nominal must be a dataclass class (its nominal model), got "
+                              f"{self.nominal!r}")
         if isinstance(self.papers, str):
             raise ConfigError(f"vehicle {self.name}: papers must be a tuple of paper ids, got {self.papers!r}")
 

@@ -316,9 +316,11 @@ class CompiledLoop(lean.CompiledLoop):
 
 
 def build(scn: Scenario) -> Case:
+    """The plant: plant_params (perturbed by setup.uncertainty); the scheme's model: the scenario's nominal."""
     setup: FahvSetup = scn.setup
-    nominal: FahvParams = scn.plant_params
-    plant_params = nominal if setup.uncertainty == 0.0 else perturbed(nominal, uncertainty_deltas(scn))
+    nominal: FahvParams = scn.nominal
+    truth: FahvParams = scn.plant_params
+    plant_params = truth if setup.uncertainty == 0.0 else perturbed(truth, uncertainty_deltas(scn))
     plant = FahvPlant(plant_params, measure_hdot=setup.hdot_source == "sensor")
     if setup.start == "table1":
         x0 = table1_state()
@@ -464,6 +466,7 @@ VEHICLE = register_vehicle(Vehicle(
     env=EnvSpec("mjtestbed/FAHV-v0", "fahv-nominal", ((0, 0, 100.0), (1, 2, 100.0)), None,
                 "V and h against V_d and h_d, scaled by 100 ft/s and 100 ft"),
     requirements=_requirements,
+    nominal=FahvParams,             # the schemes' control-oriented model (TP Sec. 3) and trim: the FAHV data
 ))
 
 
@@ -483,10 +486,15 @@ def mass_params(mass: float, Iyy: float, base: FahvParams = FahvParams()) -> Fah
     return p
 
 
+def vehicle_data(**values) -> dict:
+    """{path: value} setting the vehicle's data in both the plant (plant_params) and the schemes' nominal model:
+    what the FAHV is, as opposed to a model error."""
+    return {f"{group}.{k}": v for group in ("plant_params", "nominal") for k, v in values.items()}
+
+
 def _mass_options(mass: float, Iyy: float) -> dict:
     p = mass_params(mass, Iyy)
-    return {"plant_params.mass": p.mass, "plant_params.Iyy": p.Iyy,
-            "plant_params.modal_load_per_CL": list(p.modal_load_per_CL)}
+    return vehicle_data(mass=p.mass, Iyy=p.Iyy, modal_load_per_CL=list(p.modal_load_per_CL))
 
 
 PAPER = "fahv"
@@ -587,7 +595,7 @@ def _base(name: str, description: str, setup: FahvSetup) -> Scenario:
         name=name, vehicle="fahv", description=description, source=_SOURCE,
         plants=("analytic",), schemes=SCHEMES, plant="analytic", scheme="it2-observer-cfb",
         duration=100.0, dt=0.01, transient=10.0, seed=0,
-        plant_params=FahvParams(), scheme_params=FahvCfbGains(), setup=setup,
+        plant_params=FahvParams(), scheme_params=FahvCfbGains(), setup=setup, nominal=FahvParams(),
         paper={"trim_alpha_rad": TABLE1_RIGID[3], "observer_gain_L": [7.9233, 7.1647],
                "V_step_ft_s": 500.0, "h_step_ft": 1000.0},
     )
@@ -675,7 +683,7 @@ for _sch in SCHEMES:
         _row(f"iso/m300-i86723/trim{_h}/{_sch}", "fahv-nominal", _sch,
              {"mass_inertia": "m300-i86723", "initial_condition": "trim", **_hr}, duration=20.0)
         _row(f"iso/m147.9-i5e5/trim{_h}/{_sch}", "fahv-nominal", _sch, {"initial_condition": "trim", **_hr},
-             ("plant_params.Iyy=500000.0",), 20.0,
+             as_overrides(vehicle_data(Iyy=500000.0)), 20.0,
              ", ".join(["initial_condition=trim"] + [f"hdot_source={v}" for v in _hr.values()])
              + ", m 147.9 with Iyy 5e5 (isolating)")
         _row(f"iso/m300-i86723/table1{_h}/{_sch}", "fahv-nominal", _sch, {"mass_inertia": "m300-i86723", **_hr},
@@ -693,11 +701,11 @@ for _h, _hr in (("", {}), ("/difference", {"hdot_source": "difference"})):
     _row(f"iso/m300-i5e5/trim-prior{_h}/{_IT2}", "fahv-nominal", _IT2,
          {"mass_inertia": "m300-i5e5", "initial_condition": "trim-prior", **_hr}, duration=20.0)
 # the trim gap: canard data varied on the m = 300 plant (the trim is what counts: 0.5 s runs)
-for _name, _ov in (("CL_dc=0.2", "plant_params.CL_dc=0.2"), ("CL_dc=3.0", "plant_params.CL_dc=3.0"),
-                   ("CM_dc=0.5", "plant_params.CM_dc=0.5"), ("CM_dc=2.5", "plant_params.CM_dc=2.5"),
-                   ("CD_dc2=0", "plant_params.CD_dc2=0.0"), ("k_ec=0", "plant_params.k_ec=0.0")):
-    _row(f"trim/m300/{_name}", "fahv-nominal", _LU, {"mass_inertia": "m300-i5e5"}, (_ov,), 0.5)
-_row("trim/m147.9/k_ec=0", "fahv-nominal", _LU, {}, ("plant_params.k_ec=0.0",), 0.5)
+for _name, _ov in (("CL_dc=0.2", dict(CL_dc=0.2)), ("CL_dc=3.0", dict(CL_dc=3.0)), ("CM_dc=0.5", dict(CM_dc=0.5)),
+                   ("CM_dc=2.5", dict(CM_dc=2.5)), ("CD_dc2=0", dict(CD_dc2=0.0)), ("k_ec=0", dict(k_ec=0.0))):
+    _row(f"trim/m300/{_name}", "fahv-nominal", _LU, {"mass_inertia": "m300-i5e5"}, as_overrides(vehicle_data(**_ov)),
+         0.5)
+_row("trim/m147.9/k_ec=0", "fahv-nominal", _LU, {}, as_overrides(vehicle_data(k_ec=0.0)), 0.5)
 
 
 def compare(metrics: dict, scenario: Scenario) -> tuple[dict, dict]:

@@ -170,7 +170,7 @@ def true_lumped(ts: dict, scn: Scenario) -> tuple[np.ndarray, np.ndarray]:
     derivative from the plant's model (true parameters) at the recorded state, input and disturbance, and the
     nominal terms from the nominal model at the applied input."""
     true_m = NSVModel(scn.plant_params)
-    nom = NSVModel(scn.plant_params.nominal())
+    nom = NSVModel(scn.nominal)
     x, u, d, t = ts["x"], ts["u"], ts["d"], ts["t"]
     n = len(t)
     slow, fast = np.zeros((n, 3)), np.zeros((n, 3))
@@ -333,7 +333,7 @@ def _fig_estimates(ts: dict, scn: Scenario, plt, lumped):
         axs[i, 0].set_ylabel(f"Delta_s {ANGLES[i]} [rad/s]")
         axs[i, 1].plot(t, fast[:, i], "k", lw=1, label="true lumped")
         axs[i, 1].plot(t, ts["sig/d_hat_f"][:, i], "C1--", lw=1, label="estimate")
-        axs[i, 1].plot(t, ts["d"][:, i] * (1.0 / NSVModel(scn.plant_params.nominal()).inertia[i, i]), "C2:", lw=1,
+        axs[i, 1].plot(t, ts["d"][:, i] * (1.0 / NSVModel(scn.nominal).inertia[i, i]), "C2:", lw=1,
                        label="external only (d/I)")
         axs[i, 1].set_ylabel(f"Delta_f {RATES[i]} [rad/s^2]")
     axs[0, 0].legend(fontsize=8)
@@ -411,7 +411,7 @@ class CompiledLoop(lean.CompiledLoop):
 def build(scn: Scenario) -> Case:
     setup: NSVSetup = scn.setup
     plant = NSVPlant(scn.plant_params)
-    scheme = NSVTerminalSliding(scn.scheme_params, scn.dt, scn.plant_params,
+    scheme = NSVTerminalSliding(scn.scheme_params, scn.dt, scn.nominal,
                                 compensate=(scn.scheme == "fuzzy-ado-tsm"))
     x0 = np.concatenate([np.asarray(setup.initial_angles_deg) * DEG, setup.initial_rates])
     noise = None
@@ -534,6 +534,7 @@ VEHICLE = register_vehicle(Vehicle(
                                                     (2, 2, math.radians(1.0))), None,
                 "alpha, beta, mu against alpha_c, beta_c, mu_c, scaled by 1 deg"),
     requirements=_requirements,
+    nominal=NSVParams,              # the schemes' model: the unperturbed vehicle at its flight condition
 ))
 
 _SOURCE = ("Built from reference/nsv_parameters.md (the NSV paper has no simulation section): vehicle TM-102610 gross "
@@ -550,7 +551,7 @@ def nsv_nominal() -> Scenario:
                     "moments; fuzzy ADO + terminal sliding mode",
         source=_SOURCE, plants=("analytic",), schemes=SCHEMES, plant="analytic", scheme="fuzzy-ado-tsm",
         duration=30.0, dt=0.01, transient=5.0, seed=0,
-        plant_params=NSVParams(), scheme_params=NSVGains(), setup=NSVSetup(),
+        plant_params=NSVParams(), scheme_params=NSVGains(), setup=NSVSetup(), nominal=NSVParams(),
         paper={"note": "the paper reports no numerical results"},
     )
 

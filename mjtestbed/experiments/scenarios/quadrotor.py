@@ -93,9 +93,10 @@ _CHANNEL_TO_DISTURBANCE = [3, 4, 5, 2, 0, 1]
 _CHANNEL_TO_STATE = [3, 4, 5, 2, 0, 1]
 
 
-def _analysis(gains: QuadrotorGains) -> Analysis:
-    g_vec = np.array([gains.arm / gains.inertia[0], gains.arm / gains.inertia[1], gains.arm / gains.inertia[2],
-                      1 / gains.mass, 1 / gains.mass, 1 / gains.mass])
+def _analysis(model: QuadrotorParams) -> Analysis:
+    """model: the nominal model, whose eq. (2) gains turn the plant's disturbance into the channels' D_i."""
+    g_vec = np.array([model.arm / model.inertia[0], model.arm / model.inertia[1], model.arm / model.inertia[2],
+                      1 / model.mass, 1 / model.mass, 1 / model.mass])
 
     def tracking(ts):
         x, r, ra = ts["x"], ts["r"], ts["sig/r_att"]
@@ -168,12 +169,12 @@ class CompiledLoop(lean.CompiledLoop):
 def build(scn: Scenario) -> Case:
     setup: QuadrotorSetup = scn.setup
     plant = _PLANTS[scn.plant](scn.plant_params)
-    scheme = ActorCriticNNDOETC(scn.scheme_params, scn.dt, channel_inputs=scn.plant == "decoupled")
+    scheme = ActorCriticNNDOETC(scn.scheme_params, scn.dt, channel_inputs=scn.plant == "decoupled", model=scn.nominal)
     x0 = np.zeros(12)
     x0[:3], x0[3:6] = setup.initial_position, setup.initial_attitude
     noise = np.concatenate([setup.noise_std, np.zeros(6)])
     return Case(plant, scheme, x0, _reference(setup), REFERENCE_NAMES, _disturbance(setup), DISTURBANCE_NAMES,
-                noise if np.any(noise > 0) else None, _analysis(scn.scheme_params),
+                noise if np.any(noise > 0) else None, _analysis(scn.nominal),
                 reference_position=lambda r: r[:3], compiled=CompiledLoop.offer, reference_units=REFERENCE_UNITS,
                 disturbance_units=DISTURBANCE_UNITS)
 
@@ -202,7 +203,7 @@ def _view_reference(s: Sample, info: RunInfo):
 
 
 _VARIATIONS = (
-    "plant_params.mass=pct(10)",                    # payload uncertainty (the controller keeps its nominal 2 kg)
+    "plant_params.mass=pct(10)",                    # payload uncertainty (the schemes keep the nominal 2 kg)
     "plant_params.inertia=pct(10)",
     "plant_params.drag=pct(30)",                    # Table 1's drag coefficients are rough
     "setup.disturbance_amplitude=scale(0.5,1.5)",
@@ -273,14 +274,18 @@ VEHICLE = register_vehicle(Vehicle(
                 _env_bounds, "x, y, z (m) and psi (rad) against r_x, r_y, r_z, r_psi"),
     twins=TWINS,
     requirements=_requirements,
+    nominal=QuadrotorParams,        # the schemes' model: mass, gravity, arm, inertia (and the rest) of Table 1
 ))
 
 
 # ------------------------------------------------------------------------------------------------ baseline
 
 def cascaded_pid(scenario: Scenario) -> QuadrotorCascadedPID:
-    """Cascaded PID (position PID, attitude PD) with the Table 1 nominal model."""
-    return QuadrotorCascadedPID(CascadedPIDGains(), scenario.dt)
+    """Cascaded PID (position PID, attitude PD) with the scenario's nominal model (mass, gravity, arm, inertia,
+    drag)."""
+    m = scenario.nominal
+    return QuadrotorCascadedPID(CascadedPIDGains(mass=m.mass, gravity=m.gravity, arm=m.arm, inertia=m.inertia,
+                                                 drag=m.drag), scenario.dt)
 
 
 register_scheme("quadrotor", "cascaded-pid", cascaded_pid, label=QuadrotorCascadedPID.label,
@@ -289,9 +294,9 @@ register_scheme("quadrotor", "cascaded-pid", cascaded_pid, label=QuadrotorCascad
 
 
 def se3_geometric(scenario: Scenario) -> QuadrotorSE3:
-    """Lee, Leok and McClamroch's SE(3) tracking law with the nominal model of scheme_params (mass, gravity, arm,
+    """Lee, Leok and McClamroch's SE(3) tracking law with the scenario's nominal model (mass, gravity, arm,
     inertia) and the paper's Sec. V gains scaled to it."""
-    return QuadrotorSE3(SE3Gains(), scenario.scheme_params, scenario.dt, channel_inputs=scenario.plant == "decoupled")
+    return QuadrotorSE3(SE3Gains(), scenario.nominal, scenario.dt, channel_inputs=scenario.plant == "decoupled")
 
 
 register_scheme("quadrotor", "se3-geometric", se3_geometric, label=QuadrotorSE3.label,
@@ -319,6 +324,7 @@ def quadrotor() -> Scenario:
         plant_params=QuadrotorParams(),
         scheme_params=QuadrotorGains(),
         setup=QuadrotorSetup(),
+        nominal=QuadrotorParams(),
         paper={"table2_nndo_mse": {"D_phi": 0.0120, "D_theta": 0.0143, "D_psi": 0.0962, "D_z": 0.0397,
                                    "D_x": 0.0052, "D_y": 0.0174}},
     )

@@ -378,7 +378,7 @@ def build(scn: Scenario) -> Case:
     ref = reference_function(setup)
     gains.check_funnel(x0[:3] - ref(0.0)[:3])
     plant = (TorpedoMujoco if scn.plant == "mujoco" else TorpedoFossen)(params)
-    scheme = UUVPPCETC(gains, scn.dt, params.mass_matrix(), state_feedback=state_feedback)
+    scheme = UUVPPCETC(gains, scn.dt, scn.nominal.mass_matrix(), state_feedback=state_feedback)
     noise = np.asarray(setup.noise_std)
     if state_feedback:
         noise = np.concatenate([noise, np.zeros(6)])
@@ -491,12 +491,14 @@ VEHICLE = register_vehicle(Vehicle(
                 "x, y, z (m, NED) against x_d, y_d, z_d"),
     twins=TWINS,
     requirements=_requirements,
+    nominal=UUVParams,              # the schemes' model: its mass matrix (rigid body and added mass) and X_uu
 ))
 
 
 def los_pid(scenario: Scenario) -> TorpedoLOSPID:
-    """LOS guidance + PID on surge, pitch and yaw, on the measured positions and angles only."""
-    params = scenario.plant_params
+    """LOS guidance + PID on surge, pitch and yaw, on the measured positions and angles only; its model (mass
+    matrix, surge drag X_uu) is the scenario's nominal model."""
+    params = scenario.nominal
     return TorpedoLOSPID(LOSPIDGains(), scenario.dt, params.mass_matrix(), params.X_uu)
 
 
@@ -558,6 +560,7 @@ def _scenario(name: str) -> Scenario:
         transient=STEADY_STATE_T,
         seed=0,
         plant_params=SCENARIO_PLANT,
+        nominal=SCENARIO_PLANT,
         scheme_params=UUVPPCGains(**_FUNNELS[name]),
         setup=_SETUPS[name],
         paper=_PAPER[name],
