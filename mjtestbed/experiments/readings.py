@@ -20,22 +20,49 @@ figures and ours, keyed alike, from which the report computes ours/paper and a v
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 from mjtestbed.errors import ConfigError
 
 
+class LazyOptions(Mapping):
+    """A reading's options computed on first use by make() -> {set-path: value}: options that take a computation
+    (e.g. a model's trim) cost nothing when the vehicle's module is only imported (`mjtestbed describe`, `list`)."""
+
+    def __init__(self, make: Callable[[], dict[str, Any]]):
+        self._make, self._data = make, None
+
+    def _get(self) -> dict[str, Any]:
+        if self._data is None:
+            self._data = dict(self._make())
+        return self._data
+
+    def __getitem__(self, key: str) -> Any:
+        return self._get()[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._get())
+
+    def __len__(self) -> int:
+        return len(self._get())
+
+
 @dataclass(frozen=True)
 class Reading:
-    """One way of filling a hole. options: {set-path: value} (value as it would be parsed from ``--set``)."""
+    """One way of filling a hole. options: {set-path: value} (value as it would be parsed from ``--set``), or a
+    zero-argument function giving them, called on first use (LazyOptions)."""
 
     name: str
-    options: dict[str, Any]
+    options: Mapping[str, Any]
     equation: str          # where in the paper, e.g. "eq. (6)"
     quote: str             # a short quote of the text it rests on
     argument: str          # why this reading
+
+    def __post_init__(self):
+        if callable(self.options):
+            object.__setattr__(self, "options", LazyOptions(self.options))
 
 
 @dataclass(frozen=True)

@@ -269,6 +269,34 @@ def chirp(t: float, f0: float, f1: float, duration: float, phase: float = 0.0) -
 
 
 @dataclass(frozen=True)
+class Channels:
+    """One group of a vehicle's signals as `mjtestbed describe` shows them: names, one unit per name ("-" for
+    dimensionless), the frame or coordinates they are given in, and a note (e.g. what changes the group)."""
+
+    names: tuple[str, ...]
+    units: tuple[str, ...]
+    frame: str
+    note: str = ""
+
+    def __post_init__(self):
+        if len(self.names) != len(self.units):
+            raise ConfigError(f"channels {self.names}: {len(self.units)} units for {len(self.names)} names")
+
+
+@dataclass(frozen=True)
+class Interface:
+    """What a vehicle's schemes and plants exchange (the layouts of the Plant and Scheme contracts, docs/api.md):
+    the true state x, the output y a scheme measures, the input u it returns, the reference r(t) it is handed and
+    the disturbance d(t) the plant applies (None: none)."""
+
+    states: Channels
+    outputs: Channels
+    inputs: Channels
+    references: Channels
+    disturbances: Channels | None = None
+
+
+@dataclass(frozen=True)
 class Vehicle:
     """Everything shared code knows about one vehicle, declared once beside its scenarios.
 
@@ -307,6 +335,8 @@ class Vehicle:
         scenario with plant_params replaced by it, plugins.scheme_view), built from the scenario's nominal
         parameters, never from plant_params (the truth, the plant's alone). `mjtestbed describe` lists its fields.
         None: its schemes get no model.
+    interface: its states, outputs, inputs, references and disturbances with their units and frames (Interface),
+        shown by `mjtestbed describe` without building anything; None: not declared.
     """
 
     name: str
@@ -325,6 +355,7 @@ class Vehicle:
     requirements: Callable[[Scenario], tuple[Requirement, ...]] | None = None
     signals: tuple = ()
     nominal: type | None = None
+    interface: Interface | None = None
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name or self.name != self.name.strip():

@@ -32,12 +32,13 @@ from mjtestbed.experiments.readings import (
 from mjtestbed.experiments.scenario import Scenario, apply_overrides, rng
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import fahv_kernels as K
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
-                                           VehicleFigure, register_scenario, register_vehicle)
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, Channels, EnvSpec, Interface, TellingAxis,
+                                           Vehicle, VehicleFigure, register_scenario, register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView
 from mjtestbed.models import fahv_kernels
 from mjtestbed.models.actuators import ActuatorParams
-from mjtestbed.models.fahv import POSE_SCALE, FahvPlant, calibrate_modal_loads, table1_state, trim
+from mjtestbed.models.fahv import (HDOT_NAME, HDOT_UNIT, INPUT_NAMES, INPUT_UNITS, OUTPUT_NAMES, OUTPUT_UNITS, POSE_SCALE,
+                                   STATE_NAMES, STATE_UNITS, FahvPlant, calibrate_modal_loads, table1_state, trim)
 from mjtestbed.models.fahv_params import TABLE1_RIGID, FahvParams, canard_gain, n_aero_entries, perturbed
 from mjtestbed.models.rotations import euler_to_quat
 
@@ -430,6 +431,19 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
                       "the plant's saturation: fuel ratio within plant_params.phi_limits, elevator within "
                       "+/-plant_params.de_limit (or the scenario's actuators)")
 
+_FRAME = ("longitudinal, the sources' units: speed V (ft/s), altitude h (ft), flight-path angle gamma, angle of "
+          "attack alpha (rad), pitch rate q (rad/s), modal coordinates eta_i (-) and their rates (1/s)")
+INTERFACE = Interface(
+    states=Channels(STATE_NAMES, STATE_UNITS, _FRAME),
+    outputs=Channels(OUTPUT_NAMES + (HDOT_NAME,), OUTPUT_UNITS + (HDOT_UNIT,), _FRAME + "; hdot = V sin(gamma) (ft/s)",
+                     "four values with an altitude-rate sensor (setup.hdot_source = sensor, the default); the first "
+                     "three with hdot_source = difference"),
+    inputs=Channels(INPUT_NAMES, INPUT_UNITS, "fuel equivalence ratio phi (-), elevator delta_e (rad); the canard "
+                    "is ganged, delta_c = k_ec delta_e (TP Sec. 3)"),
+    references=Channels(REFERENCE_NAMES, REFERENCE_UNITS, "filtered steps of speed and altitude and their "
+                        "derivatives (ft, s)"))
+
+
 VEHICLE = register_vehicle(Vehicle(
     name="fahv",
     build=build,
@@ -466,7 +480,8 @@ VEHICLE = register_vehicle(Vehicle(
     env=EnvSpec("mjtestbed/FAHV-v0", "fahv-nominal", ((0, 0, 100.0), (1, 2, 100.0)), None,
                 "V and h against V_d and h_d, scaled by 100 ft/s and 100 ft"),
     requirements=_requirements,
-    nominal=FahvParams,             # the schemes' control-oriented model (TP Sec. 3) and trim: the FAHV data
+    nominal=FahvParams,
+    interface=INTERFACE,             # the schemes' control-oriented model (TP Sec. 3) and trim: the FAHV data
 ))
 
 
@@ -492,9 +507,13 @@ def vehicle_data(**values) -> dict:
     return {f"{group}.{k}": v for group in ("plant_params", "nominal") for k, v in values.items()}
 
 
-def _mass_options(mass: float, Iyy: float) -> dict:
-    p = mass_params(mass, Iyy)
-    return vehicle_data(mass=p.mass, Iyy=p.Iyy, modal_load_per_CL=list(p.modal_load_per_CL))
+def _mass_options(mass: float, Iyy: float):
+    """The options of a mass reading, computed on first use (the modal loads' calibration trims the plant)."""
+    def make() -> dict:
+        p = mass_params(mass, Iyy)
+        return vehicle_data(mass=p.mass, Iyy=p.Iyy, modal_load_per_CL=list(p.modal_load_per_CL))
+
+    return make
 
 
 PAPER = "fahv"
@@ -622,12 +641,16 @@ def fahv_noisy() -> Scenario:
 
 # --- tuned variants (this project's, not the paper's): the rigid-CFM mass data with a gain and start that fly ---
 TUNED_READINGS = {"mass_inertia": "m300-i5e5", "initial_condition": "trim-prior"}
-TUNED = {**MASS_HOLE.reading("m300-i5e5").options, **IC_HOLE.reading("trim-prior").options,
-         "scheme_params.k_gamma": 1.0}
+
+
+def tuned_options() -> dict:
+    """{set-path: value} of the tuned variants: their readings' options and k_gamma = 1."""
+    return {**MASS_HOLE.reading("m300-i5e5").options, **IC_HOLE.reading("trim-prior").options,
+            "scheme_params.k_gamma": 1.0}
 
 
 def _tuned(base: Scenario) -> Scenario:
-    scn = apply_overrides(base, as_overrides(TUNED))
+    scn = apply_overrides(base, as_overrides(tuned_options()))
     return dataclasses.replace(
         scn, name=base.name + "-tuned",
         description=base.description + " [tuned by mjtestbed for the rigid-CFM mass data m = 300 slug/ft, "

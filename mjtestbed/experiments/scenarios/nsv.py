@@ -25,13 +25,14 @@ from mjtestbed.experiments.readings import (Finding, Hole, Reading, Reproduction
                                             register_reproduction)
 from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.experiments.requirements import Requirement, within_limits
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
-                                           VehicleFigure, register_scenario, register_vehicle)
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, Channels, EnvSpec, Interface, TellingAxis,
+                                           Vehicle, VehicleFigure, register_scenario, register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView
 from mjtestbed.models.actuators import ActuatorParams
 from mjtestbed.models.base import substeps
 from mjtestbed.models import nsv_kernels
-from mjtestbed.models.nsv import DEG, DISTURBANCE_NAMES, DISTURBANCE_UNITS, NSVModel, NSVParams, NSVPlant, attitude_quat
+from mjtestbed.models.nsv import (DEG, DISTURBANCE_NAMES, DISTURBANCE_UNITS, INPUT_NAMES, STATE_NAMES, STATE_UNITS,
+                                  NSVModel, NSVParams, NSVPlant, attitude_quat)
 from mjtestbed.observers.fuzzy_ado import lemma1_time
 
 REFERENCE_NAMES = ("alpha_c", "beta_c", "mu_c", "alpha_c_dot", "beta_c_dot", "mu_c_dot", "alpha_cmd", "beta_cmd",
@@ -493,6 +494,18 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
                       "the plant's deflection saturation (plant_params.delta_limit_deg), or the scenario's "
                       "actuators")
 
+_FRAME = ("attitude angles alpha (angle of attack), beta (sideslip), mu (bank about the velocity vector) in rad; "
+          "body rates p, q, r in rad/s")
+INTERFACE = Interface(
+    states=Channels(STATE_NAMES, STATE_UNITS, _FRAME),
+    outputs=Channels(STATE_NAMES, STATE_UNITS, _FRAME, "the full state, measured"),
+    inputs=Channels(INPUT_NAMES, ("rad",) * 3, "right elevon, left elevon (trailing edge up positive), rudder "
+                    "(trailing edge left positive), each within +/-delta_limit_deg"),
+    references=Channels(REFERENCE_NAMES, REFERENCE_UNITS, "filtered attitude commands, their rates and the raw "
+                        "commands"),
+    disturbances=Channels(DISTURBANCE_NAMES, DISTURBANCE_UNITS, "external moments about the c.g., body axes"))
+
+
 VEHICLE = register_vehicle(Vehicle(
     name="nsv",
     build=build,
@@ -534,7 +547,8 @@ VEHICLE = register_vehicle(Vehicle(
                                                     (2, 2, math.radians(1.0))), None,
                 "alpha, beta, mu against alpha_c, beta_c, mu_c, scaled by 1 deg"),
     requirements=_requirements,
-    nominal=NSVParams,              # the schemes' model: the unperturbed vehicle at its flight condition
+    nominal=NSVParams,
+    interface=INTERFACE,              # the schemes' model: the unperturbed vehicle at its flight condition
 ))
 
 _SOURCE = ("Built from reference/nsv_parameters.md (the NSV paper has no simulation section): vehicle TM-102610 gross "
@@ -761,9 +775,9 @@ def _findings(idx: dict[str, tuple[int, ...]]) -> tuple[Finding, ...]:
         return lambda rows: text.format(**{k: f(rows) for k, f in parts.items()})
 
     per = replace(NSVParams(), **PERTURBED)
-    rudder = (f"{abs(rudder_to_hold_deg(NSVParams(), 1.0)):.1f}",
-              f"{abs(rudder_to_hold_deg(replace(per, aero_sin_amplitude=0.0), 1.0)):.1f}",
-              f"{abs(rudder_to_hold_deg(per, 1.0)):.1f}")
+
+    def rudder(params):        # evaluated when the report is written, not on import (it trims the model)
+        return lambda rows: f"{abs(rudder_to_hold_deg(params, 1.0)):.1f}"
     f = Finding
     return (
         f(claim("(45) as printed (a proportional rate loop): the observers cut the nominal plant's tracking RMSE "
@@ -780,13 +794,14 @@ def _findings(idx: dict[str, tuple[int, ...]]) -> tuple[Finding, ...]:
                 slow=lambda rows: _rmse_text(rows[idx["tuned-printed-comp-slow"][0]])),
           idx["tuned-printed"] + idx["tuned-printed-comp-slow"] + idx["tuned-printed-comp-fast"]),
         f(claim("Perturbed plant with beta0 = 1 deg and no anti-windup: completed law fuzzy-ado-tsm {cf}, tsm {ct}; "
-                "printed law {pf}, {pt}. The rudder must cancel the sideslip's yaw moment: " + rudder[0] + " deg "
-                "on the nominal plant, " + rudder[1] + " deg of its 20 deg with the constant +/-30 % factors of the "
-                "perturbed plant and " + rudder[2] + " deg at t = 0 with its time-varying factor (C_n x 0.7 weakens "
+                "printed law {pf}, {pt}. The rudder must cancel the sideslip's yaw moment: {r0} deg "
+                "on the nominal plant, {r1} deg of its 20 deg with the constant +/-30 % factors of the "
+                "perturbed plant and {r2} deg at t = 0 with its time-varying factor (C_n x 0.7 weakens "
                 "the rudder's yaw moment, and the c.g. transfer of its side force, C_Y x 1.3, opposes it). "
                 "With anti-windup (completed law) both survive and the observers cut the RMSE {tr}.",
                 cf=out("perturbed"), ct=out("perturbed", 1), pf=out("perturbed-printed"),
-                pt=out("perturbed-printed", 1), tr=r("tuned")),
+                pt=out("perturbed-printed", 1), tr=r("tuned"), r0=rudder(NSVParams()),
+                r1=rudder(replace(per, aero_sin_amplitude=0.0)), r2=rudder(per)),
           idx["perturbed"] + idx["perturbed-printed"] + idx["tuned"]),
         f(claim("The sideslip offset decides it: without anti-windup beta0 = 0.25 deg survives (fuzzy-ado-tsm {a}, "
                 "tsm {b}) and beta0 = 0.5 deg diverges (fuzzy-ado-tsm {c}, tsm {d}).",

@@ -21,14 +21,15 @@ from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.experiments.scenarios import quadrotor_kernels as K
 from mjtestbed.experiments.scenarios.quadrotor_twins import TWINS
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
-                                           register_scenario, register_vehicle)
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, Channels, EnvSpec, Interface, TellingAxis,
+                                           Vehicle, register_scenario, register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView, position_error_caption
 from mjtestbed.models import quadrotor_kernels as plant_kernels
 from mjtestbed.models.actuators import ActuatorParams
 from mjtestbed.models.base import substeps
-from mjtestbed.models.quadrotor import (DISTURBANCE_NAMES, DISTURBANCE_UNITS, INPUT_NAMES, Mixer, QuadrotorAnalytic,
-                                       QuadrotorDecoupled, QuadrotorMujoco, QuadrotorParams)
+from mjtestbed.models.quadrotor import (CHANNEL_INPUT_NAMES, DISTURBANCE_NAMES, DISTURBANCE_UNITS, INPUT_NAMES,
+                                       STATE_NAMES, STATE_UNITS, Mixer, QuadrotorAnalytic, QuadrotorDecoupled,
+                                       QuadrotorMujoco, QuadrotorParams)
 
 REFERENCE_NAMES = ("r_x", "r_y", "r_z", "r_psi", "rdot_x", "rdot_y", "rdot_z", "rdot_psi")
 REFERENCE_UNITS = ("m", "m", "m", "rad", "m/s", "m/s", "m/s", "rad/s")
@@ -243,6 +244,19 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
     return claims + practical
 
 
+_STATES = Channels(STATE_NAMES, STATE_UNITS, "world frame, z up (m, m/s); ZYX Euler angles of the body and their "
+                   "rates (rad, rad/s)")
+INTERFACE = Interface(
+    states=_STATES,
+    outputs=Channels(STATE_NAMES, STATE_UNITS, _STATES.frame, "the full state, measured"),
+    inputs=Channels(INPUT_NAMES, ("N",) * 4, "eq. (1): u_l the total lift along the body z axis, u_phi, u_theta, "
+                    "u_psi scaled by the arm L into body moments (N m)",
+                    f"the decoupled plant (eq. (3)) takes the six channel inputs {', '.join(CHANNEL_INPUT_NAMES)} (N)"),
+    references=Channels(REFERENCE_NAMES, REFERENCE_UNITS, "world frame, z up: position and yaw, their rates"),
+    disturbances=Channels(DISTURBANCE_NAMES, DISTURBANCE_UNITS, "added to the accelerations of eq. (1): world "
+                          "frame (m/s^2), Euler-angle accelerations (rad/s^2)"))
+
+
 VEHICLE = register_vehicle(Vehicle(
     name="quadrotor",
     build=build,
@@ -274,7 +288,8 @@ VEHICLE = register_vehicle(Vehicle(
                 _env_bounds, "x, y, z (m) and psi (rad) against r_x, r_y, r_z, r_psi"),
     twins=TWINS,
     requirements=_requirements,
-    nominal=QuadrotorParams,        # the schemes' model: mass, gravity, arm, inertia (and the rest) of Table 1
+    nominal=QuadrotorParams,
+    interface=INTERFACE,        # the schemes' model: mass, gravity, arm, inertia (and the rest) of Table 1
 ))
 
 

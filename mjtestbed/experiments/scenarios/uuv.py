@@ -21,15 +21,15 @@ from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import uuv_kernels as K
 from mjtestbed.experiments.scenarios.uuv_twins import TWINS
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
-                                           VehicleFigure, register_scenario, register_vehicle)
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, Channels, EnvSpec, Interface, TellingAxis,
+                                           Vehicle, VehicleFigure, register_scenario, register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView, position_error_caption
 from mjtestbed.models import uuv_kernels as plant_kernels
 from mjtestbed.models.actuators import ActuatorParams
 from mjtestbed.models.base import substeps
 from mjtestbed.models.rotations import euler_to_quat
-from mjtestbed.models.uuv import (DISTURBANCE_NAMES, DISTURBANCE_UNITS, TorpedoFossen, TorpedoMujoco, UUVParams,
-                                  ned_to_zup)
+from mjtestbed.models.uuv import (DISTURBANCE_NAMES, DISTURBANCE_UNITS, INPUT_NAMES, INPUT_UNITS, OUTPUT_NAMES,
+                                  STATE_NAMES, STATE_UNITS, TorpedoFossen, TorpedoMujoco, UUVParams, ned_to_zup)
 
 REFERENCE_NAMES = ("x_d", "y_d", "z_d", "xdot_d", "ydot_d", "zdot_d", "xddot_d", "yddot_d", "zddot_d")
 REFERENCE_UNITS = ("m",) * 3 + ("m/s",) * 3 + ("m/s^2",) * 3
@@ -460,6 +460,18 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
     return out + within_limits(INPUTS, INPUT_UNITS, input_limits(scn),
                                "the scenario's actuators (the paper's torpedo has no limits)")
 
+_FRAME = ("Fossen's: position in the earth-fixed NED frame (m), ZYX Euler angles (rad); velocities u, v, w (m/s) "
+          "and rates p, q, r (rad/s) in the body frame")
+INTERFACE = Interface(
+    states=Channels(STATE_NAMES, STATE_UNITS, _FRAME),
+    outputs=Channels(OUTPUT_NAMES, STATE_UNITS[:6], _FRAME, "positions and angles (output feedback); the scheme "
+                     "state-feedback-ppc-etc measures all twelve states"),
+    inputs=Channels(INPUT_NAMES, INPUT_UNITS, "body frame: surge force X (N), pitch and yaw moments M, N (N m)"),
+    references=Channels(REFERENCE_NAMES, REFERENCE_UNITS, "NED frame: beta_d(t) and its first two derivatives"),
+    disturbances=Channels(DISTURBANCE_NAMES, DISTURBANCE_UNITS, "body frame: forces (N) and moments (N m)",
+                          "none in the paper's scenarios"))
+
+
 VEHICLE = register_vehicle(Vehicle(
     name="uuv",
     build=build,
@@ -491,7 +503,8 @@ VEHICLE = register_vehicle(Vehicle(
                 "x, y, z (m, NED) against x_d, y_d, z_d"),
     twins=TWINS,
     requirements=_requirements,
-    nominal=UUVParams,              # the schemes' model: its mass matrix (rigid body and added mass) and X_uu
+    nominal=UUVParams,
+    interface=INTERFACE,              # the schemes' model: its mass matrix (rigid body and added mass) and X_uu
 ))
 
 
