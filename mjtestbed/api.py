@@ -203,6 +203,17 @@ def requirements(name: str | None = None) -> dict[str, dict]:
     return out
 
 
+def describe(vehicle: str) -> dict:
+    """What a vehicle's schemes and plants exchange, without building, running or compiling anything: its states,
+    outputs, inputs, references and disturbances (names, units, frames), its standard signals and the fields of
+    its nominal model (experiments.vehicle.describe gives the layout). vehicle: a vehicle's name; ConfigError
+    naming the known vehicles."""
+    from mjtestbed.experiments import registry
+    from mjtestbed.experiments.vehicle import describe as described
+
+    return described(registry.vehicle(vehicle))
+
+
 def register_scheme(vehicle: str, name: str, factory: Callable, *, label: str = "", source: str = ""):
     """Make `name` a scheme of every scenario of `vehicle` (factory(scenario) -> Scheme); for plug-ins."""
     from mjtestbed.experiments.registry import load_all

@@ -14,6 +14,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from mjtestbed.errors import ConfigError
+from mjtestbed.experiments.lean import kernel_of
 from mjtestbed.experiments.registry import build_case
 from mjtestbed.experiments.vehicle import Case
 from mjtestbed.experiments.scenario import Scenario, rng
@@ -127,8 +128,8 @@ def simulate(
 
     plant.reset(case.x0)
     x = plant.state()
-    if case.compiled is not None and frame_callback is None:
-        return _simulate_compiled(scenario, case, sensor_rng, progress)
+    if case.compiled is not None and frame_callback is None and kernel_of(scheme) is not None:
+        return _simulate_compiled(scenario, case, sensor_rng, progress)     # (a scheme without kernels: no offer)
     y = measure()
     scheme.reset(0.0, y)
     rec = None

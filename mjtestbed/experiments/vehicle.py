@@ -372,6 +372,69 @@ class Vehicle:
             raise ConfigError(f"vehicle {self.name}: papers must be a tuple of paper ids, got {self.papers!r}")
 
 
+def field_notes(cls: type) -> dict[str, str]:
+    """{field: the comment beside it in the class's source} of a dataclass (units and sources, the house's
+    convention for parameters); {} where the source cannot be read."""
+    import inspect
+    import re
+
+    try:
+        lines = inspect.getsource(cls).splitlines()
+    except (OSError, TypeError):
+        return {}
+    names = {f.name for f in dataclasses.fields(cls)}
+    out = {}
+    for line in lines:
+        m = re.match(r"\s+(\w+)\s*:[^#]*#\s*(.*)$", line)
+        if m and m.group(1) in names and m.group(1) not in out:
+            out[m.group(1)] = m.group(2).strip()
+    return out
+
+
+def _default(f: dataclasses.Field):
+    if f.default is not dataclasses.MISSING:
+        return f.default
+    if f.default_factory is not dataclasses.MISSING:
+        return f.default_factory()
+    return None
+
+
+def _plain(v):
+    """A JSON-ready form of a value: dataclasses as dicts, tuples as lists, other objects as their repr."""
+    if dataclasses.is_dataclass(v) and not isinstance(v, type):
+        return {k: _plain(x) for k, x in dataclasses.asdict(v).items()}
+    if isinstance(v, (list, tuple)):
+        return [_plain(x) for x in v]
+    if isinstance(v, Mapping):
+        return {str(k): _plain(x) for k, x in v.items()}
+    return v if isinstance(v, (int, float, str, bool, type(None))) else repr(v)
+
+
+def describe(vehicle: Vehicle) -> dict:
+    """What a vehicle's schemes and plants exchange, as plain data, read from its record alone (nothing is built,
+    run or compiled): {"vehicle", "papers", "interface": {group: {"frame", "note", "channels": [{"name",
+    "unit"}]}} for states, outputs, inputs, references and disturbances (None: not declared), "signals": the
+    record's standard signals as they are held, "nominal": {"class", "doc", "fields": [{"name", "type",
+    "default", "note"}]} or None}."""
+    iface = vehicle.interface
+    groups = {}
+    for group in ("states", "outputs", "inputs", "references", "disturbances"):
+        ch = getattr(iface, group) if iface is not None else None
+        groups[group] = None if ch is None else {
+            "frame": ch.frame, "note": ch.note,
+            "channels": [{"name": n, "unit": u} for n, u in zip(ch.names, ch.units)]}
+    nominal = None
+    if vehicle.nominal is not None:
+        cls, notes = vehicle.nominal, field_notes(vehicle.nominal)
+        doc = (cls.__doc__ or "").strip()
+        nominal = {"class": f"{cls.__module__}.{cls.__qualname__}", "doc": doc.splitlines()[0] if doc else "",
+                   "fields": [{"name": f.name, "type": f.type if isinstance(f.type, str) else repr(f.type),
+                               "default": _plain(_default(f)), "note": notes.get(f.name, "")}
+                              for f in dataclasses.fields(cls)]}
+    return {"vehicle": vehicle.name, "papers": list(vehicle.papers), "interface": groups,
+            "signals": [_plain(s) for s in vehicle.signals], "nominal": nominal}
+
+
 # Filled by register_vehicle / register_scenario; read through experiments.registry, which imports the vehicle
 # modules first.
 VEHICLES: dict[str, Vehicle] = {}

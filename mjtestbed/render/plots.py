@@ -407,7 +407,7 @@ def draw_vehicle_figure(fig: VehicleFigure, ts: dict, scenario, out_dir) -> list
         return []
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    figure = fig.draw(ts, scenario, plt)
+    figure = fig.draw(ts, _vehicle_view(scenario), plt)
     if figure is None:
         return []
     if fig.layout is not None:
@@ -419,7 +419,16 @@ def _vehicle_figures(fn, ts, scn, out_dir: Path) -> list[Path]:
     """The paths one Analysis.plots entry writes: a VehicleFigure record or a function (ts, scenario, out_dir)."""
     if isinstance(fn, VehicleFigure):
         return draw_vehicle_figure(fn, ts, scn, out_dir)
-    return [Path(p) for p in fn(ts, scn, out_dir)]
+    return [Path(p) for p in fn(ts, _vehicle_view(scn), out_dir)]
+
+
+def _vehicle_view(scn):
+    """The scenario as the vehicle's own figures read it (registry.vehicle_view: its own scheme_params where a
+    plug-in scheme's declared parameters stand)."""
+    from mjtestbed.experiments.registry import vehicle_view
+    from mjtestbed.experiments.scenario import Scenario
+
+    return vehicle_view(scn) if isinstance(scn, Scenario) else scn
 
 
 def vehicle_figures(analysis, ts: dict, scenario, out_dir) -> list[Path]:
