@@ -121,13 +121,14 @@ def test_nominal_is_set_and_validated_like_any_field(tmp_path):
 
 
 def test_reset_is_called_once_per_run(tmp_path):
-    Hover.resets = 0
-    api.run("quadrotor", scheme=Hover, out=tmp_path / "obj")
-    assert Hover.resets == 1
-    Hover.resets = 0
-    assert main(["run", "quadrotor", "--scheme", USER, "--duration", "0.02", "--out", str(tmp_path / "cli"),
-                 "--quiet"]) in (0, 1)
-    assert Hover.resets == 1
+    """A scheme object handed to the API (and below, a `module:Factory` on the command line) is reset once."""
+    from mjtestbed.experiments.runner import simulate
+
+    for plant in ("mujoco", "analytic"):       # the vehicle offers a compiled loop on both
+        Hover.resets = 0
+        scn, case = api.prepare(api.scenario("quadrotor", plant=plant, duration=0.02), scheme=Hover)
+        assert simulate(scn, case=case).status == "ok"
+        assert Hover.resets == 1
 
 
 # --------------------------------------------------------------------------------------------- user parameters
@@ -157,22 +158,26 @@ def test_bad_user_parameters_are_named(override, message):
 
 def test_user_parameters_from_the_command_line(tmp_path, capsys):
     out = tmp_path / "run"
-    main(["run", "quadrotor", "--scheme", USER, "--set", "scheme_params.kp=9", "--duration", "0.05",
+    Hover.resets = 0
+    main(["run", "quadrotor", "--scheme", USER, "--set", "scheme_params.kp=9", "--duration", "0.02",
           "--out", str(out), "--quiet"])
     assert json.loads((out / "config.json").read_text())["scheme_params"]["kp"] == 9.0
+    assert Hover.resets == 1
     assert main(["run", "quadrotor", "--scheme", USER, "--set", "scheme_params.kq=9", "--duration", "0.05",
                  "--out", str(tmp_path / "bad"), "--quiet"]) == 2
     assert "unknown field 'kq'" in capsys.readouterr().err
 
 
 def test_a_sweep_varies_a_user_parameter(tmp_path):
-    scn = api.scenario("quadrotor", scheme=USER, duration=0.05)
-    api.sweep(scn, samples=3, vary=["scheme_params.kp=uniform(1,3)"], out=tmp_path / "sw")
+    scn = api.scenario("quadrotor", scheme=USER, duration=0.02)
+    api.sweep(scn, samples=2, vary=["scheme_params.kp=uniform(1,3)"], default_vary=False, workers=1,
+              out=tmp_path / "sw", log=lambda *a: None)
     kps = [json.loads(p.read_text())["scheme_params"]["kp"]
            for p in sorted((tmp_path / "sw" / "samples").glob("*/config.json"))]
-    assert len(kps) == 3 and len(set(kps)) == 3 and all(1 <= k <= 3 for k in kps)
-    with pytest.raises(ConfigError, match="kq"):
-        api.sweep(scn, samples=2, vary=["scheme_params.kq=uniform(1,3)"], out=tmp_path / "bad")
+    assert len(kps) == 2 and kps[0] != kps[1] and all(1 <= k <= 3 for k in kps)
+    with pytest.raises(ConfigError, match="unknown field 'kq'"):
+        api.sweep(scn, samples=2, vary=["scheme_params.kq=uniform(1,3)"], default_vary=False, workers=1,
+                  out=tmp_path / "bad", log=lambda *a: None)
 
 
 def test_a_params_attribute_that_is_no_dataclass_is_refused():
