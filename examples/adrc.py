@@ -30,7 +30,7 @@ class ADRC:
     signal_units = {"d_hat": ("rad/s^2",) * 3 + ("m/s^2",) * 3, "r_att": "rad"}   # optional: export column units
 
     def __init__(self, scenario):
-        g = scenario.scheme_params          # the controller's model: the paper's nominal mass, arm and inertia
+        g = scenario.nominal                # the controller's model: the vehicle's nominal mass, arm and inertia
         self.dt, self.m, self.grav = scenario.dt, g.mass, g.gravity
         self.b0 = np.array([1.0, 1.0, 1.0] + [g.arm / i for i in g.inertia])
         wc = np.array([self.position_bandwidth[0]] * 3 + [self.attitude_bandwidth[0]] * 3)

@@ -99,7 +99,7 @@ def test_the_tracking_bound_fails_when_a_gain_or_the_attitude_error_slips(slip, 
     else:
         name = slip.split("*")[0]
         gains = dataclasses.replace(SE3Gains(), **{name: getattr(SE3Gains(), name) * 0.01})
-    res = _run("analytic", 8.0, transient=4.0, scheme=lambda scn: QuadrotorSE3(gains, scn.scheme_params, scn.dt))
+    res = _run("analytic", 8.0, transient=4.0, scheme=lambda scn: QuadrotorSE3(gains, scn.nominal, scn.dt))
     if res.status == "ok":
         rmse = _tracking_rmse(res)
         assert not (np.all(rmse[:2] < BOUND) and rmse[2] < BOUND_Z), rmse
@@ -115,8 +115,8 @@ def test_the_scheme_is_registered_with_its_source_on_every_quadrotor_scenario():
     assert "k_R=8.81" in case.plugins["scheme"]["source"]
 
 
-def test_the_nominal_model_comes_from_scheme_params_not_the_plant():
+def test_the_nominal_model_comes_from_the_nominal_not_the_plant():
     scn = mjtestbed.scenario("quadrotor-tuned", scheme="se3-geometric", **{"plant_params.mass": 2.4,
-                                                                          "scheme_params.mass": 2.2})
+                                                                          "nominal.mass": 2.2})
     scheme = build_case(scn).scheme
     assert scheme.m == 2.2 and scheme.k_x == pytest.approx(16.0 * 2.2)

@@ -21,7 +21,7 @@ class Hover:
     """Holds altitude with a PD on z and levels the attitude; no signals() at all."""
 
     def __init__(self, scenario):
-        self.m, self.g = scenario.scheme_params.mass, scenario.scheme_params.gravity
+        self.m, self.g = scenario.nominal.mass, scenario.nominal.gravity
 
     def reset(self, t0, y0):
         pass
