@@ -7,12 +7,13 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 __version__ = "0.1.0"
 
-from mjtestbed.api import Run, Timeseries, compare, load, register_plant, register_scheme, run, scenario  # noqa: E402
+from mjtestbed.api import (Run, Timeseries, compare, describe, load, register_plant, register_scheme, run,  # noqa: E402
+                           scenario)
 from mjtestbed.controllers.base import Scheme  # noqa: E402
 from mjtestbed.errors import ConfigError  # noqa: E402
 from mjtestbed.experiments.vehicle import register_scenario, register_vehicle  # noqa: E402
 from mjtestbed.models.base import Plant, PlantSpec  # noqa: E402
 
-__all__ = ["scenario", "run", "load", "compare", "Run", "Timeseries", "Plant", "PlantSpec", "Scheme",
+__all__ = ["scenario", "run", "load", "compare", "describe", "Run", "Timeseries", "Plant", "PlantSpec", "Scheme",
            "ConfigError", "register_scheme", "register_plant", "register_scenario", "register_vehicle",
            "__version__"]

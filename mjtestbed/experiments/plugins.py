@@ -160,7 +160,10 @@ def check_params(obj, path: str = "scheme_params") -> None:
     import math
     import typing
 
-    hints = typing.get_type_hints(type(obj))
+    try:
+        hints = typing.get_type_hints(type(obj))
+    except (NameError, TypeError):          # annotations naming what its module does not hold: types unchecked
+        hints = {}
     for f in dataclasses.fields(obj):
         v, where = getattr(obj, f.name), f"{path}.{f.name}"
         if dataclasses.is_dataclass(v):

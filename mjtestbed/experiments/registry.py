@@ -25,7 +25,7 @@ from mjtestbed.models.actuators import actuated
 
 __all__ = ["get_scenario", "scenario_from_options", "build_case", "check_choices", "prepare", "scenario_names",
            "vehicle", "vehicles", "load_all", "papers", "plan_papers", "has_holes", "holes", "reproduction",
-           "reading_options", "scheme_paper", "readings_in_force", "scenario_dict"]
+           "reading_options", "scheme_paper", "readings_in_force", "scenario_dict", "vehicle_view"]
 
 _imported: set[str] = set()         # modules of the scenarios package imported so far
 

@@ -139,7 +139,7 @@ def test_subclasses_and_replaced_steps_take_the_python_loop():
     assert not lean.has_kernel(case.scheme, nsv_kernels.rk4_tick)         # the kernel of another loop
     assert _offers(scn, case)
     sub = build_case(scn)
-    sub.scheme = SubclassedNSV(scn.scheme_params, scn.dt, scn.plant_params)
+    sub.scheme = SubclassedNSV(scn.scheme_params, scn.dt, scn.nominal)
     assert not _offers(scn, sub)
     _same(simulate(scn, case=sub), simulate(scn))
     sub = build_case(scn)
