@@ -82,8 +82,9 @@ def test_expansion_and_the_plant_rule(plans, monkeypatch):
     assert registry.readings_in_force(scn) == {"kgamma": "relaxed", "start": "trim", "mass": "rigid"}
     notes = []        # a setup left at the default readings is reset to them: said, not silent
     rp.expand("fahv", log=notes.append)
-    assert len(notes) == 3 and all(n.startswith("note: reproduce fahv row 0 (fahv-nominal, default): mass=rigid sets "
-                                                "plant_params.") for n in notes)
+    prefix = "note: reproduce fahv row 0 (fahv-nominal, default): mass=rigid sets "   # the plant and the nominal
+    assert len(notes) == 6 and sorted(n[len(prefix):].split(".")[0] for n in notes) == ["nominal"] * 3 + \
+        ["plant_params"] * 3 and all(n.startswith(prefix) for n in notes)
     notes.clear()
     monkeypatch.setitem(readings.PLANS, "fahv", dataclasses.replace(plans["fahv"], rows=(
         readings.ReproRow("fahv-nominal-tuned", {"start": "trim"}),)))
