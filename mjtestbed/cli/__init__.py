@@ -40,7 +40,8 @@ TOP_EPILOG = """examples:
 
 # The commands in the order `mjtestbed --help` lists them; each module's register(subparsers) adds its parser(s)
 # with func(args) -> exit code.
-COMMANDS = (listing, describe, run, requirements, compare, export, sweep, crosscheck, render, readings, reproduce, envelope)
+COMMANDS = (listing, describe, run, requirements, compare, export, sweep, crosscheck, render, readings, reproduce,
+            envelope)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -6,8 +6,9 @@ A scheme factory is called as ``factory(scenario) -> Scheme`` and a plant factor
 its setup. A scheme factory is handed the scenario as a scheme sees it (`scheme_view`): its `nominal` model in place
 of the true `plant_params`. A scheme factory may declare its parameters as a dataclass, its `params` attribute
 (`declared_params`): the scenario's `scheme_params` is then an instance of it, which `--set scheme_params.*`, sweeps
-and envelopes set and vary field by field, validated (`check_params`). A plug-in scheme or plant replaces the vehicle's own in the case the vehicle builds;
-references, disturbances, initial state, noise and analysis stay the scenario's, so results compare like with like.
+and envelopes set and vary field by field, validated (`check_params`). A plug-in scheme or plant replaces the
+vehicle's own in the case the vehicle builds; references, disturbances, initial state, noise and analysis stay the
+scenario's, so results compare like with like.
 
 Entry points: each object in the group ``mjtestbed.plugins`` is loaded once; a callable is called with no arguments.
 Whatever it registers (``mjtestbed.register_scheme``/``register_plant``/``register_scenario``/``register_vehicle``)

@@ -322,6 +322,13 @@ class Vehicle:
     actuators: its `*-actuated` scenario (Actuated), registered with the record; None: none.
     env: its Gymnasium environment (EnvSpec); None: none.
     twins: its MuJoCo plant and analytic twin for `crosscheck` (Twins); None: `crosscheck` refuses it.
+    nominal: the class of its nominal model (a frozen dataclass, each field's unit and source beside it), of which
+        every scenario's `nominal` is an instance: the only model its schemes see (their factories are handed the
+        scenario with plant_params replaced by it, plugins.scheme_view), built from the scenario's nominal
+        parameters, never from plant_params (the truth, the plant's alone). `mjtestbed describe` lists its fields.
+        None: its schemes get no model.
+    interface: its states, outputs, inputs, references and disturbances with their units and frames (Interface),
+        shown by `mjtestbed describe` without building anything; None: not declared.
     requirements(scenario) -> tuple of experiments.requirements.Requirement: what a run of that scenario must meet,
         judged once at the end of every run (metrics.json: requirements, verdict). A function of the scenario so
         that constants the scenario holds (its transient, dt, funnel gains, actuator limits) fill the formulas;
@@ -330,13 +337,6 @@ class Vehicle:
         sourced or "assumed: why". A requirement over a scheme signal that a run lacks is not judged there.
         None: no requirements.
     signals: its standard signals (empty for now: the judging of runs fills it).
-    nominal: the class of its nominal model (a frozen dataclass, each field's unit and source beside it), of which
-        every scenario's `nominal` is an instance: the only model its schemes see (their factories are handed the
-        scenario with plant_params replaced by it, plugins.scheme_view), built from the scenario's nominal
-        parameters, never from plant_params (the truth, the plant's alone). `mjtestbed describe` lists its fields.
-        None: its schemes get no model.
-    interface: its states, outputs, inputs, references and disturbances with their units and frames (Interface),
-        shown by `mjtestbed describe` without building anything; None: not declared.
     """
 
     name: str
@@ -352,10 +352,10 @@ class Vehicle:
     actuators: Actuated | None = None
     env: EnvSpec | None = None
     twins: Twins | None = None
-    requirements: Callable[[Scenario], tuple[Requirement, ...]] | None = None
-    signals: tuple = ()
     nominal: type | None = None
     interface: Interface | None = None
+    requirements: Callable[[Scenario], tuple[Requirement, ...]] | None = None
+    signals: tuple = ()
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name or self.name != self.name.strip():

@@ -228,7 +228,8 @@ for n in names:
     api.describe(n)
 elapsed = time.perf_counter() - t
 from numba.core.dispatcher import Dispatcher
-compiled = sorted(f"{m.__name__}.{k}" for m in list(sys.modules.values()) if getattr(m, "__name__", "").startswith("mjtestbed")
+compiled = sorted(f"{m.__name__}.{k}" for m in list(sys.modules.values())
+                  if getattr(m, "__name__", "").startswith("mjtestbed")
                   for k, v in vars(m).items() if isinstance(v, Dispatcher) and v.signatures)
 print(len(names), round(elapsed, 2), compiled)
 """

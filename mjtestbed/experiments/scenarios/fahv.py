@@ -37,8 +37,9 @@ from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, Chan
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView
 from mjtestbed.models import fahv_kernels
 from mjtestbed.models.actuators import ActuatorParams
-from mjtestbed.models.fahv import (HDOT_NAME, HDOT_UNIT, INPUT_NAMES, INPUT_UNITS, OUTPUT_NAMES, OUTPUT_UNITS, POSE_SCALE,
-                                   STATE_NAMES, STATE_UNITS, FahvPlant, calibrate_modal_loads, table1_state, trim)
+from mjtestbed.models.fahv import (HDOT_NAME, HDOT_UNIT, INPUT_NAMES, INPUT_UNITS, OUTPUT_NAMES, OUTPUT_UNITS,
+                                   POSE_SCALE, STATE_NAMES, STATE_UNITS, FahvPlant, calibrate_modal_loads, table1_state,
+                                   trim)
 from mjtestbed.models.fahv_params import TABLE1_RIGID, FahvParams, canard_gain, n_aero_entries, perturbed
 from mjtestbed.models.rotations import euler_to_quat
 
@@ -479,9 +480,9 @@ VEHICLE = register_vehicle(Vehicle(
         source="assumed: elevator rate 1 rad/s, lag 0.05 s; fuel-ratio rate 1 /s, lag 0.1 s; limits as the plant's")),
     env=EnvSpec("mjtestbed/FAHV-v0", "fahv-nominal", ((0, 0, 100.0), (1, 2, 100.0)), None,
                 "V and h against V_d and h_d, scaled by 100 ft/s and 100 ft"),
+    nominal=FahvParams,             # the schemes' control-oriented model (TP Sec. 3) and trim: the FAHV data
+    interface=INTERFACE,
     requirements=_requirements,
-    nominal=FahvParams,
-    interface=INTERFACE,             # the schemes' control-oriented model (TP Sec. 3) and trim: the FAHV data
 ))
 
 

@@ -546,9 +546,9 @@ VEHICLE = register_vehicle(Vehicle(
     env=EnvSpec("mjtestbed/NSV-v0", "nsv-nominal", ((0, 0, math.radians(1.0)), (1, 1, math.radians(1.0)),
                                                     (2, 2, math.radians(1.0))), None,
                 "alpha, beta, mu against alpha_c, beta_c, mu_c, scaled by 1 deg"),
+    nominal=NSVParams,              # the schemes' model: the unperturbed vehicle at its flight condition
+    interface=INTERFACE,
     requirements=_requirements,
-    nominal=NSVParams,
-    interface=INTERFACE,              # the schemes' model: the unperturbed vehicle at its flight condition
 ))
 
 _SOURCE = ("Built from reference/nsv_parameters.md (the NSV paper has no simulation section): vehicle TM-102610 gross "

@@ -287,9 +287,9 @@ VEHICLE = register_vehicle(Vehicle(
     env=EnvSpec("mjtestbed/Quadrotor-v0", "quadrotor", ((0, 0, 1.0), (1, 1, 1.0), (2, 2, 1.0), (5, 3, 1.0)),
                 _env_bounds, "x, y, z (m) and psi (rad) against r_x, r_y, r_z, r_psi"),
     twins=TWINS,
+    nominal=QuadrotorParams,        # the schemes' model: mass, gravity, arm, inertia (and the rest) of Table 1
+    interface=INTERFACE,
     requirements=_requirements,
-    nominal=QuadrotorParams,
-    interface=INTERFACE,        # the schemes' model: mass, gravity, arm, inertia (and the rest) of Table 1
 ))
 
 

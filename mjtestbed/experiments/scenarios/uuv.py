@@ -502,9 +502,9 @@ VEHICLE = register_vehicle(Vehicle(
     env=EnvSpec("mjtestbed/Torpedo-v0", "uuv-s1", ((0, 0, 1.0), (1, 1, 1.0), (2, 2, 1.0)), _env_bounds,
                 "x, y, z (m, NED) against x_d, y_d, z_d"),
     twins=TWINS,
+    nominal=UUVParams,              # the schemes' model: its mass matrix (rigid body and added mass) and X_uu
+    interface=INTERFACE,
     requirements=_requirements,
-    nominal=UUVParams,
-    interface=INTERFACE,              # the schemes' model: its mass matrix (rigid body and added mass) and X_uu
 ))
 
 
