@@ -168,16 +168,22 @@ def test_user_parameters_from_the_command_line(tmp_path, capsys):
     assert "unknown field 'kq'" in capsys.readouterr().err
 
 
-def test_a_sweep_varies_a_user_parameter(tmp_path):
+def test_a_sweep_varies_a_user_parameter():
+    """Planned as `mjtestbed sweep` plans it; each sample rebuilt and run in this process as a worker runs it."""
+    from mjtestbed.studies.sweep import plan_sweep
+
     scn = api.scenario("quadrotor", scheme=USER, duration=0.02)
-    api.sweep(scn, samples=2, vary=["scheme_params.kp=uniform(1,3)"], default_vary=False, workers=1,
-              out=tmp_path / "sw", log=lambda *a: None)
-    kps = [json.loads(p.read_text())["scheme_params"]["kp"]
-           for p in sorted((tmp_path / "sw" / "samples").glob("*/config.json"))]
-    assert len(kps) == 2 and kps[0] != kps[1] and all(1 <= k <= 3 for k in kps)
+    sweep = plan_sweep(scn, samples=2, vary=["scheme_params.kp=uniform(1,3)"], base_overrides=[], sweep_seed=0,
+                       use_defaults=False)
+    samples = [task.build_scenario() for task in sweep.tasks]
+    kps = [s.scheme_params.kp for s in samples]
+    assert kps[0] != kps[1] and all(1 <= k <= 3 for k in kps) and all(isinstance(s.scheme_params, HoverGains)
+                                                                       for s in samples)
+    done = sweep.tasks[0].execute()
+    assert done["status"] == "ok" and done["config"]["scheme_params"]["kp"] == kps[0]
     with pytest.raises(ConfigError, match="unknown field 'kq'"):
-        api.sweep(scn, samples=2, vary=["scheme_params.kq=uniform(1,3)"], default_vary=False, workers=1,
-                  out=tmp_path / "bad", log=lambda *a: None)
+        plan_sweep(scn, samples=2, vary=["scheme_params.kq=uniform(1,3)"], base_overrides=[], sweep_seed=0,
+                   use_defaults=False)
 
 
 def test_a_params_attribute_that_is_no_dataclass_is_refused():
