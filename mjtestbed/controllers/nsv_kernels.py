@@ -18,7 +18,7 @@ from mjtestbed.observers import fuzzy_ado_kernels as ok
 from mjtestbed.observers.fuzzy_ado_kernels import pw
 
 SIGNAL_VECTORS = ("Omega_c", "Omega_e", "Pi", "omega_c", "omega_d", "omega_d_dot", "omega_e", "S", "d_hat_s",
-                  "d_hat_f", "M_hat", "M_c", "M_applied", "delta_cmd", "f_s", "f_f", "known_s", "known_f")
+                  "d_hat_f", "d_hat", "M_c", "M_applied", "delta_cmd", "f_s", "f_f", "known_s", "known_f")
 SIGNAL_SCALARS = ("pi_hat", "ups_hat", "lambda_hat", "rho_hat")
 NSIG = 3 * len(SIGNAL_VECTORS) + len(SIGNAL_SCALARS)
 # state

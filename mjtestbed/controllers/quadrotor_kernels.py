@@ -18,11 +18,13 @@ from mjtestbed.observers import actor_critic_kernels as ak
 from mjtestbed.observers import nndo_kernels as nk
 from mjtestbed.observers import rbf_kernels as rk
 
-SIGNALS = (("e1", 6), ("e2", 6), ("d_hat", 6), ("actor", 6), ("u_bar", 6), ("u", 6), ("events", 6), ("r_att", 2),
-           ("norm_w_a", 6), ("norm_w_c", 6), ("norm_lambda", 6), ("varsigma", 6))
+# D_hat: the NNDO's estimate per channel; d_hat: the standard signal, D_hat + actor output (the scheme's estimate of
+# what its model lacks, Fa_i + D_hat_i -> d_i by (17)-(19)) in the plant's disturbance layout (d_x, ..., d_psi)
+SIGNALS = (("e1", 6), ("e2", 6), ("D_hat", 6), ("actor", 6), ("u_bar", 6), ("u", 6), ("events", 6), ("r_att", 2),
+           ("norm_w_a", 6), ("norm_w_c", 6), ("norm_lambda", 6), ("varsigma", 6), ("d_hat", 6))
 S_E1, S_E2, S_DHAT, S_ACTOR, S_UBAR, S_U, S_EVENTS, S_RATT = 0, 6, 12, 18, 24, 30, 36, 42
-S_NWA, S_NWC, S_NLAM, S_VARSIGMA = 44, 50, 56, 62
-NSIG = 68
+S_NWA, S_NWC, S_NLAM, S_VARSIGMA, S_D_STANDARD = 44, 50, 56, 62, 68
+NSIG = 74
 # state: v_c, v1, Lambda_hat (6 x 2, row-major), omega (6 x 2), r, rdot, filtered r_phi, r_theta, started flag;
 # then scratch: G U, v1 - rdot
 X_VC, X_V1, X_LAM, X_OMEGA, X_R, X_RDOT, X_RATT_F, X_STARTED, X_GU, X_V1_RDOT = 0, 6, 12, 24, 36, 42, 48, 50, 51, 57
@@ -130,6 +132,7 @@ def scheme_step(y, ref, X, P, sig, z, s, rbf_c, rbf_c2, rbf_inv_b2, N, NQ, W, O,
         sig[S_NLAM + i] = math.sqrt(X[k] * X[k] + X[k + 1] * X[k + 1])
         sig[S_DHAT + i] = N[nk.D_HAT, i]
         sig[S_ACTOR + i] = O[0, i]
+        sig[S_D_STANDARD + CHANNEL_STATE_INDEX[i]] = N[nk.D_HAT, i] + O[0, i]
         sig[S_U + i] = held[i]
         sig[S_EVENTS + i] = 1.0 if fired[i] else 0.0
     for j in range(2):

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from mjtestbed.experiments import registry
+from mjtestbed.experiments import registry, standard
 from mjtestbed.experiments.requirements import judge, verdict
 from mjtestbed.experiments.results import signal_meta
 from mjtestbed.experiments.runner import RunResult
@@ -52,10 +52,12 @@ def input_stats(u: np.ndarray, names: tuple[str, ...]) -> dict:
 
 
 def compute_metrics(result: RunResult, requirements: Sequence = ()) -> dict:
-    """The metrics dict: scenario, plant, scheme, status, verdict, durations, tracking, estimation, events, paper,
-    extra, requirements, warnings. wall_time_s and real_time_factor count the simulation loop only (video rendering
-    and the loading of compiled kernels excluded: RunResult.timed_s). The run is judged here, once at its end, by
-    its vehicle's requirements and `requirements` (more Requirement objects; registry.requirements)."""
+    """The metrics dict: scenario, plant, scheme, status, verdict, durations, tracking, estimation (the vehicle's
+    analysis, and estimation.standard: its standard signals against the truth, keyed by the truth's channel),
+    events, paper, extra, requirements, warnings. wall_time_s and real_time_factor count the simulation loop only
+    (video rendering and the loading of compiled kernels excluded: RunResult.timed_s). The run is judged here, once
+    at its end, by its vehicle's requirements and `requirements` (more Requirement objects;
+    registry.requirements)."""
     scn, ts, analysis = result.scenario, result.timeseries, result.case.analysis
     meta = signal_meta(result)
     judged = judge(registry.requirements(scn, requirements), ts, meta)
@@ -67,6 +69,12 @@ def compute_metrics(result: RunResult, requirements: Sequence = ()) -> dict:
     rmse, _ = _window_stats(tracking, np.ones(t.size, dtype=bool), squared=False)
     rmse_after, max_after = _window_stats(tracking, after, squared=False)
     mse_after, _ = _window_stats(estimation, after, squared=True)
+    scored, scored_units, lacking = standard.pairs(ts, meta, registry.standard_signals(scn.vehicle)) if t.size \
+        else ({}, {}, [])
+    std_rmse, std_max = _window_stats(scored, after, squared=False)
+    skipped = dict(analysis.skipped or {})
+    if lacking:
+        skipped["estimation"] = sorted(set(skipped.get("estimation", [])) | set(lacking))
     return {
         "scenario": scn.name,
         "plant": scn.plant,
@@ -80,15 +88,17 @@ def compute_metrics(result: RunResult, requirements: Sequence = ()) -> dict:
         "real_time_factor": timed / result.wall_time_s if result.wall_time_s > 0 and timed > 0 else None,
         "tracking": {"transient_s": scn.transient, "rmse": rmse, "rmse_after_transient": rmse_after,
                      "max_abs_after_transient": max_after},
-        "estimation": {"mse_after_transient": mse_after},
+        # the vehicle-specific analysis (paper coordinates), then the standard signals against the truth
+        "estimation": {"mse_after_transient": mse_after,
+                       "standard": {"rmse_after_transient": std_rmse, "max_abs_after_transient": std_max}},
         "inputs": input_stats(ts.get("u", np.zeros((0, 0))), result.case.plant.spec.input_names),
         "events": event_stats(analysis.events(ts), t) if t.size else {"count": {}, "ratio": {}, "min_interval_s": {}},
         "paper": scn.paper,
         "extra": analysis.extra(ts, scn) if t.size else {},
         # {part: [scheme signals it needed but the scheme did not provide]}: those entries are left out above
-        "skipped": dict(analysis.skipped or {}),
+        "skipped": skipped,
         "requirements": judged,
-        "units": metric_units(meta, tracking, estimation),
+        "units": {**metric_units(meta, tracking, estimation), "standard": scored_units},
         "warnings": warnings(scn, result.simulated_s),
     }
 

@@ -24,7 +24,7 @@ from mjtestbed.experiments.vehicle import Case, Vehicle
 from mjtestbed.models.actuators import actuated
 
 __all__ = ["get_scenario", "scenario_from_options", "build_case", "check_choices", "prepare", "scenario_names",
-           "vehicle", "vehicles", "load_all", "papers", "plan_papers", "has_holes", "holes", "reproduction",
+           "vehicle", "vehicles", "standard_signals", "load_all", "papers", "plan_papers", "has_holes", "holes", "reproduction",
            "reading_options", "scheme_paper", "readings_in_force", "scenario_dict"]
 
 _imported: set[str] = set()         # modules of the scenarios package imported so far
@@ -80,6 +80,11 @@ def vehicle(name: str) -> Vehicle:
     if name not in records.VEHICLES:
         raise ConfigError(f"vehicle: unknown vehicle {name!r}; known: {', '.join(sorted(records.VEHICLES))}")
     return records.VEHICLES[name]
+
+
+def standard_signals(name: str) -> tuple:
+    """The vehicle's standard signals (Vehicle.signals: experiments.standard.StandardSignal records)."""
+    return vehicle(name).signals
 
 
 def vehicles() -> list[Vehicle]:

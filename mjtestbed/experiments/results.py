@@ -101,10 +101,14 @@ def run_directory(final: Path):
 
 
 def signal_meta(result: RunResult) -> dict:
-    """Names and units of the recorded arrays (stored in timeseries.npz as 'meta')."""
+    """Names and units of the recorded arrays (stored in timeseries.npz as 'meta'); a scheme signal's units are the
+    scheme's `signal_units`, else for a standard signal the vehicle's (Vehicle.signals)."""
+    from mjtestbed.experiments.registry import standard_signals
     from mjtestbed.experiments.table import group_units
 
     spec, case = result.case.plant.spec, result.case
+    sig_units = {s.name: s.units for s in standard_signals(result.scenario.vehicle)}
+    sig_units.update(getattr(case.scheme, "signal_units", None) or {})
     return {
         "t": {"units": "s"},
         "x": {"names": spec.state_names, "units": spec.state_units},
@@ -113,7 +117,7 @@ def signal_meta(result: RunResult) -> dict:
         "r": {"names": case.reference_names, "units": group_units(case.reference_names, case.reference_units)},
         "d": {"names": case.disturbance_names, "units": group_units(case.disturbance_names, case.disturbance_units)},
         "pose": {"names": ("px", "py", "pz", "qw", "qx", "qy", "qz"), "units": ("m",) * 3 + ("",) * 4},
-        "sig": {"units": dict(getattr(case.scheme, "signal_units", None) or {})},
+        "sig": {"units": sig_units},
     }
 
 

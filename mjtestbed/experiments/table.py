@@ -81,9 +81,12 @@ def metric_units(meta: dict, tracking: dict, estimation: dict) -> dict:
 
 def column_unit(column: str, units: dict) -> str | None:
     """Unit of a flat metrics column ('tracking.rmse.x' -> 'm', 'estimation.mse_after_transient.D_x' ->
-    '(m/s^2)^2', 'events.ratio.x' -> '1'), or None when unknown."""
+    '(m/s^2)^2', 'estimation.standard.rmse_after_transient.d_x' -> 'm/s^2', 'events.ratio.x' -> '1'), or None when
+    unknown."""
     parts = column.split(".")
-    if parts[0] == "tracking" and len(parts) == 3:
+    if parts[:2] == ["estimation", "standard"] and len(parts) == 4:
+        u = units.get("standard", {}).get(parts[3])
+    elif parts[0] == "tracking" and len(parts) == 3:
         u = units.get("tracking", {}).get(parts[2])
     elif parts[0] == "estimation" and len(parts) == 3:
         u = units.get("estimation", {}).get(parts[2])

@@ -21,6 +21,7 @@ from mjtestbed.errors import ConfigError
 from mjtestbed.experiments import plugins
 from mjtestbed.experiments.requirements import Requirement
 from mjtestbed.experiments.scenario import Scenario, rng
+from mjtestbed.experiments.standard import StandardSignal
 from mjtestbed.experiments.view import VehicleView
 from mjtestbed.models.actuators import ActuatorParams
 from mjtestbed.models.base import Plant
@@ -301,7 +302,9 @@ class Vehicle:
         First the paper's claims, each citing its theorem or equation, then practical requirements, each bound
         sourced or "assumed: why". A requirement over a scheme signal that a run lacks is not judged there.
         None: no requirements.
-    signals: its standard signals (empty for now: the judging of runs fills it).
+    signals: its standard signals (experiments.standard.StandardSignal): what any scheme's observer reports as
+        sig/<name> in a documented layout and units, each component scored against a true disturbance channel or
+        state (metrics.json: estimation.standard; registry.standard_signals). (): none.
     """
 
     name: str
@@ -318,7 +321,7 @@ class Vehicle:
     env: EnvSpec | None = None
     twins: Twins | None = None
     requirements: Callable[[Scenario], tuple[Requirement, ...]] | None = None
-    signals: tuple = ()
+    signals: tuple[StandardSignal, ...] = ()
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name or self.name != self.name.strip():
@@ -328,6 +331,9 @@ class Vehicle:
         if self.requirements is not None and not callable(self.requirements):
             raise ConfigError(f"vehicle {self.name}: requirements must be a function scenario -> tuple of "
                               f"Requirement, got {type(self.requirements).__name__}")
+        if not isinstance(self.signals, tuple) or not all(isinstance(s, StandardSignal) for s in self.signals) or \
+                len({s.name for s in self.signals}) != len(self.signals):
+            raise ConfigError(f"vehicle {self.name}: signals must be a tuple of StandardSignal of distinct names")
         if isinstance(self.papers, str):
             raise ConfigError(f"vehicle {self.name}: papers must be a tuple of paper ids, got {self.papers!r}")
 

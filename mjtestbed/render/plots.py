@@ -23,6 +23,8 @@ matplotlib.rcParams["axes.formatter.limits"] = (-3, 5)   # scientific tick label
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from mjtestbed.experiments import registry, standard  # noqa: E402
+from mjtestbed.experiments.results import signal_meta  # noqa: E402
 from mjtestbed.experiments.vehicle import VehicleFigure  # noqa: E402
 
 WIDTH_IN = 8.0              # figure width, inches: 640 px at DPI
@@ -447,6 +449,13 @@ def plot_jobs(result, out: Path) -> list[tuple]:
     if estimation:
         jobs.append((2 * len(estimation), plot_estimation, (t, estimation, units, scn.transient,
                                                             out / "estimation.png", f"{scn.name}: estimates vs truth")))
+    signals = registry.standard_signals(scn.vehicle)
+    scored, scored_units, _ = standard.pairs(ts, signal_meta(result), signals)
+    if scored:
+        jobs.append((2 * len(scored), plot_estimation, (
+            t, scored, scored_units, scn.transient, out / "standard_estimation.png",
+            f"{scn.name}: {', '.join(f'sig/{s.name}' for s in signals if f'sig/{s.name}' in ts)} against the truth "
+            f"({scn.scheme})")))
     jobs.append((len(spec.input_names) + 1, plot_events, (t, ts["u"], spec.input_names, spec.input_units,
                                                           analysis.events(ts), out / "inputs.png",
                                                           f"{scn.name}: inputs and event instants")))

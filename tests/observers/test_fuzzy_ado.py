@@ -167,5 +167,5 @@ def test_observers_converge_on_known_disturbance_moment_with_true_plant():
     for i in range(3):
         e_lumped = ts["sig/d_hat_f"][after, i] - fast[after, i]
         assert np.sqrt(np.mean(e_lumped**2)) < 0.1 * np.sqrt(np.mean(fast[after, i] ** 2))
-        e_moment = ts["sig/M_hat"][after, i] - ts["d"][after, i]
+        e_moment = ts["sig/d_hat"][after, i] - ts["d"][after, i]
         assert np.sqrt(np.mean(e_moment**2)) < 0.15 * np.sqrt(np.mean(ts["d"][after, i] ** 2))

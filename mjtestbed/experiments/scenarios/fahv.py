@@ -30,6 +30,7 @@ from mjtestbed.experiments.readings import (
     register_reproduction,
 )
 from mjtestbed.experiments.scenario import Scenario, apply_overrides, rng
+from mjtestbed.experiments.standard import StandardSignal
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import fahv_kernels as K
 from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
@@ -272,6 +273,13 @@ FIGURES = (VehicleFigure("fahv_tracking.png", _fig_tracking, 4, {}),
            VehicleFigure("fahv_observer.png", _fig_observer, 4, dict(hspace=0.6)))
 
 
+# The standard signal: what a scheme estimates of the unmeasured flight-path angle and angle of attack (TP's schemes:
+# the reduced-order observer (27)-(28)). The plant takes no disturbance, so none is scored.
+SIGNALS = (StandardSignal("x_hat", ("x/gamma", "x/alpha"), ("rad", "rad"),
+                          "[gamma, alpha]: flight-path angle and angle of attack, the plant's states 3 and 4",
+                          "the unmeasured rigid-body states"),)
+
+
 def _analysis() -> Analysis:
     def tracking(ts):
         x, r = ts["x"], ts["r"]
@@ -464,6 +472,7 @@ VEHICLE = register_vehicle(Vehicle(
     env=EnvSpec("mjtestbed/FAHV-v0", "fahv-nominal", ((0, 0, 100.0), (1, 2, 100.0)), None,
                 "V and h against V_d and h_d, scaled by 100 ft/s and 100 ft"),
     requirements=_requirements,
+    signals=SIGNALS,
 ))
 
 

@@ -25,6 +25,7 @@ from mjtestbed.experiments.readings import (Finding, Hole, Reading, Reproduction
                                             register_reproduction)
 from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.experiments.requirements import Requirement, within_limits
+from mjtestbed.experiments.standard import StandardSignal
 from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
                                            VehicleFigure, register_scenario, register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView
@@ -196,6 +197,14 @@ def _reach_time(t: np.ndarray, v: np.ndarray, tol: float) -> float | None:
     return float(t[idx[0]]) if idx.size else None
 
 
+# The standard signal: what a scheme estimates of the disturbance moments the plant is driven by, in their layout and
+# units; the paper's schemes give I_nom d_hat_f (the fast ADO's estimate in moment form, NP (14)).
+SIGNALS = (StandardSignal(
+    "d_hat", tuple(f"d/{n}" for n in DISTURBANCE_NAMES), DISTURBANCE_UNITS,
+    "the plant's disturbance layout (d_l, d_m, d_n): external moments about the c.g. in body axes",
+    "the disturbance moment per body axis"),)
+
+
 def _analysis(scn: Scenario) -> Analysis:
     setup: NSVSetup = scn.setup
     gains: NSVGains = scn.scheme_params
@@ -217,7 +226,7 @@ def _analysis(scn: Scenario) -> Analysis:
         out.update({f"Delta_f_{ch}": (ts["sig/d_hat_f"][:, i], fast[:, i]) for i, ch in enumerate(RATES)})
         # Moment form: I_nom d_f (N m) against the external disturbance moment alone (equal to the lumped term only
         # for the nominal plant and up to the allocation's linearisation).
-        out.update({f"moment_{ax}": (ts["sig/M_hat"][:, i], ts["d"][:, i]) for i, ax in enumerate(AXES)})
+        out.update({f"moment_{ax}": (ts["sig/d_hat"][:, i], ts["d"][:, i]) for i, ax in enumerate(AXES)})
         return out
 
     def events(ts):
@@ -534,6 +543,7 @@ VEHICLE = register_vehicle(Vehicle(
                                                     (2, 2, math.radians(1.0))), None,
                 "alpha, beta, mu against alpha_c, beta_c, mu_c, scaled by 1 deg"),
     requirements=_requirements,
+    signals=SIGNALS,
 ))
 
 _SOURCE = ("Built from reference/nsv_parameters.md (the NSV paper has no simulation section): vehicle TM-102610 gross "

@@ -20,6 +20,7 @@ from mjtestbed.experiments.readings import (Finding, Hole, Reading, ReproRow, Re
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.experiments.scenarios import quadrotor_kernels as K
+from mjtestbed.experiments.standard import StandardSignal
 from mjtestbed.experiments.scenarios.quadrotor_twins import TWINS
 from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
                                            register_scenario, register_vehicle)
@@ -104,8 +105,9 @@ def _analysis(gains: QuadrotorGains) -> Analysis:
 
     def estimation(ts):
         """D_hat against the external disturbance (Table 2's comparison) and against the lumped term it estimates,
-        Dbar - W_a^T S = dE2/dt - G U - Fa, with dE2/dt from the recorded E2 (central differences)."""
-        d_hat, d = ts["sig/d_hat"], ts["d"]
+        Dbar - W_a^T S = dE2/dt - G U - Fa, with dE2/dt from the recorded E2 (central differences); per channel
+        (phi, theta, psi, z, x, y). The standard signal sig/d_hat (SIGNALS) is scored in metrics."""
+        d_hat, d = ts["sig/D_hat"], ts["d"]
         e2dot = np.gradient(ts["sig/e2"], ts["t"], axis=0) if len(ts["t"]) > 2 else np.zeros_like(d_hat)
         lumped = e2dot - g_vec * ts["sig/u"] - ts["sig/actor"]
         out = {}
@@ -127,6 +129,14 @@ def _analysis(gains: QuadrotorGains) -> Analysis:
              for kind in ("D", "lumped") for ch in CHANNELS}
     return Analysis(tracking, estimation, events, path3d, units=units)
 
+
+# The standard signal: what a scheme estimates of the disturbance d(t) the plant is driven by, in its layout and
+# units (eqs. (1), (3)); the paper's scheme gives D_hat + Fa (its NNDO and actor together, (17)-(19)).
+SIGNALS = (StandardSignal(
+    "d_hat", tuple(f"d/{n}" for n in DISTURBANCE_NAMES), DISTURBANCE_UNITS,
+    "the plant's disturbance layout (d_x, d_y, d_z, d_phi, d_theta, d_psi): world-frame accelerations of x, y, z "
+    "and accelerations of the ZYX angles phi, theta, psi, added to the plant's accelerations",
+    "the disturbance acceleration per channel"),)
 
 _PLANTS = {"mujoco": QuadrotorMujoco, "analytic": QuadrotorAnalytic, "decoupled": QuadrotorDecoupled}
 _COUPLED = ("mujoco", "analytic")            # the plants of rotor thrusts (4 inputs); decoupled takes 6 channel inputs
@@ -273,6 +283,7 @@ VEHICLE = register_vehicle(Vehicle(
                 _env_bounds, "x, y, z (m) and psi (rad) against r_x, r_y, r_z, r_psi"),
     twins=TWINS,
     requirements=_requirements,
+    signals=SIGNALS,
 ))
 
 

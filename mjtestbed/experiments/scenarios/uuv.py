@@ -21,6 +21,7 @@ from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import uuv_kernels as K
 from mjtestbed.experiments.scenarios.uuv_twins import TWINS
+from mjtestbed.experiments.standard import StandardSignal
 from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
                                            VehicleFigure, register_scenario, register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView, position_error_caption
@@ -387,6 +388,15 @@ def build(scn: Scenario) -> Case:
                 reference_units=REFERENCE_UNITS, disturbance_units=DISTURBANCE_UNITS)
 
 
+# The standard signal: what a scheme estimates of the body velocities (the paper's scheme: nu_hat = Omega^-1
+# chi2_hat, its observer's estimate; the full-state comparison: the measured velocities). The scenarios drive no
+# disturbance, so no disturbance estimate is scored.
+SIGNALS = (StandardSignal(
+    "nu_hat", tuple(f"x/{n}" for n in VEL), ("m/s",) * 3 + ("rad/s",) * 3,
+    "body frame (Fossen): surge, sway, heave velocities u, v, w and roll, pitch, yaw rates p, q, r",
+    "the body velocities nu"),)
+
+
 # ------------------------------------------------------------------------------------------------------ the record
 
 _LEVEL = (1.0, 0.0, 0.0, 0.0)
@@ -491,6 +501,7 @@ VEHICLE = register_vehicle(Vehicle(
                 "x, y, z (m, NED) against x_d, y_d, z_d"),
     twins=TWINS,
     requirements=_requirements,
+    signals=SIGNALS,
 ))
 
 
