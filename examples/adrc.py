@@ -27,7 +27,7 @@ class ADRC:
     label = "ADRC (linear ESO per channel, user example)"
     position_bandwidth = (1.5, 6.0)      # (w_c, w_o) rad/s for x, y, z: well below the attitude loop
     attitude_bandwidth = (15.0, 75.0)    # (w_c, w_o) rad/s for phi, theta, psi
-    signal_units = {"d_hat": ("rad/s^2",) * 3 + ("m/s^2",) * 3, "r_att": "rad"}   # optional: export column units
+    signal_units = {"d_hat": ("m/s^2",) * 3 + ("rad/s^2",) * 3, "r_att": "rad"}   # optional: export column units
 
     def __init__(self, scenario):
         g = scenario.scheme_params          # the controller's model: the paper's nominal mass, arm and inertia
@@ -72,8 +72,9 @@ class ADRC:
         self.v[:3] = a
         self.v[3:] = alpha / self.b0[3:]        # u_phi, u_theta, u_psi: the attitude ESO sees b0 * u = alpha
         u = np.array([max(lift, 0.0), *self.v[3:]])
-        # disturbance estimates in the paper scheme's channel order (phi, theta, psi, z, x, y)
-        self._sig["d_hat"][:] = z3[[3, 4, 5, 2, 0, 1]]
+        # the standard disturbance estimate, in the plant's disturbance layout (d_x, d_y, d_z, d_phi, d_theta, d_psi):
+        # scored against the true disturbance (mjtestbed.standard_signals("quadrotor"))
+        self._sig["d_hat"][:] = z3
         self._sig["r_att"][:] = att_ref
         return u
 

@@ -7,7 +7,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 __version__ = "0.1.0"
 
-from mjtestbed.api import Run, Timeseries, compare, load, register_plant, register_scheme, run, scenario  # noqa: E402
+from mjtestbed.api import (Run, Timeseries, compare, load, register_plant, register_scheme, run, scenario,  # noqa: E402
+                           standard_signals)
 from mjtestbed.controllers.base import Scheme  # noqa: E402
 from mjtestbed.errors import ConfigError  # noqa: E402
 from mjtestbed.experiments.vehicle import register_scenario, register_vehicle  # noqa: E402
@@ -15,4 +16,4 @@ from mjtestbed.models.base import Plant, PlantSpec  # noqa: E402
 
 __all__ = ["scenario", "run", "load", "compare", "Run", "Timeseries", "Plant", "PlantSpec", "Scheme",
            "ConfigError", "register_scheme", "register_plant", "register_scenario", "register_vehicle",
-           "__version__"]
+           "standard_signals", "__version__"]

@@ -203,6 +203,16 @@ def requirements(name: str | None = None) -> dict[str, dict]:
     return out
 
 
+def standard_signals(vehicle: str) -> tuple:
+    """The vehicle's standard signals, without running anything: StandardSignal records (name, recorded as
+    sig/<name>; truth, the true channel each component is scored against, 'd/<disturbance>' or 'x/<state>';
+    units per component; frame; what). A scheme returning one from signals() has it scored against the truth
+    (metrics["estimation"]["standard"], standard_estimation.png). ConfigError naming the known vehicles."""
+    from mjtestbed.experiments.registry import standard_signals as declared
+
+    return declared(vehicle)
+
+
 def register_scheme(vehicle: str, name: str, factory: Callable, *, label: str = "", source: str = ""):
     """Make `name` a scheme of every scenario of `vehicle` (factory(scenario) -> Scheme); for plug-ins."""
     from mjtestbed.experiments.registry import load_all

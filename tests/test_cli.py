@@ -73,7 +73,9 @@ def test_run_writes_a_complete_run_directory(tmp_path, capsys):
         assert figures.axes_drawing(figs["errors.png"], x[:, i] - r[:, i], x=t) is not None, i
     for i in range(4):
         assert figures.axes_drawing(figs["inputs.png"], u[:, i], x=t) is not None, i
-    assert figures.axes_drawing(figs["estimation.png"], arrays["sig/d_hat"][:, 0], arrays["d"][:, 3], x=t)
+    assert figures.axes_drawing(figs["estimation.png"], arrays["sig/D_hat"][:, 0], arrays["d"][:, 3], x=t)
+    # the standard signal in the disturbance layout: d_hat[0] against d_x
+    assert figures.axes_drawing(figs["standard_estimation.png"], arrays["sig/d_hat"][:, 0], arrays["d"][:, 0], x=t)
     assert figures.axes_drawing(figs["path3d.png"], x[:, 1], x=x[:, 0], z=x[:, 2]) is not None
 
 

@@ -27,7 +27,14 @@ def test_scheme_replays_recorded_ticks(label):
     """The recorded y and r through the compiled scheme give the recorded u and every signal, tick by tick."""
     scn = scenario(*_case(label))
     scheme = build_case(scn).scheme
-    replay_scheme(scheme, fixture(FIXTURES, label), scn.dt)
+    replay_scheme(scheme, _fixture(label), scn.dt)
+
+
+def _fixture(label):
+    """The fixture under today's signal names: the moment-form estimate, recorded as M_hat, is the standard d_hat."""
+    f = fixture(FIXTURES, label)
+    f["sig/d_hat"] = f.pop("sig/M_hat")
+    return f
 
 
 @pytest.mark.parametrize("label", LABELS)

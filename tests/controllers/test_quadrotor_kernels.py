@@ -24,8 +24,12 @@ def _scenario(label, duration=None):
 
 
 def _fixture(label):
+    """The fixture under today's signal names: the NNDO estimate per channel, recorded as d_hat, is D_hat; the
+    standard d_hat is D_hat + actor in the disturbance layout (d_x, ..., d_psi), from the recorded values."""
     f = fixture(FIXTURES, label)
     f.setdefault("x", f["y"])            # noise-free cases store y = x once
+    f["sig/D_hat"] = f.pop("sig/d_hat")
+    f["sig/d_hat"] = (f["sig/D_hat"] + f["sig/actor"])[:, [4, 5, 3, 0, 1, 2]]
     return f
 
 

@@ -250,6 +250,8 @@ def test_nndo_and_actor_recover_a_constant_disturbance_on_the_true_plant(plant):
         "setup.disturbance_frequency=0,0,0,0,0,0", "setup.disturbance_amplitude=0.3,0,0.2,0,0.5,0"])
     ts = simulate(scn).timeseries
     late = ts["t"] >= 8.0
-    total = (ts["sig/d_hat"] + ts["sig/actor"])[late].mean(axis=0)   # channels (phi, theta, psi, z, x, y)
+    total = (ts["sig/D_hat"] + ts["sig/actor"])[late].mean(axis=0)   # channels (phi, theta, psi, z, x, y)
     np.testing.assert_allclose(total[[0, 1, 2, 3]], [0.0, 0.5, 0.0, 0.2], atol=0.02)
     np.testing.assert_allclose(total[[4, 5]], [0.3, 0.0], atol=0.06)
+    # the standard signal is that sum in the disturbance layout (d_x, d_y, d_z, d_phi, d_theta, d_psi)
+    np.testing.assert_array_equal(ts["sig/d_hat"], (ts["sig/D_hat"] + ts["sig/actor"])[:, [4, 5, 3, 0, 1, 2]])
