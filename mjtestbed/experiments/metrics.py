@@ -72,7 +72,9 @@ def compute_metrics(result: RunResult, requirements: Sequence = ()) -> dict:
     scored, scored_units, lacking = standard.pairs(ts, meta, registry.standard_signals(scn.vehicle)) if t.size \
         else ({}, {}, [])
     std_rmse, std_max = _window_stats(scored, after, squared=False)
-    skipped = dict(analysis.skipped or {})
+    events = event_stats(analysis.events(ts), t) if t.size else {"count": {}, "ratio": {}, "min_interval_s": {}}
+    extra = analysis.extra(ts, scn) if t.size else {}
+    skipped = dict(analysis.skipped or {})     # filled as the analysis' parts are read (plugins.tolerant)
     if lacking:
         skipped["estimation"] = sorted(set(skipped.get("estimation", [])) | set(lacking))
     return {
@@ -92,9 +94,9 @@ def compute_metrics(result: RunResult, requirements: Sequence = ()) -> dict:
         "estimation": {"mse_after_transient": mse_after,
                        "standard": {"rmse_after_transient": std_rmse, "max_abs_after_transient": std_max}},
         "inputs": input_stats(ts.get("u", np.zeros((0, 0))), result.case.plant.spec.input_names),
-        "events": event_stats(analysis.events(ts), t) if t.size else {"count": {}, "ratio": {}, "min_interval_s": {}},
+        "events": events,
         "paper": scn.paper,
-        "extra": analysis.extra(ts, scn) if t.size else {},
+        "extra": extra,
         # {part: [scheme signals it needed but the scheme did not provide]}: those entries are left out above
         "skipped": skipped,
         "requirements": judged,

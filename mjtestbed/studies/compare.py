@@ -20,7 +20,8 @@ from mjtestbed.experiments.results import check_output_dir, run_directory, write
 from mjtestbed.experiments.scenario import Scenario
 
 _METRIC_PARTS = (("tracking", "rmse"), ("tracking", "rmse_after_transient"), ("tracking", "max_abs_after_transient"),
-                 ("estimation", "mse_after_transient"), ("events", "ratio"), ("events", "count"))
+                 ("estimation", "mse_after_transient"), ("estimation", "standard.rmse_after_transient"),
+                 ("events", "ratio"), ("events", "count"))
 
 
 def _slug(label: str) -> str:
@@ -54,7 +55,10 @@ def _leaves(metrics: dict) -> dict[str, float | None]:
     """{'tracking.rmse.x': value, ...} for the compared parts of one metrics.json."""
     out = {}
     for part, key in _METRIC_PARTS:
-        for name, v in (metrics.get(part, {}).get(key) or {}).items():
+        node = metrics.get(part, {})
+        for step in key.split("."):          # standard.rmse_after_transient: the standard signals' scores
+            node = (node or {}).get(step)
+        for name, v in (node or {}).items():
             out[f"{part}.{key}.{name}"] = v
     return out
 

@@ -70,7 +70,9 @@ def parse_bound(text: str, vehicle: str) -> Bound:
         raise ConfigError(f"--bound {text!r}: expected METRIC<=LIMIT, e.g. tracking.rmse_after_transient.x<=0.05")
     path, limit = m.group(1), float(m.group(2))
     groups = ("tracking.rmse_after_transient", "tracking.max_abs_after_transient", "tracking.rmse",
-              "estimation.mse_after_transient", "inputs.rms", "inputs.peak", "extra.samples_outside_bounds")
+              "estimation.mse_after_transient", "estimation.standard.rmse_after_transient",
+              "estimation.standard.max_abs_after_transient", "inputs.rms", "inputs.peak",
+              "extra.samples_outside_bounds")
     for g in groups:
         if path.startswith(g + "."):
             return Bound(g, (path[len(g) + 1:],), limit, "", "--bound")

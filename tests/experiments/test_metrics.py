@@ -80,11 +80,11 @@ def test_compute_metrics_equals_hand_computed_values():
 
 def test_units_are_those_the_case_declares_for_its_states_and_disturbances():
     res = _hand_result()
-    assert compute_metrics(res)["units"] == {"tracking": {"p": "m"}, "estimation": {"d": "?"}}
+    assert compute_metrics(res)["units"] == {"tracking": {"p": "m"}, "estimation": {"d": "?"}, "standard": {}}
     # an estimate named like a disturbance channel takes the unit the case declares for it
     res.case = dataclasses.replace(res.case, disturbance_names=("d",), disturbance_units=("N m",))
     units = compute_metrics(res)["units"]
-    assert units == {"tracking": {"p": "m"}, "estimation": {"d": "N m"}}
+    assert units == {"tracking": {"p": "m"}, "estimation": {"d": "N m"}, "standard": {}}
     assert column_unit("estimation.mse_after_transient.d", units) == "(N m)^2"
     with pytest.raises(ConfigError, match="1 disturbance_units for 2 disturbance_names"):
         dataclasses.replace(res.case, disturbance_names=("d", "e"))

@@ -36,7 +36,7 @@ def test_two_painters_share_the_figures_and_draw_each_once(tmp_path, forking, mo
     _, _, run = run_to_directory(_short("uuv-s1"), tmp_path / "run")
     drawn = [line.split() for line in log.read_text().splitlines()]
     names = sorted(name for _, name in drawn)
-    assert names == sorted(read_json(run / "manifest.json")["plots"]) and len(names) == 11
+    assert names == sorted(read_json(run / "manifest.json")["plots"]) and len(names) == 12
     assert len({pid for pid, _ in drawn}) == 2 and str(os.getpid()) not in {pid for pid, _ in drawn}
 
 
@@ -47,7 +47,8 @@ def test_painters_write_the_same_figures_as_one_process(tmp_path, forking, monke
     _, _, alone = run_to_directory(scn, tmp_path / "alone")
     names = read_json(forked / "manifest.json")["plots"]
     assert names == read_json(alone / "manifest.json")["plots"]
-    assert names == ["tracking.png", "errors.png", "estimation.png", "inputs.png", "path3d.png", "adaptive.png"]
+    assert names == ["tracking.png", "errors.png", "estimation.png", "standard_estimation.png", "inputs.png",
+                     "path3d.png", "adaptive.png"]
     for name in names:
         assert (forked / name).read_bytes() == (alone / name).read_bytes(), name
 
