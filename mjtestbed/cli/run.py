@@ -99,7 +99,8 @@ def _fmt(v) -> str:
 
 
 def summary(metrics: dict, render_s: float = 0.0) -> str:
-    """A run's metrics.json as the lines `run` prints: status, timing, tracking, estimation, events, extras."""
+    """A run's metrics.json as the lines `run` prints: status, timing, tracking, estimation (the vehicle's analysis,
+    then the standard signals against the truth), events, extras."""
     lines = [f"status: {metrics['status']}" + (f" ({metrics['reason']})" if metrics["reason"] else ""),
              f"simulated {metrics['duration_s']:.2f} s in {metrics['wall_time_s']:.2f} s of simulation loop "
              f"(real-time factor {_fmt(metrics['real_time_factor'])})"
@@ -118,6 +119,12 @@ def summary(metrics: dict, render_s: float = 0.0) -> str:
         lines += ["", f"{'estimation':<16}{'MSE t>=transient':>18}{'paper':>10}"]
         for k, v in est.items():
             lines.append(f"{k:<16}{_fmt(v):>18}{_fmt(paper_mse.get(k)):>10}")
+    std = metrics["estimation"].get("standard") or {}
+    if std.get("rmse_after_transient"):
+        units = metrics.get("units", {}).get("standard", {})
+        lines += ["", f"{'standard':<16}{'RMSE t>=transient':>18}{'max|e|':>10}  (against the truth)"]
+        for k, v in std["rmse_after_transient"].items():
+            lines.append(f"{k:<16}{_fmt(v):>18}{_fmt(std['max_abs_after_transient'][k]):>10}  {units.get(k, '')}")
     ev = metrics["events"]
     if ev["count"]:
         lines += ["", f"{'events':<10}{'count':>8}{'ratio':>10}{'min interval s':>16}"]
