@@ -206,6 +206,10 @@ def test_every_requirement_of_the_vehicle_is_judged_on_a_short_run_of_its_first_
     assert list(metrics["requirements"]) == [r.name for r in reqs]
     assert not [n for n, e in metrics["requirements"].items() if e.get("skipped")]
     assert metrics["verdict"] in ("pass", "fail", "diverged")
+    # the vehicle's own scheme emits its standard signals: every component scored against the truth
+    scored = metrics["estimation"]["standard"]["rmse_after_transient"]
+    assert set(scored) == {c for s in registry.standard_signals(scn.vehicle) for c in s.components}, vehicle
+    assert all(v is not None for v in scored.values()), scored
 
 
 def test_the_mujoco_vehicles_declare_twins():

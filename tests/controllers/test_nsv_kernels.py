@@ -33,7 +33,8 @@ def test_scheme_replays_recorded_ticks(label):
 def _fixture(label):
     """The fixture under today's signal names: the moment-form estimate, recorded as M_hat, is the standard d_hat."""
     f = fixture(FIXTURES, label)
-    f["sig/d_hat"] = f.pop("sig/M_hat")
+    if "sig/M_hat" in f:                 # recorded before the standard signal
+        f["sig/d_hat"] = f.pop("sig/M_hat")
     return f
 
 

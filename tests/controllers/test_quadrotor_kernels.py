@@ -28,8 +28,9 @@ def _fixture(label):
     standard d_hat is D_hat + actor in the disturbance layout (d_x, ..., d_psi), from the recorded values."""
     f = fixture(FIXTURES, label)
     f.setdefault("x", f["y"])            # noise-free cases store y = x once
-    f["sig/D_hat"] = f.pop("sig/d_hat")
-    f["sig/d_hat"] = (f["sig/D_hat"] + f["sig/actor"])[:, [4, 5, 3, 0, 1, 2]]
+    if "sig/D_hat" not in f:             # recorded before the standard signal
+        f["sig/D_hat"] = f.pop("sig/d_hat")
+        f["sig/d_hat"] = (f["sig/D_hat"] + f["sig/actor"])[:, [4, 5, 3, 0, 1, 2]]
     return f
 
 
