@@ -24,8 +24,8 @@ from mjtestbed.experiments.vehicle import Case, Vehicle
 from mjtestbed.models.actuators import actuated
 
 __all__ = ["get_scenario", "scenario_from_options", "build_case", "check_choices", "prepare", "scenario_names",
-           "vehicle", "vehicles", "standard_signals", "load_all", "papers", "plan_papers", "has_holes", "holes", "reproduction",
-           "reading_options", "scheme_paper", "readings_in_force", "scenario_dict"]
+           "vehicle", "vehicles", "load_all", "papers", "plan_papers", "has_holes", "holes", "reproduction",
+           "reading_options", "scheme_paper", "readings_in_force", "scenario_dict", "standard_signals"]
 
 _imported: set[str] = set()         # modules of the scenarios package imported so far
 
