@@ -30,6 +30,7 @@ from mjtestbed.experiments.readings import (
     register_reproduction,
 )
 from mjtestbed.experiments.scenario import Scenario, apply_overrides, rng
+from mjtestbed.experiments.standard import StandardSignal
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import fahv_kernels as K
 from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, Channels, EnvSpec, Interface, TellingAxis,
@@ -274,6 +275,13 @@ FIGURES = (VehicleFigure("fahv_tracking.png", _fig_tracking, 4, {}),
            VehicleFigure("fahv_observer.png", _fig_observer, 4, dict(hspace=0.6)))
 
 
+# The standard signal: what a scheme estimates of the unmeasured flight-path angle and angle of attack (TP's schemes:
+# the reduced-order observer (27)-(28)). The plant takes no disturbance, so none is scored.
+SIGNALS = (StandardSignal("x_hat", ("x/gamma", "x/alpha"), ("rad", "rad"),
+                          "[gamma, alpha]: flight-path angle and angle of attack, the plant's states 3 and 4",
+                          "the unmeasured rigid-body states"),)
+
+
 def _analysis() -> Analysis:
     def tracking(ts):
         x, r = ts["x"], ts["r"]
@@ -483,6 +491,7 @@ VEHICLE = register_vehicle(Vehicle(
     nominal=FahvParams,             # the schemes' control-oriented model (TP Sec. 3) and trim: the FAHV data
     interface=INTERFACE,
     requirements=_requirements,
+    signals=SIGNALS,
 ))
 
 
