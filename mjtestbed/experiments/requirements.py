@@ -49,7 +49,8 @@ eventually, the end of its window (cut at the run's end): the time by which it h
 of its failed items; for min_interval, the second event of the first gap below the bound (or the first non-finite
 sample of the signal).
 
-Public: Requirement, Outcome, parse (a formula's syntax tree and signals), evaluate, available_signals; for runs:
+Public: Requirement, Outcome, parse (a formula's syntax tree and signals), evaluate, available_signals,
+bound_traces (each bound's two sides over time, for figures); for runs:
 parse_require ('NAME[UNIT]=FORMULA'), within_limits (inputs within actuator limits), judge (every requirement of
 a run, as metrics.json has them) and verdict.
 """
@@ -499,6 +500,48 @@ def available_signals(ts: dict, meta: dict | None = None) -> list[str]:
         shape = np.shape(ts[key])[1:]
         out.append(key + "".join(f"[0..{k - 1}]" for k in shape))
     return out
+
+
+def bound_traces(requirement: Requirement, ts: dict, meta: dict | None = None) -> list[dict]:
+    """What a figure draws of a judged run: each bound of the formula as {'text': 'lhs <= rhs', 't' (n,) s,
+    'value' (n,) its left side, 'bound' (n,) its right side, 'window': (a, b) s of the temporal operators over it
+    (the outermost's; None: none)}, in the requirement's unit. min_interval items are left out."""
+    t = np.asarray(ts["t"], dtype=float)
+    run = _Run(t, {s: _resolve(s, ts, meta or {}) for s in _signals(requirement.parsed.root)})
+    out = []
+
+    def walk(node, window):
+        if isinstance(node, Bound):
+            with np.errstate(all="ignore"):
+                left, right = (np.broadcast_to(np.asarray(_value(side, run, 0, t.size), dtype=float), t.shape)
+                               for side in (node.left, node.right))
+            out.append({"text": f"{_text(node.left)} {node.op} {_text(node.right)}", "t": t, "value": left,
+                        "bound": right, "op": node.op, "window": window})
+        elif isinstance(node, And):
+            for item in node.items:
+                walk(item, window)
+        elif isinstance(node, Temporal):
+            walk(node.arg, window or (node.a, node.b))
+
+    walk(requirement.parsed.root, None)
+    return out
+
+
+def _text(node) -> str:
+    """An expression written back in the grammar (for labels)."""
+    if isinstance(node, Num):
+        return f"{node.value:.6g}"
+    if isinstance(node, Time):
+        return "t"
+    if isinstance(node, Signal):
+        return node.text
+    if isinstance(node, Neg):
+        return f"-{_text(node.arg)}"
+    if isinstance(node, BinOp):
+        return f"({_text(node.left)} {node.op} {_text(node.right)})"
+    if node.fn == "abs" and len(node.args) == 1:
+        return f"|{_text(node.args[0])}|"
+    return f"{node.fn}({', '.join(_text(a) for a in node.args)})"
 
 
 # ---------------------------------------------------------------- evaluation

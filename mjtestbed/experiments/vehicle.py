@@ -255,6 +255,39 @@ class Twins:
     envelope: str = ""
 
 
+@dataclass(frozen=True)
+class Assumed:
+    """One bound of the space a paper's proof assumes: lo <= the value at the `--set` path `path` <= hi (the
+    path's units), and the equation or statement of the paper that assumes it."""
+
+    path: str
+    lo: float
+    hi: float
+    equation: str
+
+    def __post_init__(self):
+        if not (math.isfinite(self.lo) and math.isfinite(self.hi) and self.lo < self.hi):
+            raise ConfigError(f"assumed bound {self.path}: needs finite lo < hi, got {self.lo!r}, {self.hi!r}")
+
+
+@dataclass(frozen=True)
+class Claim:
+    """A paper's main claim for `falsify` and `reproduce --falsify`: the requirement (a name of the vehicle's
+    requirements) on a scenario, and the space the proof assumes (Assumed bounds; `falsify --within-assumptions`
+    searches it; a search without --space searches it too). budget: the simulations `reproduce --falsify` gives
+    it."""
+
+    scenario: str
+    requirement: str
+    assumptions: tuple[Assumed, ...]
+    budget: int = 48
+    source: str = ""
+
+    def space(self) -> list[str]:
+        """The assumed space as `falsify --space` specs, PATH=LO:HI."""
+        return [f"{a.path}={a.lo!r}:{a.hi!r}" for a in self.assumptions]
+
+
 def piecewise_random(seed: int, purpose: str, hold: float, duration: float, lo, hi) -> Callable[[float], np.ndarray]:
     """Seeded piecewise-constant input u(t): a new uniform draw in [lo, hi] (arrays) every `hold` seconds."""
     g = rng(seed, purpose)
@@ -302,6 +335,7 @@ class Vehicle:
         sourced or "assumed: why". A requirement over a scheme signal that a run lacks is not judged there.
         None: no requirements.
     signals: its standard signals (empty for now: the judging of runs fills it).
+    claim: its paper's main claim and the space its proof assumes (Claim), for `falsify`; None: none declared.
     """
 
     name: str
@@ -319,6 +353,7 @@ class Vehicle:
     twins: Twins | None = None
     requirements: Callable[[Scenario], tuple[Requirement, ...]] | None = None
     signals: tuple = ()
+    claim: Claim | None = None
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name or self.name != self.name.strip():

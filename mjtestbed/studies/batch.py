@@ -15,7 +15,8 @@ stops the batch.
                                             whose sample.json is not yet in out_dir/samples (store=...), and on
                                             Ctrl-C keeps what finished (errors.Interrupted says how much)
     recorded(store, tasks)                  each task's (sample.json, metrics.json), in the tasks' order
-    execute_tasks(tasks, store)             run and write the tasks, nothing more (no lock, record or resumption)
+    execute_tasks(tasks, store)             run and write the tasks, nothing more (no lock, record or resumption);
+                                            pool=local_pool(workers) keeps one process pool over many calls
     finished_samples(store)                 {index: sample.json} of the sample-NNNNN directories in a store
     connect(address), default_workers()     a Dask client; the local cores
 
@@ -331,33 +332,50 @@ def _here(tasks: list) -> Iterator[tuple]:
         yield t, outcome
 
 
-def _local_results(tasks: list, workers: int) -> Iterator[tuple]:
-    """Yield (task, outcome) as tasks finish on a local process pool (forkserver: workers fork from a clean
-    server that has already imported mjtestbed)."""
+@contextlib.contextmanager
+def local_pool(workers: int, first=None):
+    """A local process pool of `workers` processes (forkserver: workers fork from a clean server that has already
+    imported mjtestbed) for one or more execute_tasks(pool=...) calls, e.g. the ask/tell batches of a search;
+    `first`, a task, compiles a cold kernel cache once before the workers start. Interrupted: the workers are
+    terminated (their tasks are rerun on resume)."""
     import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import ProcessPoolExecutor
 
-    _warm_kernels(tasks[0])
+    if first is not None:
+        _warm_kernels(first)
     ctx = mp.get_context("forkserver") if "forkserver" in mp.get_all_start_methods() else mp.get_context("spawn")
     if ctx.get_start_method() == "forkserver":
         ctx.set_forkserver_preload(["mjtestbed.studies.batch", "mjtestbed.experiments.runner",
                                     "mjtestbed.experiments.metrics"])
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_ignore_sigint)
     try:
-        futures = {pool.submit(_execute, t): t for t in tasks}
-        for fut in as_completed(futures):
-            task = futures[fut]
-            try:
-                outcome = fut.result()
-            except Exception as e:  # noqa: BLE001 - e.g. a worker killed by the OS: BrokenProcessPool
-                outcome = task.failed(e)
-            yield task, outcome
+        yield pool
     except BaseException:               # interrupted: drop the tasks in flight (they are rerun on resume)
         for proc in list(getattr(pool, "_processes", {}).values()):
             proc.terminate()
         raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _pool_results(tasks: list, pool) -> Iterator[tuple]:
+    """Yield (task, outcome) as tasks finish on a concurrent.futures pool."""
+    from concurrent.futures import as_completed
+
+    futures = {pool.submit(_execute, t): t for t in tasks}
+    for fut in as_completed(futures):
+        task = futures[fut]
+        try:
+            outcome = fut.result()
+        except Exception as e:  # noqa: BLE001 - e.g. a worker killed by the OS: BrokenProcessPool
+            outcome = task.failed(e)
+        yield task, outcome
+
+
+def _local_results(tasks: list, workers: int) -> Iterator[tuple]:
+    """Yield (task, outcome) as tasks finish on a local process pool of their own (local_pool)."""
+    with local_pool(workers, tasks[0]) as pool:
+        yield from _pool_results(tasks, pool)
 
 
 def _ignore_sigint() -> None:
@@ -440,12 +458,13 @@ def _pending(task, rec: dict | None, out_dir: Path, retry_failed: bool, rerun_ch
 
 def execute_tasks(tasks: list[Task], store: Path, *, workers: int = 1, client=None, in_process: bool | None = False,
                   progress: bool = True, desc: str = "", unit: str = "run",
-                  refresh: Callable[[], None] | None = None) -> TasksReport:
+                  refresh: Callable[[], None] | None = None, pool=None) -> TasksReport:
     """Run every task and write each one's run directory under store as it finishes (nothing is skipped, locked
     or recorded beyond what task.write writes).
 
-    Where: on the Dask client when given, else in this process when in_process (None: when a single worker would
-    run them), else on min(workers, len(tasks)) local worker processes. progress: a bar with the outcomes'
+    Where: on the Dask client when given, else on `pool` when given (local_pool: kept for later calls), else in
+    this process when in_process (None: when a single worker would run them), else on min(workers, len(tasks))
+    local worker processes. progress: a bar with the outcomes'
     status counts. refresh(), if given, is called at most every REFRESH_S while tasks finish."""
     store = Path(store)
     wall0 = time.perf_counter()
@@ -454,6 +473,8 @@ def execute_tasks(tasks: list[Task], store: Path, *, workers: int = 1, client=No
         return TasksReport(0, 0, 0.0, 0.0)
     if client is not None:
         outcomes = _dask_results(tasks, client)
+    elif pool is not None:
+        outcomes = _pool_results(tasks, pool)
     elif _in_this_process(len(tasks), workers, in_process):
         outcomes = _here(tasks)
     else:

@@ -32,7 +32,7 @@ from mjtestbed.experiments.readings import (
 from mjtestbed.experiments.scenario import Scenario, apply_overrides, rng
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import fahv_kernels as K
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Claim, EnvSpec, TellingAxis, Vehicle,
                                            VehicleFigure, register_scenario, register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView
 from mjtestbed.models import fahv_kernels
@@ -428,6 +428,16 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
                       "the plant's saturation: fuel ratio within plant_params.phi_limits, elevator within "
                       "+/-plant_params.de_limit (or the scenario's actuators)")
 
+# The space of TP Sec. 6.2's claims: every aerodynamic coefficient perturbed by up to +/-30 % and the measurement
+# noise variances on [V, h, q] up to [25, 100, 1e-4].
+CLAIM = Claim("fahv-nominal", "theorem1_observer_errors", (
+    Assumed("setup.uncertainty", 0.0, 0.3, "Sec. 6.2: coefficients perturbed by up to 30 % (Theorem 1: any bounded "
+                                           "uncertainty the IT2 approximator of Assumption 4 covers)"),
+    Assumed("setup.noise_variance[0]", 0.0, 25.0, "Sec. 6.2: noise variance of V, 25 ft^2/s^2"),
+    Assumed("setup.noise_variance[1]", 0.0, 100.0, "Sec. 6.2: noise variance of h, 100 ft^2"),
+    Assumed("setup.noise_variance[2]", 0.0, 1e-4, "Sec. 6.2: noise variance of q, 1e-4 rad^2/s^2"),
+), source="Theorem 1 with the observers (27)-(28): bounded tracking and observer errors")
+
 VEHICLE = register_vehicle(Vehicle(
     name="fahv",
     build=build,
@@ -464,6 +474,7 @@ VEHICLE = register_vehicle(Vehicle(
     env=EnvSpec("mjtestbed/FAHV-v0", "fahv-nominal", ((0, 0, 100.0), (1, 2, 100.0)), None,
                 "V and h against V_d and h_d, scaled by 100 ft/s and 100 ft"),
     requirements=_requirements,
+    claim=CLAIM,
 ))
 
 

@@ -25,7 +25,7 @@ from mjtestbed.experiments.readings import (Finding, Hole, Reading, Reproduction
                                             register_reproduction)
 from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.experiments.requirements import Requirement, within_limits
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Claim, EnvSpec, TellingAxis, Vehicle,
                                            VehicleFigure, register_scenario, register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView
 from mjtestbed.models.actuators import ActuatorParams
@@ -493,6 +493,16 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
                       "the plant's deflection saturation (plant_params.delta_limit_deg), or the scenario's "
                       "actuators")
 
+# The space Theorems 2 and 4 assume: a bounded compound disturbance (17)-(19), Hypothesis 1, on a vehicle whose
+# aerodynamics change severely; sized as the scenario's own (the paper prints no simulation): the ZYK disturbance
+# moments (setup.disturbance_amplitude) and +/-30 % on mass and inertia (the perturbed scenarios').
+CLAIM = Claim("nsv-perturbed-tuned", "theorem2_slow_surfaces_converge", (
+    Assumed("plant_params.mass_scale", 0.7, 1.3, "Abstract, (17): severely changed parameters; +/-30 % assumed"),
+    Assumed("plant_params.inertia_scale", 0.7, 1.3, "(17): Delta f_s, uncertain part; +/-30 % assumed"),
+    Assumed("setup.disturbance_amplitude[0]", 0.0, 2e5, "Hypothesis 1, (18)-(19): bounded disturbance; ZYK: 2e5 N m"),
+    Assumed("setup.disturbance_amplitude[1]", 0.0, 3e5, "Hypothesis 1, (18)-(19): bounded disturbance; ZYK: 3e5 N m"),
+), source="Theorem 2: the slow-loop sliding variables reach zero in finite time")
+
 VEHICLE = register_vehicle(Vehicle(
     name="nsv",
     build=build,
@@ -534,6 +544,7 @@ VEHICLE = register_vehicle(Vehicle(
                                                     (2, 2, math.radians(1.0))), None,
                 "alpha, beta, mu against alpha_c, beta_c, mu_c, scaled by 1 deg"),
     requirements=_requirements,
+    claim=CLAIM,
 ))
 
 _SOURCE = ("Built from reference/nsv_parameters.md (the NSV paper has no simulation section): vehicle TM-102610 gross "

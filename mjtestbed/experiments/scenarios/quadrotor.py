@@ -21,7 +21,7 @@ from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.experiments.scenarios import quadrotor_kernels as K
 from mjtestbed.experiments.scenarios.quadrotor_twins import TWINS
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Claim, EnvSpec, TellingAxis, Vehicle,
                                            register_scenario, register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView, position_error_caption
 from mjtestbed.models import quadrotor_kernels as plant_kernels
@@ -242,6 +242,17 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
     return claims + practical
 
 
+# The space Theorem 1's proof assumes (Assumption 2, Remark 2, (15)): disturbances bounded with bounded rates,
+# |dD_i/dt| <= d_i, the bounds d_i unknown. Taken at the size of Sec. 4's own disturbances, d_x = 0.1 cos(30 t),
+# d_y = 0.1 sin(20 t), d_z = 0.1 cos(30 t): amplitudes up to 0.1 and frequencies up to 30 rad/s.
+CLAIM = Claim("quadrotor-tuned", "theorem1_bounded_tracking", (
+    Assumed("setup.disturbance_amplitude[0]", 0.0, 0.1, "Assumption 2, (15): bounded D_x; Sec. 4: d_x = 0.1 cos(30t)"),
+    Assumed("setup.disturbance_amplitude[1]", 0.0, 0.1, "Assumption 2, (15): bounded D_y; Sec. 4: d_y = 0.1 sin(20t)"),
+    Assumed("setup.disturbance_amplitude[2]", 0.0, 0.1, "Assumption 2, (15): bounded D_z; Sec. 4: d_z = 0.1 cos(30t)"),
+    Assumed("setup.disturbance_frequency[0]", 0.0, 30.0,
+            "Assumption 2, (15): |dD_x/dt| = 0.1 w bounded; Sec. 4: w = 30 rad/s"),
+), source="Theorem 1: uniformly ultimately bounded tracking for every disturbance of Assumption 2")
+
 VEHICLE = register_vehicle(Vehicle(
     name="quadrotor",
     build=build,
@@ -273,6 +284,7 @@ VEHICLE = register_vehicle(Vehicle(
                 _env_bounds, "x, y, z (m) and psi (rad) against r_x, r_y, r_z, r_psi"),
     twins=TWINS,
     requirements=_requirements,
+    claim=CLAIM,
 ))
 
 
