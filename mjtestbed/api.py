@@ -1,5 +1,5 @@
 """The public Python API (docs/api.md): scenario(), run(), load(), compare() and the Run they return, and one call
-per other command (sweep, envelope, crosscheck, reproduce, readings, export, render).
+per other command (sweep, envelope, falsify, crosscheck, reproduce, readings, export, render).
 
     import mjtestbed
     scn = mjtestbed.scenario("quadrotor-tuned", duration=5.0, plant="analytic")
@@ -355,3 +355,26 @@ def reproduce(paper: str, out, *, workers: int | None = None, duration: float | 
 
     return _reproduce(paper, Path(out), workers=workers, duration=duration, force=force, envelope=envelope,
                       report_dir=report_dir, progress=progress, log=log)
+
+
+def falsify(scn: Scenario | str, *, out, require: str | None = None, space: Sequence[str] = (), budget: int = 200,
+            methods: Sequence[str] = ("cma",), seeds: int = 1, seed: int = 0, overrides: Sequence[str] = (),
+            within_assumptions: bool = False, workers: int | None = None, scheduler: str | None = None,
+            connect_timeout_s: float = 5.0, progress: bool = False, reports: bool = True, log=print) -> dict:
+    """Search the box of 'PATH=LO:HI' `space` for a sample that breaks the requirement `require` (a requirement
+    name, 'NAME[UNIT]=FORMULA', or None: the vehicle's main claim; no space: the space its paper's proof assumes)
+    into out, resumably; returns falsify.json's content (docs/api.md).
+
+    methods: "cma", "tpe", "random", each run with `seeds` search seeds from `seed`, each stopping at its first
+    counterexample or after `budget` simulations. within_assumptions: cut the space to the paper's assumed bounds.
+    Samples are rebuilt from the scenario's name, plant, scheme, duration and seed with `overrides` ('PATH=VALUE',
+    applied to the scenario here). reports: write the counterexample's run directory, figures, falsify.md/.html.
+    """
+    from mjtestbed.studies.falsify import plan, run_study
+
+    base = check_choices(_with_overrides(scn, overrides))
+    problem = plan(base, require=require, space=list(space), overrides=list(overrides),
+                   within_assumptions=within_assumptions)
+    return run_study(problem, Path(out), budget=budget, methods=list(methods), seeds=seeds, seed=seed,
+                     workers=workers, scheduler=scheduler, connect_timeout_s=connect_timeout_s, progress=progress,
+                     reports=reports, log=log)

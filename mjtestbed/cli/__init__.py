@@ -15,6 +15,7 @@ from mjtestbed.cli import (
     crosscheck,
     envelope,
     export,
+    falsify,
     listing,
     readings,
     render,
@@ -39,7 +40,8 @@ TOP_EPILOG = """examples:
 
 # The commands in the order `mjtestbed --help` lists them; each module's register(subparsers) adds its parser(s)
 # with func(args) -> exit code.
-COMMANDS = (listing, run, requirements, compare, export, sweep, crosscheck, render, readings, reproduce, envelope)
+COMMANDS = (listing, run, requirements, compare, export, sweep, crosscheck, render, readings, reproduce, envelope,
+            falsify)
 
 
 class _Parser(argparse.ArgumentParser):

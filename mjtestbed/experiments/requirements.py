@@ -57,6 +57,7 @@ a run, as metrics.json has them) and verdict.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from dataclasses import dataclass, field
@@ -410,6 +411,7 @@ class _Parser:
         return sig
 
 
+@functools.lru_cache(maxsize=1024)
 def parse(text: str) -> Formula:
     """The formula parsed; ConfigError naming the column and what was expected there."""
     if not isinstance(text, str) or not text.strip():

@@ -7,6 +7,7 @@ initial state, noise) are frozen dataclasses of their own that validate themselv
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import math
 import types
@@ -165,6 +166,12 @@ def _broadcast(value: Any, current: Any) -> Any:
     return value
 
 
+@functools.lru_cache(maxsize=None)
+def _hints(cls: type) -> dict:
+    """typing.get_type_hints of a settings class, once per class (the --set of every sample reads them)."""
+    return typing.get_type_hints(cls)
+
+
 def _replace(obj: Any, keys: list[str], value: Any, path: str) -> Any:
     if not dataclasses.is_dataclass(obj):
         raise ConfigError(f"{path}: {'.'.join(keys)} does not lead into a group of settings")
@@ -175,7 +182,7 @@ def _replace(obj: Any, keys: list[str], value: Any, path: str) -> Any:
     if len(keys) > 1:
         new = _replace(getattr(obj, key), keys[1:], value, path)
     else:
-        hint = typing.get_type_hints(type(obj))[key]
+        hint = _hints(type(obj))[key]
         current = getattr(obj, key)
         if dataclasses.is_dataclass(current):
             raise ConfigError(f"{path}: {key} is a group; set one of its fields: "

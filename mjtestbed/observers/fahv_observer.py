@@ -14,6 +14,7 @@ The updates are compiled (observers/fahv_observer_kernels.py); the objects own t
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -21,6 +22,17 @@ from scipy.linalg import expm
 
 from mjtestbed.errors import ConfigError
 from mjtestbed.observers import fahv_observer_kernels as K
+
+
+@functools.lru_cache(maxsize=64)
+def _zoh(omega: float, zeta: float, dt: float) -> np.ndarray:
+    """expm([[A, B], [0, 0]] dt) (3, 3) of the filter x1'' = -2 zeta w x1' - w^2 (x1 - u): its exact ZOH
+    discretisation, computed once per (omega, zeta, dt) (read-only; the same few filters are built for every run)."""
+    A = np.array([[0.0, 1.0], [-omega * omega, -2.0 * zeta * omega]])
+    B = np.array([[0.0], [omega * omega]])
+    E = expm(np.block([[A, B], [np.zeros((1, 3))]]) * dt)
+    E.setflags(write=False)
+    return E
 
 
 class SecondOrderFilter:
@@ -36,11 +48,9 @@ class SecondOrderFilter:
             raise ConfigError(f"second-order filter: omega > 0 and zeta > 0 needed, got {omega}, {zeta}")
         if not (math.isfinite(dt) and dt > 0):
             raise ConfigError(f"second-order filter: dt must be positive, got {dt}")
-        A = np.array([[0.0, 1.0], [-omega * omega, -2.0 * zeta * omega]])
-        B = np.array([[0.0], [omega * omega]])
-        E = expm(np.block([[A, B], [np.zeros((1, 3))]]) * dt)
-        self.Phi = E[:2, :2]
-        self.Gam = E[:2, 2]
+        E = _zoh(float(omega), float(zeta), float(dt))
+        self.Phi = E[:2, :2].copy()
+        self.Gam = E[:2, 2].copy()
         self.coef = np.r_[self.Phi.ravel(), self.Gam]
         self.s = np.zeros(2) if state is None else state
 
