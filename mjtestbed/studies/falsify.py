@@ -235,6 +235,17 @@ def read_journal(store: Path) -> dict[int, dict]:
     return out
 
 
+def _drop_torn_line(path: Path) -> None:
+    """Cut a journal's torn last line (a write interrupted mid-line), so that new lines start on a line of their
+    own."""
+    from mjtestbed.experiments.results import write_text
+
+    if path.is_file():
+        text = path.read_text()
+        if text and not text.endswith("\n"):
+            write_text(path, text[:text.rfind("\n") + 1])
+
+
 def falsified(rec: dict) -> bool:
     """Whether a journal line is a counterexample: the requirement failed, or the run diverged."""
     return rec["status"] == "diverged" or rec.get("passed") is False
@@ -453,6 +464,7 @@ def search(problem: Problem, method: str, search_seed: int, budget: int, store: 
     of the budget. Returns its record: method, search_seed, simulations, falsified, simulations_to_falsify,
     best (index, margin, values, status) and margins (per sample, in ask order)."""
     store.mkdir(parents=True, exist_ok=True)
+    _drop_torn_line(store / JOURNAL)
     batch = batch_size(len(problem.axes))
     opt = optimiser(method, len(problem.axes), search_seed, batch)
     journal = read_journal(store)
