@@ -346,15 +346,17 @@ def readings(paper: str | None = None) -> str:
 
 
 def reproduce(paper: str, out, *, workers: int | None = None, duration: float | None = None, force: bool = False,
-              envelope: bool = False, report_dir=None, progress: bool = False, log=print) -> dict:
+              envelope: bool = False, falsify: bool = False, report_dir=None, progress: bool = False,
+              log=print) -> dict:
     """Each paper's setups (`paper` a vehicle name, or "all") under each reading on every plant, beside the
     paper's figures: runs the rows not yet recorded in out (every row with force), writes reproduce.json, report.md
     and report.html there (copied into report_dir when given) and returns reproduce.json's content. envelope: also
-    map each paper's scheme along its most telling axis into OUT/envelopes/PAPER."""
+    map each paper's scheme along its most telling axis into OUT/envelopes/PAPER. falsify: also search for a
+    counterexample to each paper's main claim within its assumptions into OUT/falsify/PAPER, as a finding."""
     from mjtestbed.studies.reproduce import reproduce as _reproduce
 
     return _reproduce(paper, Path(out), workers=workers, duration=duration, force=force, envelope=envelope,
-                      report_dir=report_dir, progress=progress, log=log)
+                      falsify=falsify, report_dir=report_dir, progress=progress, log=log)
 
 
 def falsify(scn: Scenario | str, *, out, require: str | None = None, space: Sequence[str] = (), budget: int = 200,

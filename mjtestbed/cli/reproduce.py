@@ -11,6 +11,8 @@ its readings (holes not named take their default) + the row's own overrides. Lay
     report.html          the same, self-contained, with each setup's tracking figure (default reading) inline
     plan.json            the command's PAPER|all, its papers and every row's `mjtestbed run` command
     runs/PAPER/NNN-SETUP-PLANT/   one run directory per row (sample.json, config.json, metrics.json, manifest.json)
+    falsify/PAPER/       with --falsify: the search for a counterexample to the paper's main claim (`mjtestbed
+                         falsify --within-assumptions` on its vehicle record's claim), cited in the findings
 
 Resuming: rerunning the command on the same DIR skips every row already recorded with the same command (plant,
 scheme, duration, seed, overrides); a row whose command changed (a new plan, another --duration) is run again, and
@@ -48,6 +50,7 @@ def register(subparsers) -> None:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter, epilog="""examples:
   mjtestbed reproduce nsv --out runs/reproduce-nsv
   mjtestbed reproduce all --out runs/reproduce --report-dir docs/reproduction --envelope
+  mjtestbed reproduce fahv --out runs/reproduce-fahv --falsify
 """)
     p.add_argument("paper", help="vehicle name, or 'all'")
     p.add_argument("--out", type=Path, help="output directory (default runs/reproduce-PAPER; the same DIR resumes)")
@@ -59,6 +62,10 @@ def register(subparsers) -> None:
     p.add_argument("--envelope", action="store_true",
                    help="also map each paper's scheme along its most telling axis (its vehicle record's "
                         "telling_axis) into DIR/envelopes/PAPER and add it to the reports")
+    p.add_argument("--falsify", action="store_true",
+                   help="also search for a counterexample to each paper's main claim within its assumptions (its "
+                        "vehicle record's claim, CMA-ES on the claim's budget) into DIR/falsify/PAPER and add the "
+                        "outcome to the findings")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_reproduce)
 
@@ -66,7 +73,8 @@ def register(subparsers) -> None:
 def cmd_reproduce(args) -> int:
     out = args.out or Path("runs") / f"reproduce-{args.paper}"
     doc = api.reproduce(args.paper, out, workers=args.workers, duration=args.duration, force=args.force,
-                        envelope=args.envelope, report_dir=args.report_dir, progress=not args.quiet)
+                        envelope=args.envelope, falsify=args.falsify, report_dir=args.report_dir,
+                        progress=not args.quiet)
     for p, entry in doc["papers"].items():
         verdicts = [r["verdict"].split(" (")[0] for r in entry["rows"]]
         print(f"{p}: {len(verdicts)} rows: " + ", ".join(f"{v} {verdicts.count(v)}" for v in dict.fromkeys(verdicts)))

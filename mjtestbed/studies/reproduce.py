@@ -248,11 +248,12 @@ def _collect(paper: str, tasks: list[RowTask], out: Path) -> dict:
 
 
 def reproduce(which: str, out: Path, *, workers: int | None = None, duration: float | None = None,
-              force: bool = False, envelope: bool = False, report_dir: Path | None = None, progress: bool = True,
-              log=print) -> dict:
+              force: bool = False, envelope: bool = False, falsify: bool = False, report_dir: Path | None = None,
+              progress: bool = True, log=print) -> dict:
     """`mjtestbed reproduce` of one paper or "all": run the rows not yet recorded in out (every row with force),
     then write reproduce.json, report.md and report.html there; with envelope, add each paper's envelope along its
-    most telling axis; copy the reports into report_dir when given. Returns the reproduce.json object."""
+    most telling axis; with falsify, a search for a counterexample to each paper's main claim within its
+    assumptions, as a finding; copy the reports into report_dir when given. Returns the reproduce.json object."""
     from mjtestbed.studies.reproduce_report import write_reports
 
     if workers is not None and workers < 1:
@@ -274,6 +275,8 @@ def reproduce(which: str, out: Path, *, workers: int | None = None, duration: fl
     write_reports(doc, out)
     if envelope:
         _attach_envelopes(doc, out, workers=workers, duration=duration, progress=progress)
+    if falsify:
+        _attach_falsifications(doc, out, workers=workers, duration=duration, progress=progress, log=log)
     if report_dir is not None:
         copy_reports(doc, out, Path(report_dir))
     return doc
@@ -304,6 +307,33 @@ def _attach_envelopes(doc: dict, out: Path, *, workers, duration, progress: bool
         entry["envelope"] = attach(scn, axis.axis, out / "envelopes" / paper, workers=workers, progress=progress,
                                    what=axis.what)
         entry["envelope"]["dir"] = f"envelopes/{paper}"
+    write_reports(doc, out)
+
+
+def _attach_falsifications(doc: dict, out: Path, *, workers, duration, progress: bool, log) -> None:
+    """Each paper's main claim (its vehicle record's claim) searched with CMA-ES within the paper's assumptions on
+    its budget, into out/falsify/PAPER (resumable), added to the paper's findings citing the counterexample."""
+    from mjtestbed.studies.falsify import outcome_lines, plan, run_study
+    from mjtestbed.studies.reproduce_report import write_reports
+
+    claims = {p: v.claim for v in registry.vehicles() for p in v.papers}
+    for paper, entry in doc["papers"].items():
+        claim = claims.get(paper)
+        if claim is None:
+            print(f"reproduce --falsify: {paper}: no claim in its vehicle's record; no search", file=sys.stderr)
+            continue
+        scn = registry.scenario_from_options(claim.scenario, duration=duration)
+        problem = plan(scn, require=claim.requirement, space=[], overrides=[], within_assumptions=True)
+        res = run_study(problem, out / "falsify" / paper, budget=claim.budget, workers=workers, progress=progress,
+                        log=log)
+        where = f"falsify/{paper}"
+        text = " ".join(line.replace("**", "").replace("`", "") for line in outcome_lines(res))
+        entry["findings"].append({
+            "claim": f"Falsification of {claim.requirement} ({claim.source}) on {claim.scenario}, CMA-ES with "
+                     f"{claim.budget} simulations within the paper's assumptions: {text}"
+                     + (f" Rerun: {res['rerun']}" if res["falsified"] else ""),
+            "evidence": [], "counterexample": f"{where}/{res['counterexample']}" if res["falsified"] else None,
+            "falsify": where})
     write_reports(doc, out)
 
 

@@ -77,6 +77,8 @@ def table(entry: dict) -> list[list[str]]:
 
 
 def _evidence(f: dict) -> str:
+    if f.get("falsify"):                       # a search (reproduce --falsify): its directory and counterexample
+        return f"counterexample {f['counterexample']}" if f.get("counterexample") else f"search {f['falsify']}"
     n = len(f["evidence"])
     return f"row{'s' if n > 1 else ''} " + ", ".join(map(str, f["evidence"])) if n else "no rows"
 

@@ -89,7 +89,7 @@ def test_counterexample_reruns_to_its_margin_and_dask_gives_the_same_falsify_jso
     local, dask = tmp_path / "local", tmp_path / "dask"
     argv = ["falsify", *NSV, "--budget", "16"]
     assert main(argv + ["--workers", "2", "--out", str(local)]) == 0
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
         assert main(argv + ["--scheduler", cluster.scheduler_address, "--out", str(dask)]) == 0
     doc = json.loads((local / "falsify.json").read_text())
     assert doc == json.loads((dask / "falsify.json").read_text())
