@@ -173,3 +173,18 @@ def test_an_unknown_method_is_refused():
     with pytest.raises(ConfigError, match="--method 'anneal'"):
         fz.optimiser("anneal", 2, 0, 4)
     assert math.isclose(fz.batch_size(4), 8)
+
+
+def test_reproduce_falsify_adds_a_finding_that_cites_the_counterexample(tmp_path):
+    from mjtestbed.studies.reproduce import _attach_falsifications
+
+    doc = {"papers": {"nsv": {"citation": "NSV paper", "rows": [], "findings": []}}}
+    _attach_falsifications(doc, tmp_path, workers=1, duration=None, progress=False, log=lambda *a: None)
+    (finding,) = doc["papers"]["nsv"]["findings"]
+    assert finding["falsify"] == "falsify/nsv" and "theorem2_slow_surfaces_converge" in finding["claim"]
+    assert "within the paper's assumptions" in finding["claim"]
+    res = json.loads((tmp_path / "falsify" / "nsv" / "falsify.json").read_text())
+    assert res["within_assumptions"] and res["budget"] == next(v.claim for v in vehicles() if v.name == "nsv").budget
+    if res["falsified"]:
+        assert finding["counterexample"] == "falsify/nsv/counterexample" and "Rerun: mjtestbed run" in finding["claim"]
+    assert "falsify/nsv" in (tmp_path / "report.md").read_text()
