@@ -753,7 +753,8 @@ def markdown(doc: dict) -> str:
         lines += ["", "## Against the paper's assumptions", "", "| path | value | assumed | ratio | equation |",
                   "|---|---|---|---|---|"]
         lines += [f"| {a['path']} | {_fmt(a['value'])} | {a['lo']:g}..{a['hi']:g} | "
-                  f"{'inside' if a['inside'] else _fmt(a['ratio'])} | {a['equation']} |" for a in doc["assumption_ratios"]]
+                  f"{'inside' if a['inside'] else _fmt(a['ratio'])} | {a['equation']} |"
+                  for a in doc["assumption_ratios"]]
     lines += [""] + [f"![{f}]({f})" for f in doc.get("figures", [])]
     return "\n".join(lines) + "\n"
 

@@ -32,8 +32,8 @@ from mjtestbed.experiments.readings import (
 from mjtestbed.experiments.scenario import Scenario, apply_overrides, rng
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import fahv_kernels as K
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Claim, EnvSpec, TellingAxis, Vehicle,
-                                           VehicleFigure, register_scenario, register_vehicle)
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Claim, EnvSpec, TellingAxis,
+                                           Vehicle, VehicleFigure, register_scenario, register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView
 from mjtestbed.models import fahv_kernels
 from mjtestbed.models.actuators import ActuatorParams

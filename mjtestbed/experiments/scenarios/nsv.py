@@ -25,8 +25,8 @@ from mjtestbed.experiments.readings import (Finding, Hole, Reading, Reproduction
                                             register_reproduction)
 from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.experiments.requirements import Requirement, within_limits
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Claim, EnvSpec, TellingAxis, Vehicle,
-                                           VehicleFigure, register_scenario, register_vehicle)
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Claim, EnvSpec, TellingAxis,
+                                           Vehicle, VehicleFigure, register_scenario, register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView
 from mjtestbed.models.actuators import ActuatorParams
 from mjtestbed.models.base import substeps

@@ -21,8 +21,8 @@ from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.experiments.scenarios import quadrotor_kernels as K
 from mjtestbed.experiments.scenarios.quadrotor_twins import TWINS
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Claim, EnvSpec, TellingAxis, Vehicle,
-                                           register_scenario, register_vehicle)
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Claim, EnvSpec, TellingAxis,
+                                           Vehicle, register_scenario, register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView, position_error_caption
 from mjtestbed.models import quadrotor_kernels as plant_kernels
 from mjtestbed.models.actuators import ActuatorParams

@@ -21,8 +21,8 @@ from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import uuv_kernels as K
 from mjtestbed.experiments.scenarios.uuv_twins import TWINS
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Claim, EnvSpec, TellingAxis, Vehicle,
-                                           VehicleFigure, register_scenario, register_vehicle)
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Claim, EnvSpec, TellingAxis,
+                                           Vehicle, VehicleFigure, register_scenario, register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView, position_error_caption
 from mjtestbed.models import uuv_kernels as plant_kernels
 from mjtestbed.models.actuators import ActuatorParams
@@ -464,7 +464,8 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
 # phi1 = phi2 = 1 and rho_1,0 = 25, rho_2,0 = rho_3,0 = 15 m for Scenario 1 (Sec. 4), read on the initial position
 # error against the reference at t = 0, (30, 0, 0) m (Table 1, Scenario 1; zero initial attitude: body = NED axes).
 CLAIM = Claim("uuv-s1", "theorem1_funnel_x", (
-    Assumed("setup.initial_position[0]", 5.0, 55.0, "after (15): |gamma_1(0)| < phi rho_1,0 = 25 m about x_d(0) = 30 m"),
+    Assumed("setup.initial_position[0]", 5.0, 55.0,
+            "after (15): |gamma_1(0)| < phi rho_1,0 = 25 m about x_d(0) = 30 m"),
     Assumed("setup.initial_position[1]", -15.0, 15.0, "after (15): |gamma_2(0)| < phi rho_2,0 = 15 m about y_d(0) = 0"),
     Assumed("setup.initial_position[2]", -15.0, 15.0, "after (15): |gamma_3(0)| < phi rho_3,0 = 15 m about z_d(0) = 0"),
 ), source="Theorem 1 with Lemma 2: the error stays in the funnel (15) for every admissible initial condition")
