@@ -165,7 +165,7 @@ def test_no_module_below_the_command_line_parses_arguments_or_imports_it():
             found += [f"{path.relative_to(root)}: {n}" for n in names
                       if n == "argparse" or n == "mjtestbed.cli" or n.startswith("mjtestbed.cli.")]
     assert found == []
-    assert sum(1 for p in (root / "cli").glob("*.py") if "def register(subparsers)" in p.read_text()) == 11
+    assert sum(1 for p in (root / "cli").glob("*.py") if "def register(subparsers)" in p.read_text()) == 12
 
 
 def test_a_loaded_run_reads_its_arrays_on_first_use(tmp_path, capsys):
