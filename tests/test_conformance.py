@@ -184,10 +184,18 @@ def test_the_record_fields_are_valid(vehicle):
     assert all(isinstance(k, str) and k and isinstance(m, str) and m.strip() for k, m in rec.abbreviations.items())
     assert rec.requirements is None or callable(rec.requirements)
     assert isinstance(rec.signals, tuple)
+    if rec.claim is not None:                           # its paper's main claim and the space its proof assumes
+        from mjtestbed.studies.falsify import plan
+
+        assert rec.claim.scenario in own and rec.claim.assumptions and rec.claim.budget >= 1
+        assert all(a.equation.strip() for a in rec.claim.assumptions)
+        plan(registry.get_scenario(rec.claim.scenario), require=rec.claim.requirement, space=[], overrides=[],
+             within_assumptions=True)                   # the requirement exists, every bound's corners are valid
     if rec.build.__module__.startswith("mjtestbed."):    # a built-in vehicle: its paper's claims, sourced bounds
         reqs = registry.requirements(registry.get_scenario(own[0]))
         assert any(r.source.startswith("Theorem") for r in reqs), vehicle
         assert all(r.source.strip() and r.unit.strip() for r in reqs), vehicle
+        assert rec.claim is not None, vehicle
 
 
 @pytest.mark.parametrize("vehicle", sorted(VEHICLES))
