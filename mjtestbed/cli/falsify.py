@@ -5,9 +5,9 @@ The search minimises the requirement's signed margin (its robustness: negative w
 TPE and uniform random search on the same budget, in ask/tell batches; each search stops at its first
 counterexample (a failed requirement or a diverged run) or at the end of its budget. ``--seeds K`` repeats each
 method with K search seeds and reports the median number of simulations to the first falsification.
-``--within-assumptions`` cuts the space to the bounds the paper's proof assumes (`mjtestbed requirements` names
-the claim); a counterexample there contradicts the claim on this plant, and one found outside is reported with its
-ratio to each bound. Rerunning the same command resumes: recorded samples are not simulated again.
+``--within-assumptions`` cuts the space to the bounds the paper's proof assumes (the vehicle record's claim, each
+bound cited to its equation); a counterexample there contradicts the claim on this plant, and one found outside is
+reported with its ratio to each bound. Rerunning the same command resumes: recorded samples are not simulated again.
 
 Output directory DIR:
 
