@@ -445,7 +445,7 @@ def definition(problem: Problem, *, budget: int, methods: list[str], seeds: int,
 @contextlib.contextmanager
 def _runner(workers: int, scheduler: str | None, connect_timeout_s: float, first: SearchTask):
     """run(tasks, store): execute_tasks on a Dask client, in this process (one worker) or on one local pool kept
-    for every batch of every search."""
+    for every batch of every search (started when a first sample is to be simulated)."""
     if scheduler:
         client = connect(scheduler, connect_timeout_s)
         try:
@@ -455,8 +455,15 @@ def _runner(workers: int, scheduler: str | None, connect_timeout_s: float, first
     elif workers == 1:
         yield lambda tasks, store: execute_tasks(tasks, store, in_process=True, progress=False)
     else:
-        with local_pool(workers, first) as pool:
-            yield lambda tasks, store: execute_tasks(tasks, store, pool=pool, progress=False)
+        with contextlib.ExitStack() as stack:
+            pools = []
+
+            def run(tasks, store):
+                if not pools:                        # started at the first sample to simulate (none on a replay)
+                    pools.append(stack.enter_context(local_pool(workers, first)))
+                return execute_tasks(tasks, store, pool=pools[0], progress=False)
+
+            yield run
 
 
 def search(problem: Problem, method: str, search_seed: int, budget: int, store: Path, run, *, bar=None) -> dict:

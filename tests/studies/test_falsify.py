@@ -89,10 +89,12 @@ def test_counterexample_reruns_to_its_margin_and_dask_gives_the_same_falsify_jso
     local, dask = tmp_path / "local", tmp_path / "dask"
     argv = ["falsify", *NSV, "--budget", "16"]
     assert main(argv + ["--workers", "2", "--out", str(local)]) == 0
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
-        assert main(argv + ["--scheduler", cluster.scheduler_address, "--out", str(dask)]) == 0
     doc = json.loads((local / "falsify.json").read_text())
-    assert doc == json.loads((dask / "falsify.json").read_text())
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
+        on_dask = api.falsify(api.scenario(NSV[0], duration=3.0), out=dask, require=NSV[4], space=NSV[6:9:2],
+                              budget=16, scheduler=cluster.scheduler_address, reports=False, log=lambda *a: None)
+    assert on_dask == json.loads((dask / "falsify.json").read_text())
+    assert on_dask == {k: v for k, v in doc.items() if k not in ("run_dir", "figures")}    # the reports aside
     assert doc["falsified"] and doc["counterexample"] == "counterexample" and doc["method"] == "cma"
     assert doc["best_margin"]["value"] < 0 and doc["best_margin"]["unit"] == "rad"
     assert doc["parameters"]["setup.initial_angles_deg[0]"] > 4.0            # |alpha(0) - 2.6 deg| > 0.03 rad
