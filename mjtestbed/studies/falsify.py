@@ -647,22 +647,24 @@ def write_reports(problem: Problem, doc: dict, out: Path) -> dict:
 
 
 def convergence_plot(doc: dict, path: Path) -> Path:
-    """The best margin so far against the number of simulations, one line per method and search seed; a cross at
+    """The best margin so far against the number of simulations, one line per method and search seed (a diverged
+    sample counts as margin 0 unless its own is lower; samples without a finite margin are left out); a cross at
     each search's first counterexample."""
     from mjtestbed.render.plots import labelled, plt, save_figure
 
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     for s in doc["searches"]:
         m = np.array([np.nan if v is None else v for v in s["margins"]], dtype=float)
-        m = np.where(np.array(s["diverged"], dtype=bool), -np.inf, m)
-        best = np.fmin.accumulate(np.where(np.isfinite(m) | (m < 0), m, np.nan)) if m.size else m
+        m = np.where(np.array(s["diverged"], dtype=bool), np.fmin(np.where(np.isfinite(m), m, 0.0), 0.0), m)
+        m = np.where(np.isfinite(m), m, np.nan)
+        best = np.fmin.accumulate(m) if m.size else m
         n = np.arange(1, m.size + 1)
         finite = np.isfinite(best)
-        (line,) = ax.step(n[finite], best[finite], where="post", label=f"{s['method']}, seed {s['search_seed']}")
-        if s["falsified"]:
-            k = s["simulations_to_falsify"] - 1
-            y = best[k] if np.isfinite(best[k]) else (np.nanmin(best[finite]) if finite.any() else 0.0)
-            ax.plot([k + 1], [y], "x", color=line.get_color(), markersize=9)
+        (line,) = ax.step(n[finite], best[finite], where="post", marker=".", markersize=3,
+                          label=f"{s['method']}, seed {s['search_seed']}")
+        k = (s["simulations_to_falsify"] or 0) - 1
+        if s["falsified"] and np.isfinite(best[k]):
+            ax.plot([k + 1], [best[k]], "x", color=line.get_color(), markersize=9)
     ax.axhline(0.0, color="k", linewidth=0.8)
     ax.set_xlabel("simulations [-]")
     ax.set_ylabel(labelled("best margin so far", doc["best_margin"]["unit"]))
