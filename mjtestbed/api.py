@@ -203,6 +203,17 @@ def requirements(name: str | None = None) -> dict[str, dict]:
     return out
 
 
+def describe(vehicle: str) -> dict:
+    """What a vehicle's schemes and plants exchange, without building, running or compiling anything: its states,
+    outputs, inputs, references and disturbances (names, units, frames), its standard signals and the fields of
+    its nominal model (experiments.vehicle.describe gives the layout). vehicle: a vehicle's name; ConfigError
+    naming the known vehicles."""
+    from mjtestbed.experiments import registry
+    from mjtestbed.experiments.vehicle import describe as described
+
+    return described(registry.vehicle(vehicle))
+
+
 def register_scheme(vehicle: str, name: str, factory: Callable, *, label: str = "", source: str = ""):
     """Make `name` a scheme of every scenario of `vehicle` (factory(scenario) -> Scheme); for plug-ins."""
     from mjtestbed.experiments.registry import load_all
@@ -219,12 +230,13 @@ def register_plant(vehicle: str, name: str, factory: Callable, *, label: str = "
     return plugins.register_plant(vehicle, name, factory, label=label, source=source)
 
 
-def export(run_dir, fmt: str = "csv", out=None) -> Path:
+def export(run_dir, fmt: str = "csv", out=None, *, force: bool = False) -> Path:
     """A run's timeseries as one wide table, `t [s]` and every signal as `name [unit]`: fmt "csv" or "parquet"
-    (needs mjtestbed[pandas]), written to out (default RUN_DIR/timeseries.FMT); returns its path."""
+    (needs mjtestbed[pandas]), written to out (default RUN_DIR/timeseries.FMT); returns its path. An existing out is
+    kept (ConfigError) unless force."""
     from mjtestbed.studies.export import export_run
 
-    return export_run(run_dir, fmt, out)
+    return export_run(run_dir, fmt, out, force=force)
 
 
 def render(run_dir, *, camera: str | None = None, size: tuple[int, int] | None = None, fps: float | None = None,

@@ -14,6 +14,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from mjtestbed.errors import ConfigError
+from mjtestbed.experiments.lean import kernel_of
 from mjtestbed.experiments.registry import build_case
 from mjtestbed.experiments.vehicle import Case
 from mjtestbed.experiments.scenario import Scenario, rng
@@ -81,7 +82,7 @@ class RunResult:
     # its clock at the second tick: in the first, a fresh process loads the compiled kernels the tick calls
 
 
-def _divergence(x, u, envelope, spec) -> str:
+def divergence(x, u, envelope, spec) -> str:
     """'' if x and u are finite and x lies inside the envelope, else the offending signal."""
     if not np.all(np.isfinite(u)):
         i = int(np.argmin(np.isfinite(u)))
@@ -127,8 +128,8 @@ def simulate(
 
     plant.reset(case.x0)
     x = plant.state()
-    if case.compiled is not None and frame_callback is None:
-        return _simulate_compiled(scenario, case, sensor_rng, progress)
+    if case.compiled is not None and frame_callback is None and kernel_of(scheme) is not None:
+        return _simulate_compiled(scenario, case, sensor_rng, progress)     # (a scheme without kernels: no offer)
     y = measure()
     scheme.reset(0.0, y)
     rec = None
@@ -159,13 +160,13 @@ def simulate(
                 callback_s += time.perf_counter() - c0
                 next_frame += frame_dt
             if not (np.isfinite(u).all() and (k > 0 or (np.abs(x) <= envelope).all())):
-                status, reason = "diverged", f"diverged at t={t:.4f} s: {_divergence(x, u, envelope, spec)}"
+                status, reason = "diverged", f"diverged at t={t:.4f} s: {divergence(x, u, envelope, spec)}"
                 break
             plant.step(u, dt, d)
             x = plant.state()
             if not (np.abs(x) <= envelope).all():
                 status = "diverged"
-                reason = f"diverged at t={t + dt:.4f} s: {_divergence(x, u, envelope, spec)}"
+                reason = f"diverged at t={t + dt:.4f} s: {divergence(x, u, envelope, spec)}"
                 break
             y = measure()
             if bar is not None and k % 1000 == 0:
@@ -236,5 +237,5 @@ def _simulate_compiled(scenario: Scenario, case: Case, sensor_rng, progress: boo
         if kind == "limit":
             plant.step(u, dt, rec.d[j])                # the plant's own error (ConfigError) for the input
         t_fail = j * dt if kind in ("input", "initial") else (j + 1) * dt
-        status, reason = "diverged", f"diverged at t={t_fail:.4f} s: {_divergence(x, u, np.asarray(spec.envelope, dtype=float), spec)}"
+        status, reason = "diverged", f"diverged at t={t_fail:.4f} s: {divergence(x, u, np.asarray(spec.envelope, dtype=float), spec)}"
     return RunResult(scenario, case, rec.arrays(), status, reason, wall, rec.k * dt, 0.0)

@@ -21,14 +21,15 @@ from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.experiments.scenarios import quadrotor_kernels as K
 from mjtestbed.experiments.scenarios.quadrotor_twins import TWINS
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Claim, EnvSpec, TellingAxis,
-                                           Vehicle, register_scenario, register_vehicle)
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Channels, Claim, EnvSpec,
+                                           Interface, TellingAxis, Vehicle, register_scenario, register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView, position_error_caption
 from mjtestbed.models import quadrotor_kernels as plant_kernels
 from mjtestbed.models.actuators import ActuatorParams
 from mjtestbed.models.base import substeps
-from mjtestbed.models.quadrotor import (DISTURBANCE_NAMES, DISTURBANCE_UNITS, INPUT_NAMES, Mixer, QuadrotorAnalytic,
-                                       QuadrotorDecoupled, QuadrotorMujoco, QuadrotorParams)
+from mjtestbed.models.quadrotor import (CHANNEL_INPUT_NAMES, DISTURBANCE_NAMES, DISTURBANCE_UNITS, INPUT_NAMES,
+                                       STATE_NAMES, STATE_UNITS, Mixer, QuadrotorAnalytic, QuadrotorDecoupled,
+                                       QuadrotorMujoco, QuadrotorParams)
 
 REFERENCE_NAMES = ("r_x", "r_y", "r_z", "r_psi", "rdot_x", "rdot_y", "rdot_z", "rdot_psi")
 REFERENCE_UNITS = ("m", "m", "m", "rad", "m/s", "m/s", "m/s", "rad/s")
@@ -93,9 +94,10 @@ _CHANNEL_TO_DISTURBANCE = [3, 4, 5, 2, 0, 1]
 _CHANNEL_TO_STATE = [3, 4, 5, 2, 0, 1]
 
 
-def _analysis(gains: QuadrotorGains) -> Analysis:
-    g_vec = np.array([gains.arm / gains.inertia[0], gains.arm / gains.inertia[1], gains.arm / gains.inertia[2],
-                      1 / gains.mass, 1 / gains.mass, 1 / gains.mass])
+def _analysis(model: QuadrotorParams) -> Analysis:
+    """model: the nominal model, whose eq. (2) gains turn the plant's disturbance into the channels' D_i."""
+    g_vec = np.array([model.arm / model.inertia[0], model.arm / model.inertia[1], model.arm / model.inertia[2],
+                      1 / model.mass, 1 / model.mass, 1 / model.mass])
 
     def tracking(ts):
         x, r, ra = ts["x"], ts["r"], ts["sig/r_att"]
@@ -168,12 +170,12 @@ class CompiledLoop(lean.CompiledLoop):
 def build(scn: Scenario) -> Case:
     setup: QuadrotorSetup = scn.setup
     plant = _PLANTS[scn.plant](scn.plant_params)
-    scheme = ActorCriticNNDOETC(scn.scheme_params, scn.dt, channel_inputs=scn.plant == "decoupled")
+    scheme = ActorCriticNNDOETC(scn.scheme_params, scn.dt, channel_inputs=scn.plant == "decoupled", model=scn.nominal)
     x0 = np.zeros(12)
     x0[:3], x0[3:6] = setup.initial_position, setup.initial_attitude
     noise = np.concatenate([setup.noise_std, np.zeros(6)])
     return Case(plant, scheme, x0, _reference(setup), REFERENCE_NAMES, _disturbance(setup), DISTURBANCE_NAMES,
-                noise if np.any(noise > 0) else None, _analysis(scn.scheme_params),
+                noise if np.any(noise > 0) else None, _analysis(scn.nominal),
                 reference_position=lambda r: r[:3], compiled=CompiledLoop.offer, reference_units=REFERENCE_UNITS,
                 disturbance_units=DISTURBANCE_UNITS)
 
@@ -202,7 +204,7 @@ def _view_reference(s: Sample, info: RunInfo):
 
 
 _VARIATIONS = (
-    "plant_params.mass=pct(10)",                    # payload uncertainty (the controller keeps its nominal 2 kg)
+    "plant_params.mass=pct(10)",                    # payload uncertainty (the schemes keep the nominal 2 kg)
     "plant_params.inertia=pct(10)",
     "plant_params.drag=pct(30)",                    # Table 1's drag coefficients are rough
     "setup.disturbance_amplitude=scale(0.5,1.5)",
@@ -253,6 +255,19 @@ CLAIM = Claim("quadrotor-tuned", "theorem1_bounded_tracking", (
             "Assumption 2, (15): |dD_x/dt| = 0.1 w bounded; Sec. 4: w = 30 rad/s"),
 ), source="Theorem 1: uniformly ultimately bounded tracking for every disturbance of Assumption 2")
 
+_STATES = Channels(STATE_NAMES, STATE_UNITS, "world frame, z up (m, m/s); ZYX Euler angles of the body and their "
+                   "rates (rad, rad/s)")
+INTERFACE = Interface(
+    states=_STATES,
+    outputs=Channels(STATE_NAMES, STATE_UNITS, _STATES.frame, "the full state, measured"),
+    inputs=Channels(INPUT_NAMES, ("N",) * 4, "eq. (1): u_l the total lift along the body z axis, u_phi, u_theta, "
+                    "u_psi scaled by the arm L into body moments (N m)",
+                    f"the decoupled plant (eq. (3)) takes the six channel inputs {', '.join(CHANNEL_INPUT_NAMES)} (N)"),
+    references=Channels(REFERENCE_NAMES, REFERENCE_UNITS, "world frame, z up: position and yaw, their rates"),
+    disturbances=Channels(DISTURBANCE_NAMES, DISTURBANCE_UNITS, "added to the accelerations of eq. (1): world "
+                          "frame (m/s^2), Euler-angle accelerations (rad/s^2)"))
+
+
 VEHICLE = register_vehicle(Vehicle(
     name="quadrotor",
     build=build,
@@ -283,6 +298,8 @@ VEHICLE = register_vehicle(Vehicle(
     env=EnvSpec("mjtestbed/Quadrotor-v0", "quadrotor", ((0, 0, 1.0), (1, 1, 1.0), (2, 2, 1.0), (5, 3, 1.0)),
                 _env_bounds, "x, y, z (m) and psi (rad) against r_x, r_y, r_z, r_psi"),
     twins=TWINS,
+    nominal=QuadrotorParams,        # the schemes' model: mass, gravity, arm, inertia (and the rest) of Table 1
+    interface=INTERFACE,
     requirements=_requirements,
     claim=CLAIM,
 ))
@@ -291,8 +308,11 @@ VEHICLE = register_vehicle(Vehicle(
 # ------------------------------------------------------------------------------------------------ baseline
 
 def cascaded_pid(scenario: Scenario) -> QuadrotorCascadedPID:
-    """Cascaded PID (position PID, attitude PD) with the Table 1 nominal model."""
-    return QuadrotorCascadedPID(CascadedPIDGains(), scenario.dt)
+    """Cascaded PID (position PID, attitude PD) with the scenario's nominal model (mass, gravity, arm, inertia,
+    drag)."""
+    m = scenario.nominal
+    return QuadrotorCascadedPID(CascadedPIDGains(mass=m.mass, gravity=m.gravity, arm=m.arm, inertia=m.inertia,
+                                                 drag=m.drag), scenario.dt)
 
 
 register_scheme("quadrotor", "cascaded-pid", cascaded_pid, label=QuadrotorCascadedPID.label,
@@ -301,9 +321,9 @@ register_scheme("quadrotor", "cascaded-pid", cascaded_pid, label=QuadrotorCascad
 
 
 def se3_geometric(scenario: Scenario) -> QuadrotorSE3:
-    """Lee, Leok and McClamroch's SE(3) tracking law with the nominal model of scheme_params (mass, gravity, arm,
+    """Lee, Leok and McClamroch's SE(3) tracking law with the scenario's nominal model (mass, gravity, arm,
     inertia) and the paper's Sec. V gains scaled to it."""
-    return QuadrotorSE3(SE3Gains(), scenario.scheme_params, scenario.dt, channel_inputs=scenario.plant == "decoupled")
+    return QuadrotorSE3(SE3Gains(), scenario.nominal, scenario.dt, channel_inputs=scenario.plant == "decoupled")
 
 
 register_scheme("quadrotor", "se3-geometric", se3_geometric, label=QuadrotorSE3.label,
@@ -331,6 +351,7 @@ def quadrotor() -> Scenario:
         plant_params=QuadrotorParams(),
         scheme_params=QuadrotorGains(),
         setup=QuadrotorSetup(),
+        nominal=QuadrotorParams(),
         paper={"table2_nndo_mse": {"D_phi": 0.0120, "D_theta": 0.0143, "D_psi": 0.0962, "D_z": 0.0397,
                                    "D_x": 0.0052, "D_y": 0.0174}},
     )
