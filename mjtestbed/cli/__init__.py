@@ -16,6 +16,7 @@ from mjtestbed.cli import (
     describe,
     envelope,
     export,
+    falsify,
     listing,
     readings,
     render,
@@ -41,7 +42,7 @@ TOP_EPILOG = """examples:
 # The commands in the order `mjtestbed --help` lists them; each module's register(subparsers) adds its parser(s)
 # with func(args) -> exit code.
 COMMANDS = (listing, describe, run, requirements, compare, export, sweep, crosscheck, render, readings, reproduce,
-            envelope)
+            envelope, falsify)
 
 
 class _Parser(argparse.ArgumentParser):

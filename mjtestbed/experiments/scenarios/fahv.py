@@ -33,8 +33,9 @@ from mjtestbed.experiments.scenario import Scenario, apply_overrides, rng
 from mjtestbed.experiments.standard import StandardSignal
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import fahv_kernels as K
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, Channels, EnvSpec, Interface, TellingAxis,
-                                           Vehicle, VehicleFigure, register_scenario, register_vehicle)
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Channels, Claim, EnvSpec,
+                                           Interface, TellingAxis, Vehicle, VehicleFigure, register_scenario,
+                                           register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView
 from mjtestbed.models import fahv_kernels
 from mjtestbed.models.actuators import ActuatorParams
@@ -440,6 +441,16 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
                       "the plant's saturation: fuel ratio within plant_params.phi_limits, elevator within "
                       "+/-plant_params.de_limit (or the scenario's actuators)")
 
+# The space of TP Sec. 6.2's claims: every aerodynamic coefficient perturbed by up to +/-30 % and the measurement
+# noise variances on [V, h, q] up to [25, 100, 1e-4].
+CLAIM = Claim("fahv-nominal", "theorem1_observer_errors", (
+    Assumed("setup.uncertainty", 0.0, 0.3, "Sec. 6.2: coefficients perturbed by up to 30 % (Theorem 1: any bounded "
+                                           "uncertainty the IT2 approximator of Assumption 4 covers)"),
+    Assumed("setup.noise_variance[0]", 0.0, 25.0, "Sec. 6.2: noise variance of V, 25 ft^2/s^2"),
+    Assumed("setup.noise_variance[1]", 0.0, 100.0, "Sec. 6.2: noise variance of h, 100 ft^2"),
+    Assumed("setup.noise_variance[2]", 0.0, 1e-4, "Sec. 6.2: noise variance of q, 1e-4 rad^2/s^2"),
+), source="Theorem 1 with the observers (27)-(28): bounded tracking and observer errors")
+
 _FRAME = ("longitudinal, the sources' units: speed V (ft/s), altitude h (ft), flight-path angle gamma, angle of "
           "attack alpha (rad), pitch rate q (rad/s), modal coordinates eta_i (-) and their rates (1/s)")
 INTERFACE = Interface(
@@ -492,6 +503,7 @@ VEHICLE = register_vehicle(Vehicle(
     interface=INTERFACE,
     requirements=_requirements,
     signals=SIGNALS,
+    claim=CLAIM,
 ))
 
 

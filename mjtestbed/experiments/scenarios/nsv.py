@@ -26,8 +26,9 @@ from mjtestbed.experiments.readings import (Finding, Hole, Reading, Reproduction
 from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.standard import StandardSignal
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, Channels, EnvSpec, Interface, TellingAxis,
-                                           Vehicle, VehicleFigure, register_scenario, register_vehicle)
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Channels, Claim, EnvSpec,
+                                           Interface, TellingAxis, Vehicle, VehicleFigure, register_scenario,
+                                           register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView
 from mjtestbed.models.actuators import ActuatorParams
 from mjtestbed.models.base import substeps
@@ -503,6 +504,16 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
                       "the plant's deflection saturation (plant_params.delta_limit_deg), or the scenario's "
                       "actuators")
 
+# The space Theorems 2 and 4 assume: a bounded compound disturbance (17)-(19), Hypothesis 1, on a vehicle whose
+# aerodynamics change severely; sized as the scenario's own (the paper prints no simulation): the ZYK disturbance
+# moments (setup.disturbance_amplitude) and +/-30 % on mass and inertia (the perturbed scenarios').
+CLAIM = Claim("nsv-perturbed-tuned", "theorem2_slow_surfaces_converge", (
+    Assumed("plant_params.mass_scale", 0.7, 1.3, "Abstract, (17): severely changed parameters; +/-30 % assumed"),
+    Assumed("plant_params.inertia_scale", 0.7, 1.3, "(17): Delta f_s, uncertain part; +/-30 % assumed"),
+    Assumed("setup.disturbance_amplitude[0]", 0.0, 2e5, "Hypothesis 1, (18)-(19): bounded disturbance; ZYK: 2e5 N m"),
+    Assumed("setup.disturbance_amplitude[1]", 0.0, 3e5, "Hypothesis 1, (18)-(19): bounded disturbance; ZYK: 3e5 N m"),
+), source="Theorem 2: the slow-loop sliding variables reach zero in finite time")
+
 _FRAME = ("attitude angles alpha (angle of attack), beta (sideslip), mu (bank about the velocity vector) in rad; "
           "body rates p, q, r in rad/s")
 INTERFACE = Interface(
@@ -559,6 +570,7 @@ VEHICLE = register_vehicle(Vehicle(
     interface=INTERFACE,
     requirements=_requirements,
     signals=SIGNALS,
+    claim=CLAIM,
 ))
 
 _SOURCE = ("Built from reference/nsv_parameters.md (the NSV paper has no simulation section): vehicle TM-102610 gross "
