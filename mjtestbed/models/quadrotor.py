@@ -10,6 +10,11 @@ Input of the decoupled plant (eq. (3)), shape (6,): the channel inputs [U_1..U_6
 (phi, theta, psi, z, x, y), in N: (u_phi, u_theta, u_psi, u_l cos phi cos theta - m g, u_l(...), u_l(...)).
 Disturbance, shape (6,): [d_x, d_y, d_z, d_phi, d_theta, d_psi] in m/s^2 and rad/s^2, added to the accelerations of
 eq. (1) / (3); the MuJoCo plant applies them as the world force m*d_xyz and the body torque I*d_angles.
+Wind (off unless `set_wind` is given a series, models/turbulence.py): a world-frame air velocity per physics step,
+acting through the airframe's aerodynamic force (rotor drag and body drag on the air-relative velocity,
+quadrotor_kernels.aero_force) at the centre of mass, on every plant alike (the MuJoCo plant adds it to the applied
+world force before each mj_step; the analytic plants to the translational accelerations of each RK4 stage). The
+paper's linear drag a_x, a_y, a_z stays on the ground velocity, as eq. (1) writes it.
 The arithmetic of every plant (derivatives, RK4, mixer, limits, MuJoCo conversions) is compiled in
 models/quadrotor_kernels.py; the classes own the buffers and call it.
 """
@@ -51,6 +56,12 @@ class QuadrotorParams:
     yaw_torque_per_thrust: float = 0.0201  # N m / N, assumed: the MuJoCo Menagerie Skydio X2 actuator gear
     timestep: float = 0.001      # physics step (MuJoCo) or RK4 substep (analytic), s; assumed
     rotor_thrust_limits: tuple[float, float] | None = None   # N per rotor; None: unlimited, as in the paper
+    # Aerodynamics in wind (used only when a wind series is set). Source: RotorPy's AscTec Hummingbird parameters
+    # (Folk et al. 2023, "RotorPy: A Python-based Multirotor Simulator with Aerodynamics for Education and
+    # Research", hummingbird_params); assumed to carry over unscaled to this 2 kg airframe (the paper gives none).
+    rotor_drag: tuple[float, float] = (1.19e-4, 2.32e-4)        # k_d, k_z, N/(rad/s m/s) per rotor
+    thrust_coefficient: float = 5.57e-6                          # k_eta, N/(rad/s)^2: rotor speed sqrt(f / k_eta)
+    body_drag: tuple[float, float, float] = (0.5e-2, 0.5e-2, 1.0e-2)   # c_Dx, c_Dy, c_Dz, N/(m/s)^2 (body axes)
 
     def __post_init__(self):
         for name in ("mass", "gravity", "arm", "yaw_torque_per_thrust", "timestep"):
@@ -61,6 +72,11 @@ class QuadrotorParams:
             raise ConfigError(f"plant_params.inertia: three positive values (Ix, Iy, Iz) needed, got {self.inertia}")
         if len(self.drag) != 6 or not all(math.isfinite(v) and v >= 0 for v in self.drag):
             raise ConfigError(f"plant_params.drag: six non-negative values needed, got {self.drag}")
+        aero = (*self.rotor_drag, self.thrust_coefficient, *self.body_drag)
+        if len(aero) != 6 or not all(math.isfinite(v) and v >= 0 for v in aero) or not self.thrust_coefficient > 0:
+            raise ConfigError(f"plant_params: rotor_drag (2), body_drag (3) must be non-negative and "
+                              f"thrust_coefficient positive, got {self.rotor_drag}, {self.body_drag}, "
+                              f"{self.thrust_coefficient}")
         if self.rotor_thrust_limits is not None:
             lo, hi = self.rotor_thrust_limits
             if not lo < hi:
@@ -107,7 +123,7 @@ def _initial_state(x0) -> np.ndarray:
 
 
 class _QuadrotorBase:
-    """What every quadrotor plant shares: parameters, mixer, rotor limits, disturbance buffer."""
+    """What every quadrotor plant shares: parameters, mixer, rotor limits, disturbance buffer, wind series."""
 
     def __init__(self, params: QuadrotorParams, inputs: tuple[str, ...] = INPUT_NAMES):
         self.params = params
@@ -118,7 +134,19 @@ class _QuadrotorBase:
         lim = params.rotor_thrust_limits
         self.kp = np.array([params.mass, params.gravity, params.arm, *params.inertia, *params.drag])  # kernels' P
         self.lim = np.array([0.0, 0.0, 0.0] if lim is None else [1.0, lim[0], lim[1]])
-        self._work = np.zeros(68)
+        self._work = np.zeros(K.NWORK)
+        self.aero = np.array([*params.rotor_drag, params.thrust_coefficient, *params.body_drag])   # kernels' A
+        self._wind = np.zeros((0, 3))
+        self._wk = np.zeros(1, dtype=np.int64)
+
+    def set_wind(self, wind) -> None:
+        """World-frame wind (N, 3) m/s, one row per physics step from reset (the last row held beyond); None or
+        0 rows: none. Takes effect for the next compiled loop built on the plant."""
+        w = np.zeros((0, 3)) if wind is None else np.ascontiguousarray(wind, dtype=float)
+        if w.ndim != 2 or w.shape[1] != 3 or not np.isfinite(w).all():
+            raise ConfigError(f"wind: expected finite (N, 3) m/s, got shape {np.shape(w)}")
+        self._wind = w
+        self._set_kernel_args()
 
     def output(self) -> np.ndarray:
         """Full state: the paper's controller uses state feedback."""
@@ -128,18 +156,23 @@ class _QuadrotorBase:
 class _RK4Plant(_QuadrotorBase):
     """An analytic quadrotor: `derivative(x, u, d)` integrated with fixed-step RK4 (substeps of params.timestep).
     Its kernel interface (experiments/lean.py), declared by each plant class: kernel = quadrotor_kernels.
-    rk4_plant_step; kernel_args = (kind, P, lim, M, M^-1, x (12,), work (68,)) of rk4_plant_step, x the state
-    buffer (written in place)."""
+    rk4_plant_step; kernel_args = (kind, P, lim, M, M^-1, x (12,), work (NWORK,), wind (N, 3), wk (1,), A) of
+    rk4_plant_step, x the state buffer (written in place)."""
 
     kind = K.COUPLED
 
     def __init__(self, params: QuadrotorParams = QuadrotorParams(), inputs: tuple[str, ...] = INPUT_NAMES):
         super().__init__(params, inputs)
         self._x = np.zeros(12)
-        self.kernel_args = (self.kind, self.kp, self.lim, self.mixer.matrix, self.mixer.inverse, self._x, self._work)
+        self._set_kernel_args()
+
+    def _set_kernel_args(self) -> None:
+        self.kernel_args = (self.kind, self.kp, self.lim, self.mixer.matrix, self.mixer.inverse, self._x, self._work,
+                            self._wind, self._wk, self.aero)
 
     def reset(self, x0=None) -> None:
         self._x[:] = _initial_state(x0)
+        self._wk[0] = 0
         self.t = 0.0
 
     def derivative(self, x: np.ndarray, u: np.ndarray, d: np.ndarray) -> np.ndarray:
@@ -154,7 +187,7 @@ class _RK4Plant(_QuadrotorBase):
         u = np.asarray(u, dtype=float)
         d = self._zero_d if disturbance is None else np.asarray(disturbance, dtype=float)
         K.rk4_plant_step(self.kind, self.kp, self.lim, self.mixer.matrix, self.mixer.inverse, self._x, u, d, dt,
-                         substeps(dt, self.params.timestep), self._work)
+                         substeps(dt, self.params.timestep), self._work, self._wind, self._wk, self.aero)
         self.t += dt
 
     def state(self) -> np.ndarray:
@@ -220,8 +253,9 @@ class QuadrotorMujoco(_QuadrotorBase):
 
     The kernel interface (experiments/lean.py): kernel = quadrotor_kernels.mujoco_input (then mj_step);
     kernel_args = (x (12,), psi (1,), M, M^-1, lim, m_i, work) of mujoco_input and mujoco_state, the model's and
-    data's addresses for mj_step, and the data's qpos, qvel, ctrl, qfrc_applied. A loop that steps the data keeps
-    x current (mujoco_state after each step).
+    data's addresses for mj_step, the data's qpos, qvel, ctrl, qfrc_applied, and wind (N, 3), wk (1,), A of
+    mujoco_steps (the physics steps with the wind's force). A loop that steps the data keeps x current
+    (mujoco_state after each step).
     """
 
     kernel = staticmethod(K.mujoco_input)
@@ -235,9 +269,13 @@ class QuadrotorMujoco(_QuadrotorBase):
         self._m_i = np.array([params.mass] * 3 + list(params.inertia))
         self._x = np.zeros(12)
         self._x_valid = False
+        self._set_kernel_args()
+
+    def _set_kernel_args(self) -> None:
         d = self.data
         self.kernel_args = (self._x, self._psi, self.mixer.matrix, self.mixer.inverse, self.lim, self._m_i,
-                            self._work, self.model._address, d._address, d.qpos, d.qvel, d.ctrl, d.qfrc_applied)
+                            self._work, self.model._address, d._address, d.qpos, d.qvel, d.ctrl, d.qfrc_applied,
+                            self._wind, self._wk, self.aero)
 
     def reset(self, x0=None) -> None:
         x = _initial_state(x0)
@@ -249,15 +287,21 @@ class QuadrotorMujoco(_QuadrotorBase):
         mujoco.mj_forward(self.model, self.data)
         self._psi[0] = x[5]
         self._x_valid = False
+        self._wk[0] = 0
         self.t = 0.0
 
     def step(self, u, dt: float, disturbance=None) -> None:
         """Advance dt seconds: rotor thrusts from the mixer, disturbance as world force m*d and body torque I*d."""
         d = self.data
-        K.mujoco_input(np.asarray(u, dtype=float), self._zero_d if disturbance is None else
-                       np.asarray(disturbance, dtype=float), self.mixer.matrix, self.mixer.inverse, self.lim,
+        dist = self._zero_d if disturbance is None else np.asarray(disturbance, dtype=float)
+        K.mujoco_input(np.asarray(u, dtype=float), dist, self.mixer.matrix, self.mixer.inverse, self.lim,
                        self._m_i, self._work, d.ctrl, d.qfrc_applied)
-        mujoco.mj_step(self.model, d, nstep=substeps(dt, self.params.timestep))
+        n = substeps(dt, self.params.timestep)
+        if self._wind.shape[0]:
+            K.mujoco_steps(self.model._address, d._address, n, d.qpos, d.qvel, d.ctrl, d.qfrc_applied, dist,
+                           self._m_i, self._wind, self._wk, self.aero, self._work)
+        else:
+            mujoco.mj_step(self.model, d, nstep=n)
         self._x_valid = False
         self.t += dt
 

@@ -46,3 +46,20 @@ def euler_rates_to_body_rates(phi, theta, dphi, dtheta, dpsi, out):
     out[0] = dphi - st * dpsi
     out[1] = cf * dtheta + sf * ct * dpsi
     out[2] = -sf * dtheta + cf * ct * dpsi
+
+
+@njit(cache=True)
+def euler_to_matrix(phi, theta, psi, R):
+    """ZYX Euler angles (rad) -> R = Rz(psi) Ry(theta) Rx(phi) (body-to-world), row-major into R (9,)."""
+    cf, sf, ct, st, cs, ss = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
+    R[0], R[1], R[2] = ct * cs, sf * st * cs - cf * ss, cf * st * cs + sf * ss
+    R[3], R[4], R[5] = ct * ss, sf * st * ss + cf * cs, cf * st * ss - sf * cs
+    R[6], R[7], R[8] = -st, sf * ct, cf * ct
+
+
+@njit(cache=True)
+def quat_to_matrix(w, x, y, z, R):
+    """Unit quaternion [w, x, y, z] -> its rotation matrix (body-to-world), row-major into R (9,)."""
+    R[0], R[1], R[2] = 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)
+    R[3], R[4], R[5] = 2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)
+    R[6], R[7], R[8] = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)

@@ -19,7 +19,6 @@ from mjtestbed.experiments import lean_kernels as lk
 from mjtestbed.experiments.lean_kernels import OK
 from mjtestbed.kernels import njit
 from mjtestbed.models import quadrotor_kernels as mk
-from mjtestbed.models.mujoco_kernels import mj_step
 from mjtestbed.models import rotations_kernels as rk
 
 
@@ -63,10 +62,11 @@ def run_mujoco(k0, k1, dt, n_sub, env, std, noise, y, scratch, refp, distp, plan
 
     y (12,): the measurement of the tick (in/out); std (12,) and noise (n + 1, 12): sensor noise (noise has 0 rows
     when noise-free); scratch (24,); refp (4,), distp = (amp, freq); plant = QuadrotorMujoco.kernel_args = (x,
-    psi (1,), M, Minv, lim, m_i, work, model address, data address, qpos, qvel, ctrl, qfrc_applied); pt (1,): the
+    psi (1,), M, Minv, lim, m_i, work, model address, data address, qpos, qvel, ctrl, qfrc_applied, wind, wk, A);
+    pt (1,): the
     plant time; scheme = ActorCriticNNDOETC.kernel_args; rec = (t, x, y, u, r, d, pose, signals) recorder arrays
     (runner.Recorder)."""
-    x, psi, M, Minv, lim, m_i, work, mptr, dptr, qpos, qvel, ctrl, qfrc = plant
+    x, psi, M, Minv, lim, m_i, work, mptr, dptr, qpos, qvel, ctrl, qfrc, wind, wk, A = plant
     r, d, pose = scratch[0:8], scratch[8:14], scratch[16:23]
     for k in range(k0, k1):
         pose[:] = qpos
@@ -74,8 +74,7 @@ def run_mujoco(k0, k1, dt, n_sub, env, std, noise, y, scratch, refp, distp, plan
         if code != OK:
             return code
         mk.mujoco_input(scheme[-1], d, M, Minv, lim, m_i, work, ctrl, qfrc)
-        for _ in range(n_sub):
-            mj_step(mptr, dptr)
+        mk.mujoco_steps(mptr, dptr, n_sub, qpos, qvel, ctrl, qfrc, d, m_i, wind, wk, A, work)
         mk.mujoco_state(qpos, qvel, psi, x)
         pt[0] += dt
         code = lk.sensed(k, x, y, env, std, noise)
@@ -87,8 +86,8 @@ def run_mujoco(k0, k1, dt, n_sub, env, std, noise, y, scratch, refp, distp, plan
 @njit(cache=True)
 def run_rk4(k0, k1, dt, n_sub, env, std, noise, y, scratch, refp, distp, plant, pt, scheme, rec, prog):
     """Ticks k0..k1-1 on an analytic plant (eq. (1) or (3)); arguments as run_mujoco's but plant = the analytic
-    plants' kernel_args = (kind, P, lim, M, Minv, x, work (68,))."""
-    kind, P, lim, M, Minv, x, work = plant
+    plants' kernel_args = (kind, P, lim, M, Minv, x, work, wind, wk, A)."""
+    kind, P, lim, M, Minv, x, work, wind, wk, A = plant
     r, d, pose = scratch[0:8], scratch[8:14], scratch[16:23]
     for k in range(k0, k1):
         pose[0], pose[1], pose[2] = x[0], x[1], x[2]
@@ -96,7 +95,7 @@ def run_rk4(k0, k1, dt, n_sub, env, std, noise, y, scratch, refp, distp, plant, 
         code = _control(k, dt, x, y, pose, env, refp, distp, scheme, rec, r, d, prog)
         if code != OK:
             return code
-        mk.rk4_plant_step(kind, P, lim, M, Minv, x, scheme[-1], d, dt, n_sub, work)
+        mk.rk4_plant_step(kind, P, lim, M, Minv, x, scheme[-1], d, dt, n_sub, work, wind, wk, A)
         pt[0] += dt
         code = lk.sensed(k, x, y, env, std, noise)
         if code != OK:
