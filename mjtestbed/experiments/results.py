@@ -113,7 +113,8 @@ def signal_meta(result: RunResult) -> dict:
         "r": {"names": case.reference_names, "units": group_units(case.reference_names, case.reference_units)},
         "d": {"names": case.disturbance_names, "units": group_units(case.disturbance_names, case.disturbance_units)},
         "pose": {"names": ("px", "py", "pz", "qw", "qx", "qy", "qz"), "units": ("m",) * 3 + ("",) * 4},
-        "sig": {"units": dict(getattr(case.scheme, "signal_units", None) or {})},
+        "sig": {"units": {**dict(getattr(case.scheme, "signal_units", None) or {}),
+                          **{name: unit for name, (_, unit) in case.world.items()}}},
     }
 
 

@@ -44,6 +44,7 @@ class Recorder:
                            else np.zeros((n,) + np.shape(v)))
                     for name, v in signals.items()}
         self._sig_items = list(self.sig.items())
+        self.world = {name: v for name, (v, _) in case.world.items()}
 
     def record(self, k, t, x, y, u, r, d, signals, pose) -> None:
         self.t[k] = t
@@ -59,11 +60,13 @@ class Recorder:
         self.k = k + 1
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """{'t', 'x', 'y', 'u', 'r', 'd', 'pose', 'sig/<name>'...}, each trimmed to the recorded ticks."""
+        """{'t', 'x', 'y', 'u', 'r', 'd', 'pose', 'sig/<name>'...} (the scheme's signals and the case's world
+        signals), each trimmed to the recorded ticks."""
         k = self.k
         out = {"t": self.t[:k], "x": self.x[:k], "y": self.y[:k], "u": self.u[:k], "r": self.r[:k], "d": self.d[:k],
                "pose": self.pose[:k]}
         out.update({f"sig/{name}": buf[:k] for name, buf in self.sig.items()})
+        out.update({f"sig/{name}": v[:k] for name, v in self.world.items()})
         return out
 
 

@@ -90,6 +90,8 @@ class Case:
     and plant that offer its kernels (experiments/lean.py; runner.simulate; noise: the sensor's standard normals,
     (n_ticks + 1, ny), or None). The loop offers run(k0, k1) -> (ticks recorded, '' or the divergence kind) and
     progress() -> (tick in progress, ticks recorded).
+    world: {name: (array (n_ticks, ...), unit)}: signals of the world the plant is in, one row per tick (the wind
+    at the tick's start), recorded as sig/<name> beside the scheme's signals; empty when the world is still.
     """
 
     plant: Plant
@@ -106,6 +108,7 @@ class Case:
     compiled: Callable | None = None
     reference_units: tuple[str, ...] = ()
     disturbance_units: tuple[str, ...] = ()
+    world: dict = field(default_factory=dict)
 
     def __post_init__(self):
         for group in ("reference", "disturbance"):

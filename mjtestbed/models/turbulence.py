@@ -204,3 +204,11 @@ def wind_series(w: WindParams, n: int, h: float, V: float, height_m: float, rng,
     g = np.array([[K.gust(tk, a, w.gust.start, w.gust.length, w.gust.shape == "bump") for a in w.gust.amplitude]
                   for tk in t]) if w.gust.on else 0.0
     return np.asarray(w.mean, dtype=float) + turb + g
+
+
+def realise(w: WindParams, n_ticks: int, n_sub: int, h: float, V: float, height_m: float, rng,
+            axes: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The wind of a run of n_ticks control ticks of n_sub physics steps h (s): (series (n_ticks n_sub + 1, 3),
+    one row per physics step, and its rows at the ticks' starts (n_ticks, 3)), by wind_series."""
+    series = wind_series(w, n_ticks * n_sub + 1, h, V, height_m, rng, axes)
+    return series, series[:n_ticks * n_sub:n_sub]

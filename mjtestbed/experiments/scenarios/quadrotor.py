@@ -18,7 +18,7 @@ from mjtestbed.experiments.plugins import register_scheme
 from mjtestbed.experiments.readings import (Finding, Hole, Reading, ReproRow, Reproduction, register_hole,
                                             register_reproduction)
 from mjtestbed.experiments.requirements import Requirement, within_limits
-from mjtestbed.experiments.scenario import Scenario
+from mjtestbed.experiments.scenario import Scenario, rng
 from mjtestbed.experiments.scenarios import quadrotor_kernels as K
 from mjtestbed.experiments.scenarios.quadrotor_twins import TWINS
 from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
@@ -27,6 +27,7 @@ from mjtestbed.experiments.view import RunInfo, Sample, VehicleView, position_er
 from mjtestbed.models import quadrotor_kernels as plant_kernels
 from mjtestbed.models.actuators import ActuatorParams
 from mjtestbed.models.base import substeps
+from mjtestbed.models.turbulence import GustParams, WindParams, realise
 from mjtestbed.models.quadrotor import (DISTURBANCE_NAMES, DISTURBANCE_UNITS, INPUT_NAMES, Mixer, QuadrotorAnalytic,
                                        QuadrotorDecoupled, QuadrotorMujoco, QuadrotorParams)
 
@@ -50,6 +51,7 @@ class QuadrotorSetup:
     initial_position: tuple[float, float, float] = (1.0, 2.0, 0.5)   # m
     initial_attitude: tuple[float, float, float] = (0.6, 0.1, 0.0)   # rad
     noise_std: _SIX = (0.0,) * 6            # on positions (m) and angles (rad); rates get none (assumed)
+    wind: WindParams = WindParams()         # world frame (z up); off by default (the paper has none)
 
     def __post_init__(self):
         check_finite("setup", radius=self.radius, omega=self.omega, climb_rate=self.climb_rate, yaw=self.yaw,
@@ -61,6 +63,26 @@ class QuadrotorSetup:
         if any(abs(a) >= 1.45 for a in self.initial_attitude[:2]):
             raise ConfigError(f"setup.initial_attitude: |phi|, |theta| must stay below 1.45 rad, got "
                               f"{self.initial_attitude}")
+
+
+def _wind(scn: Scenario, plant) -> dict:
+    """Set the plant's wind series (models/turbulence.py) when setup.wind is on; the case's world signal 'wind'.
+
+    Frames: mean and gust in the world frame; the Dryden u axis along the horizontal mean wind (world x when it
+    has none), v to its left, w up; the turbulence is convected at the mean wind speed (W20 in calm air) and takes
+    its low-altitude parameters at setup.wind.height (5 m when null: about the helix's mid height)."""
+    w = scn.setup.wind
+    if not w.on:
+        return {}
+    h = plant.params.timestep
+    mean = np.asarray(w.mean, dtype=float)
+    horiz = math.hypot(mean[0], mean[1])
+    c, s = (mean[0] / horiz, mean[1] / horiz) if horiz > 0 else (1.0, 0.0)
+    axes = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    series, ticks = realise(w, scn.n_ticks, substeps(scn.dt, h), h, float(np.linalg.norm(mean)) or w.w20,
+                            5.0 if w.height is None else w.height, rng(scn.seed, "wind"), axes)
+    plant.set_wind(series)
+    return {"wind": (ticks, "m/s")}
 
 
 def _reference(setup: QuadrotorSetup):
@@ -175,7 +197,7 @@ def build(scn: Scenario) -> Case:
     return Case(plant, scheme, x0, _reference(setup), REFERENCE_NAMES, _disturbance(setup), DISTURBANCE_NAMES,
                 noise if np.any(noise > 0) else None, _analysis(scn.scheme_params),
                 reference_position=lambda r: r[:3], compiled=CompiledLoop.offer, reference_units=REFERENCE_UNITS,
-                disturbance_units=DISTURBANCE_UNITS)
+                disturbance_units=DISTURBANCE_UNITS, world=_wind(scn, plant))
 
 
 def _input_limits(scn: Scenario) -> list[tuple[float, float]] | None:
@@ -339,6 +361,22 @@ def quadrotor_tuned() -> Scenario:
         source=base.source + "; tuned by mjtestbed: sigma_1..3 = 0.05, sigma_4..6 = 0.1",
         scheme_params=replace(base.scheme_params, sigma=(0.05, 0.05, 0.05, 0.1, 0.1, 0.1)),
     )
+
+
+@register_scenario("quadrotor-wind")
+def quadrotor_wind() -> Scenario:
+    """quadrotor-tuned in wind (this project's, not the paper's): a 4 m/s mean wind along x, light low-altitude
+    Dryden turbulence (W20 = 4 m/s: sigma_w = 0.4 m/s) and a 3 m/s 1 - cos gust along y at 20 s, through the
+    airframe's rotor and body drag, on top of the paper's disturbances."""
+    from dataclasses import replace
+
+    base = quadrotor_tuned()
+    wind = WindParams(mean=(4.0, 0.0, 0.0), w20=4.0, gust=GustParams(amplitude=(0.0, 3.0, 0.0), start=20.0,
+                                                                     length=2.0, shape="bump"))
+    return replace(base, name="quadrotor-wind",
+                   description="As `quadrotor-tuned` in a 4 m/s wind with Dryden turbulence and a 1 - cos gust",
+                   source=base.source + "; wind assumed by mjtestbed: MIL-F-8785C Dryden low-altitude forms, "
+                          "RotorPy drag coefficients", setup=replace(base.setup, wind=wind))
 
 
 # ------------------------------------------------------------------------------------------------ readings
