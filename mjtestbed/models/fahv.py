@@ -8,7 +8,9 @@ Input u, shape (2,): [phi (fuel equivalence ratio, —), delta_e rad]; the canar
     (TP Sec. 3). The plant saturates u to params.phi_limits and +/-params.de_limit (actuator limits).
 Output y, shape (3,): [V ft/s, h ft, q rad/s] (TP Sec. 5: gamma and alpha are not measured); with
     measure_hdot=True, shape (4,): [V, h, q, hdot ft/s], hdot = V sin(gamma) of eq. (2) from its own sensor.
-Disturbance: none (the argument must be None or empty).
+Disturbance: none (the argument must be None or empty). Wind: off unless `set_wind` is given a series (body-axis
+    air velocity per physics step, ft/s; fahv_kernels.rhs_wind: the forces at the air-relative airspeed and angle of
+    attack).
 pose(): position in an earth-fixed frame, z up, x down-range, y to the left (right-handed), origin at the start point
     and h0 = 85 000 ft, scaled by POSE_SCALE (1 unit per 1000 ft); attitude: pitch theta = gamma + alpha nose-up.
 
@@ -119,7 +121,7 @@ class FahvPlant:
     The arithmetic is compiled (models/fahv_kernels.py); this object owns the parameter vector `kp` and the state
     buffer (12,): the 11 states and the down-range distance (compiled loops hold it: it is written in place).
     The kernel interface (experiments/lean.py): kernel = fahv_kernels.rk4_tick; kernel_args = (x (12,), kp, work)
-    of rk4_tick and [h0 ft, POSE_SCALE] of fahv_kernels.pose."""
+    of rk4_tick, [h0 ft, POSE_SCALE] of fahv_kernels.pose, and wind (N, 3), wk (1,) of rk4_tick."""
 
     kernel = staticmethod(K.rk4_tick)
 
@@ -133,7 +135,19 @@ class FahvPlant:
         self._x[:11] = table1_state()
         self._work = np.zeros(K.NWORK + 8)
         self._n_sub = {}
-        self.kernel_args = (self._x, self.kp, self._work, np.array([params.h0, POSE_SCALE]))
+        self._wind = np.zeros((0, 3))
+        self._wk = np.zeros(1, dtype=np.int64)
+        self._pose_params = np.array([params.h0, POSE_SCALE])
+        self.set_wind(None)
+
+    def set_wind(self, wind) -> None:
+        """Body-axis wind [u, v, w] (N, 3) ft/s, one row per physics step from reset (the last held beyond); None or
+        0 rows: none. Takes effect for the next compiled loop built on the plant."""
+        w = np.zeros((0, 3)) if wind is None else np.ascontiguousarray(wind, dtype=float)
+        if w.ndim != 2 or w.shape[1] != 3 or not np.isfinite(w).all():
+            raise ConfigError(f"wind: expected finite (N, 3) ft/s, got shape {np.shape(w)}")
+        self._wind = w
+        self.kernel_args = (self._x, self.kp, self._work, self._pose_params, self._wind, self._wk)
 
     # --- Plant protocol ---
     def reset(self, x0=None) -> None:
@@ -145,6 +159,7 @@ class FahvPlant:
         atmosphere(float(x[1]), self.params)
         self._x[:11] = x
         self._x[11] = 0.0
+        self._wk[0] = 0
         self.t = 0.0
 
     def saturate(self, u: np.ndarray) -> tuple[float, float]:
@@ -164,7 +179,7 @@ class FahvPlant:
             raise ConfigError(f"u: expected two finite values [phi, delta_e (rad)], got {u.tolist()}")
         if disturbance is not None and np.size(disturbance) != 0:
             raise ConfigError("disturbance: the FAHV plant takes none (pass None)")
-        K.rk4_tick(self.kp, self._x, u, dt, self.substeps(dt), self._work)
+        K.rk4_tick(self.kp, self._x, u, dt, self.substeps(dt), self._work, self._wind, self._wk)
         self.t += dt
 
     def state(self) -> np.ndarray:
@@ -183,12 +198,25 @@ class FahvPlant:
         return out[:3], out[3:]
 
     # --- model access (tests, trim, benchmarks) ---
-    def derivative(self, x, u) -> np.ndarray:
-        """x' for state x (11,) and input u = [phi, delta_e] (not saturated), TP eqs. (1)-(6). Shape (11,)."""
+    def derivative(self, x, u, wind=None) -> np.ndarray:
+        """x' for state x (11,) and input u = [phi, delta_e] (not saturated), TP eqs. (1)-(6), in the body-axis
+        wind [u, v, w] ft/s (None: still air; fahv_kernels.rhs_wind). Shape (11,)."""
         x = as_vector(x, 11, "x")
         u = as_vector(u, 2, "u")
         atmosphere(float(x[1]), self.params)
-        return _rhs(self.kp, x, u[0], u[1])
+        if wind is None:
+            return _rhs(self.kp, x, u[0], u[1])
+        w = as_vector(wind, 3, "wind")
+        xx, out = np.zeros(K.NX), np.zeros(K.NX)
+        xx[:11] = x
+        K.rhs_wind(self.kp, xx, float(u[0]), float(u[1]), float(w[0]), float(w[2]), np.zeros(8), out)
+        return out[:11]
+
+    def air_data(self, x, wind) -> tuple[float, float]:
+        """(airspeed ft/s, angle of attack rad) relative to the air at state x (11,) in the body-axis wind (3,)
+        ft/s (fahv_kernels.air_data)."""
+        x, w = as_vector(x, 11, "x"), as_vector(wind, 3, "wind")
+        return K.air_data(float(x[0]), float(x[3]), float(w[0]), float(w[2]))
 
     def forces(self, x, u) -> Forces:
         """Lift, drag, thrust, moment and modal forces, TP eqs. (7)-(11), at x (11,), u (2,)."""

@@ -5,6 +5,9 @@ The only implementation of these equations: `FahvPlant`, `trim` and `calibrate_m
 scheme's control-oriented model (controllers/fahv_kernels.py) call them. Parameters come packed in one float64
 vector P (`models.fahv.params_vector`), indices below; units ft, s, slug, lbf, rad, per unit span.
 State x (12,): the 11 states of models/fahv.py plus the down-range distance x_r (ft, rendering only).
+Wind (models/turbulence.py): wind (N, 3) the air mass's velocity in body axes [u, v, w] (ft/s; x forward, z down)
+per physics step (0 rows: none, the plant as written), wk (int64 (1,)) the physics steps taken since reset; only
+u and w enter the longitudinal model.
 """
 
 from __future__ import annotations
@@ -59,9 +62,15 @@ def forces(P, V, h, alpha, phi, de, e1, e2, e3, out):
 @njit(cache=True)
 def rhs(P, x, phi, de, f, out):
     """out (12,) = x' of TP (1)-(6) plus x_r' = V cos(gamma), inputs held (not saturated); f (8,) scratch."""
-    V, h, gam, alpha, q = x[0], x[1], x[2], x[3], x[4]
-    forces(P, V, h, alpha, phi, de, x[5], x[7], x[9], f)
-    L, D, T, M = f[1], f[2], f[3], f[4]
+    forces(P, x[0], x[1], x[3], phi, de, x[5], x[7], x[9], f)
+    motion(P, x, f[1], f[2], f[3], f[4], f, out)
+
+
+@njit(cache=True)
+def motion(P, x, L, D, T, M, f, out):
+    """out (12,) = x' of TP (1)-(6) plus x_r' = V cos(gamma) for lift L, drag D (along and across the flight
+    path), thrust T and moment M; the modal forces in f[5:8]."""
+    V, gam, alpha, q = x[0], x[2], x[3], x[4]
     m, g = P[MASS], P[G]
     sg, cg = math.sin(gam), math.cos(gam)
     sa, ca = math.sin(alpha), math.cos(alpha)
@@ -80,6 +89,28 @@ def rhs(P, x, phi, de, f, out):
 
 
 @njit(cache=True)
+def air_data(V, alpha, wu, ww):
+    """(V_a ft/s, alpha_a rad) of the air-relative velocity: the body-axis velocity (V cos alpha, V sin alpha)
+    less the wind's body components (wu, ww) ft/s (z down): alpha_a = atan2(V sin alpha - ww, V cos alpha - wu),
+    so an upward gust -ww raises alpha by -ww/V to first order."""
+    ur, wr = V * math.cos(alpha) - wu, V * math.sin(alpha) - ww
+    return math.sqrt(ur * ur + wr * wr), math.atan2(wr, ur)
+
+
+@njit(cache=True)
+def rhs_wind(P, x, phi, de, wu, ww, f, out):
+    """rhs in the wind (wu, ww) ft/s: the forces (7)-(11) at the air-relative airspeed and angle of attack
+    (air_data), lift and drag (normal and opposite to the air-relative velocity) turned by dalpha = alpha_a -
+    alpha onto the inertial flight path: L' = L cos dalpha + D sin dalpha, D' = D cos dalpha - L sin dalpha; the
+    thrust stays body-fixed."""
+    Va, aa = air_data(x[0], x[3], wu, ww)
+    forces(P, Va, x[1], aa, phi, de, x[5], x[7], x[9], f)
+    da = aa - x[3]
+    c, s = math.cos(da), math.sin(da)
+    motion(P, x, f[1] * c + f[2] * s, f[2] * c - f[1] * s, f[3], f[4], f, out)
+
+
+@njit(cache=True)
 def saturate(P, phi, de):
     """(phi, delta_e) clipped to the actuator limits."""
     lo, hi, dl = P[PHI_LO], P[PHI_HI], P[DE_LIM]
@@ -87,8 +118,9 @@ def saturate(P, phi, de):
 
 
 @njit(cache=True)
-def rk4_tick(P, x, u, dt, n_sub, work):
-    """Advance x (12,) in place by dt s in n_sub classical RK4 steps with u = [phi, delta_e] saturated and held.
+def rk4_tick(P, x, u, dt, n_sub, work, wind, wk):
+    """Advance x (12,) in place by dt s in n_sub classical RK4 steps with u = [phi, delta_e] saturated and held,
+    each step in its wind row wind[wk[0]] (the last beyond the end; wk[0] advances per step) when wind has rows.
     A substep is skipped (and the rest) once h leaves [h_min, h_max] or V <= 0; h is then set to NaN (the
     atmosphere model is not extrapolated: the caller's envelope check stops the run). work (NWORK + 8,) scratch."""
     phi, de = saturate(P, u[0], u[1])
@@ -96,24 +128,40 @@ def rk4_tick(P, x, u, dt, n_sub, work):
                              work[4 * NX:5 * NX], work[5 * NX:5 * NX + 8])
     h = dt / n_sub
     hmin, hmax = P[HMIN], P[HMAX]
+    windy = wind.shape[0] > 0
+    last = wind.shape[0] - 1
+    wu, ww = 0.0, 0.0
     for _ in range(n_sub):
         if not (hmin <= x[1] <= hmax) or x[0] <= 0.0:
             break
-        rhs(P, x, phi, de, f, k1)
+        if windy:
+            row = min(wk[0], last)
+            wu, ww = wind[row, 0], wind[row, 2]
+            wk[0] += 1
+        stage(P, x, phi, de, windy, wu, ww, f, k1)
         for i in range(NX):
             xs[i] = x[i] + 0.5 * h * k1[i]
-        rhs(P, xs, phi, de, f, k2)
+        stage(P, xs, phi, de, windy, wu, ww, f, k2)
         for i in range(NX):
             xs[i] = x[i] + 0.5 * h * k2[i]
-        rhs(P, xs, phi, de, f, k3)
+        stage(P, xs, phi, de, windy, wu, ww, f, k3)
         for i in range(NX):
             xs[i] = x[i] + h * k3[i]
-        rhs(P, xs, phi, de, f, k4)
+        stage(P, xs, phi, de, windy, wu, ww, f, k4)
         h6 = h / 6.0
         for i in range(NX):
             x[i] = x[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
     if not (hmin <= x[1] <= hmax):
         x[1] = math.nan
+
+
+@njit(cache=True)
+def stage(P, x, phi, de, windy, wu, ww, f, out):
+    """One RK4 stage's right-hand side: rhs, or rhs_wind when windy."""
+    if windy:
+        rhs_wind(P, x, phi, de, wu, ww, f, out)
+    else:
+        rhs(P, x, phi, de, f, out)
 
 
 @njit(cache=True)

@@ -102,3 +102,27 @@ def test_quadrotor_hovering_in_constant_wind_settles_at_the_drag_tilt(plant_cls)
     assert want < -0.05
     assert x[4] == pytest.approx(want, rel=0.01)
     assert abs(x[3]) < 1e-6
+
+
+def test_vertical_gust_changes_the_fahv_angle_of_attack_by_w_over_v():
+    """At the first instant of a gust the air-relative angle of attack is alpha - w_g/V (w_g body z, down: an
+    updraft raises it) to second order, and the forces are those at that angle, turned onto the flight path."""
+    from mjtestbed.models import fahv_kernels as FK
+    from mjtestbed.models.fahv import FahvPlant, table1_state
+
+    plant = FahvPlant()
+    x = table1_state()
+    V, alpha = x[0], x[3]
+    wg = -30.0                                                # ft/s, an updraft
+    Va, aa = plant.air_data(x, [0.0, 0.0, wg])
+    assert aa - alpha == pytest.approx(-wg * math.cos(alpha) / V, rel=1e-3)
+    assert aa - alpha == pytest.approx(-wg / V, rel=2e-3)
+    u = [0.2, 0.1]
+    still, gust = plant.derivative(x, u), plant.derivative(x, u, [0.0, 0.0, wg])
+    f = np.zeros(8)
+    FK.forces(plant.kp, Va, x[1], aa, u[0], u[1], x[5], x[7], x[9], f)
+    d = aa - alpha
+    lift = f[1] * math.cos(d) + f[2] * math.sin(d)
+    p = plant.params
+    gdot = (lift + f[3] * math.sin(alpha)) / (p.mass * V) - p.g * math.cos(x[2]) / V
+    assert gust[2] == pytest.approx(gdot, rel=1e-12) and gust[2] > still[2]

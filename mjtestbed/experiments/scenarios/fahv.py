@@ -40,6 +40,7 @@ from mjtestbed.models.actuators import ActuatorParams
 from mjtestbed.models.fahv import POSE_SCALE, FahvPlant, calibrate_modal_loads, table1_state, trim
 from mjtestbed.models.fahv_params import TABLE1_RIGID, FahvParams, canard_gain, n_aero_entries, perturbed
 from mjtestbed.models.rotations import euler_to_quat
+from mjtestbed.models.turbulence import FT, GustParams, WindParams, realise
 
 REFERENCE_NAMES = ("V_d", "V_d_dot", "h_d", "h_d_dot", "h_d_ddot")
 REFERENCE_UNITS = ("ft/s", "ft/s^2", "ft", "ft/s", "ft/s^2")      # the sources' ft units
@@ -63,6 +64,9 @@ class FahvSetup:
     # (None: the V channel's variance, noise_variance[0]; assumed: a velocity-grade navigation output)
     hdot_source: str = "difference"
     hdot_noise_variance: float | None = None
+    # wind in body axes [u, v, w] (m/s, z down; v has no effect on the longitudinal model); off by default (TP has
+    # none). Dryden at the start altitude (high-altitude forms above 2000 ft), convected at the start airspeed.
+    wind: WindParams = WindParams()
 
     def __post_init__(self):
         check_finite("setup", V_step=self.V_step, h_step=self.h_step, omega_V=self.omega_V, omega_h=self.omega_h,
@@ -330,7 +334,21 @@ def build(scn: Scenario) -> Case:
     scheme = FahvCfbScheme(gains, scn.dt, estimator=_ESTIMATOR[scn.scheme], model_params=nominal,
                            rng=rng(scn.seed, "fahv-theta0"), hdot_source=setup.hdot_source)
     return Case(plant, scheme, x0, _reference(setup, float(x0[0]), float(x0[1])), REFERENCE_NAMES, None, (),
-                setup.noise_std(), _analysis(), compiled=CompiledLoop.offer, reference_units=REFERENCE_UNITS)
+                setup.noise_std(), _analysis(), compiled=CompiledLoop.offer, reference_units=REFERENCE_UNITS,
+                world=_wind(scn, plant, x0))
+
+
+def _wind(scn: Scenario, plant: FahvPlant, x0: np.ndarray) -> dict:
+    """Set the plant's body-axis wind (ft/s) when setup.wind is on: Dryden at the start altitude (or
+    setup.wind.height), convected at the start airspeed; the case's world signal 'wind' (ft/s)."""
+    w = scn.setup.wind
+    if not w.on:
+        return {}
+    h = plant.params.timestep
+    series, ticks = realise(w, scn.n_ticks, plant.substeps(scn.dt), h, float(x0[0]) * FT,
+                            float(x0[1]) * FT if w.height is None else w.height, rng(scn.seed, "wind"))
+    plant.set_wind(series / FT)
+    return {"wind": (ticks / FT, "ft/s")}
 
 
 # --- the record ---
@@ -642,6 +660,20 @@ def fahv_uncertain_tuned() -> Scenario:
 def fahv_noisy_tuned() -> Scenario:
     return _tuned(fahv_noisy())
 
+
+
+@register_scenario("fahv-gusts")
+def fahv_gusts() -> Scenario:
+    """fahv-nominal-tuned in turbulence and a vertical gust (this project's, not TP's): MIL-F-8785C high-altitude
+    Dryden at the severe probability of exceedance 1e-5 (sigma = 5.1 ft/s, its 80 000 ft value) and a 15 m/s
+    1 - cos updraft over 2 s at 20 s (alpha + 0.38 deg at its peak)."""
+    base = fahv_nominal_tuned()
+    wind = WindParams(exceedance=1e-5, gust=GustParams(amplitude=(0.0, 0.0, -15.0), start=20.0, length=2.0,
+                                                       shape="bump"))
+    return dataclasses.replace(
+        base, name="fahv-gusts", description=base.description + "; in severe high-altitude Dryden turbulence "
+        "and a 15 m/s vertical 1 - cos gust at 20 s", source=base.source + "; wind assumed by mjtestbed "
+        "(MIL-F-8785C)", setup=dataclasses.replace(base.setup, wind=wind))
 
 
 # --- reproduction plan: TP's Cases under each reading, and the runs that isolate the causes (findings) ---

@@ -45,9 +45,9 @@ def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, plant, pt, scheme, re
 
     y (ny,): the measurement of the tick (in/out; ny = 4 with the hdot sensor); std (ny,) and noise (n + 1, ny):
     sensor noise (noise has 0 rows when noise-free); refp (NREF,); plant = FahvPlant.kernel_args = (x (12,), P,
-    work, [h0, scale]); pt (1,): the plant time; scheme = FahvCfbScheme.kernel_args; rec = (t, x, y, u, r, pose,
+    work, [h0, scale], wind, wk); pt (1,): the plant time; scheme = FahvCfbScheme.kernel_args; rec = (t, x, y, u, r, pose,
     signals): the recorder's arrays (runner.Recorder)."""
-    x, P, work, pp = plant
+    x, P, work, pp, wind, wk = plant
     u, sig = scheme[4], scheme[3]
     rr, rpose, rsig = rec[4], rec[5], rec[6]
     ny = y.shape[0]
@@ -64,7 +64,7 @@ def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, plant, pt, scheme, re
         code = lk.recorded(k, u, x, env, prog)
         if code != OK:
             return code
-        mk.rk4_tick(P, x, u, dt, n_sub, work)
+        mk.rk4_tick(P, x, u, dt, n_sub, work, wind, wk)
         pt[0] += dt
         code = lk.inside(x, env)
         if code != OK:
