@@ -304,7 +304,8 @@ class NSVPlant:
     """The analytic NSV attitude plant behind the Plant interface, fixed-step RK4 (substeps of params.timestep).
 
     The kernel interface (experiments/lean.py): kernel = nsv_kernels.rk4_tick; kernel_args = (x (6,), P, BIG, cnt,
-    pre, work) of rk4_tick and Q (9,) of nsv_kernels.pose; x is the state buffer, written in place."""
+    pre, work) of rk4_tick, Q (9,) of nsv_kernels.pose, and wind (N, 3), wk (1,) of rk4_tick; x is the state
+    buffer, written in place. Wind: off unless `set_wind` is given a series."""
 
     kernel = staticmethod(nk.rk4_tick)
 
@@ -318,8 +319,27 @@ class NSVPlant:
         self._lim = params.delta_limit_deg * DEG
         self._n_sub = {}
         self.pose_params = pose_params(params.gamma, params.chi, params.velocity, params.altitude)
+        self._wk = np.zeros(1, dtype=np.int64)
+        self.set_wind(None)
+
+    def set_wind(self, wind) -> None:
+        """Body-axis wind [u, v, w] (N, 3) m/s (x forward, z down), one row per physics step from reset (the last
+        held beyond); None or 0 rows: none (nsv_kernels.derivative_wind). Takes effect for the next compiled loop
+        built on the plant."""
+        w = np.zeros((0, 3)) if wind is None else np.ascontiguousarray(wind, dtype=float)
+        if w.ndim != 2 or w.shape[1] != 3 or not np.isfinite(w).all():
+            raise ConfigError(f"wind: expected finite (N, 3) m/s, got shape {np.shape(w)}")
+        self._wind = w / self.params.velocity          # the kernels take it over V
         m = self.model
-        self.kernel_args = (self._x, m.kp, m.aero.big, m.cnt, m._pre, m._work, self.pose_params)
+        self.kernel_args = (self._x, m.kp, m.aero.big, m.cnt, m._pre, m._work, self.pose_params, self._wind,
+                            self._wk)
+
+    def air_data(self, x, wind) -> tuple[float, float, float]:
+        """(airspeed m/s, alpha rad, beta rad) relative to the air at state x (6,) in the body-axis wind (3,) m/s
+        (nsv_kernels.air_data)."""
+        x, w = as_vector(x, 6, "x"), as_vector(wind, 3, "wind")
+        va, a, b = nk.air_data(float(x[0]), float(x[1]), w / self.params.velocity)
+        return va * self.params.velocity, a, b
 
     def reset(self, x0=None) -> None:
         """x0 (6,) [alpha, beta, mu, p, q, r]; None: the wings-level trim (NSVModel.trim). ConfigError when alpha
@@ -336,6 +356,7 @@ class NSVPlant:
         if np.any(np.abs(x) > np.asarray(ENVELOPE)):
             raise ConfigError(f"initial state: {x.tolist()} outside the envelope {ENVELOPE}")
         self._x[:] = x              # in place: compiled loops hold this buffer
+        self._wk[0] = 0
         self.t = 0.0
         self.model.clamped = 0
 
@@ -353,7 +374,8 @@ class NSVPlant:
         if n is None:
             n = self._n_sub[dt] = substeps(dt, self.params.timestep)
         m = self.model
-        nk.rk4_tick(self._x, np.array(ul), dl, self.t, dt, n, m.kp, m.aero.big, m.cnt, m._pre, m._work)
+        nk.rk4_tick(self._x, np.array(ul), dl, self.t, dt, n, m.kp, m.aero.big, m.cnt, m._pre, m._work, self._wind,
+                    self._wk)
         self.t += dt
 
     def state(self) -> np.ndarray:

@@ -190,27 +190,89 @@ def derivative(t, x, pre, dist, P, cnt, work, out):
 
 
 @njit(cache=True)
-def rk4_tick(x, u, dist, t0, dt, n_sub, P, BIG, cnt, pre, work):
+def air_data(alpha, beta, wn):
+    """(V_a / V, alpha_a, beta_a) of the air-relative velocity: the body-axis velocity V (cos a cos b, sin b,
+    sin a cos b) less the wind, wn (3,) its body components [u, v, w] over V (z down): alpha_a = atan2(w_r, u_r),
+    beta_a = asin(v_r / |v_r|)."""
+    cb = math.cos(beta)
+    ur, vr, wr = math.cos(alpha) * cb - wn[0], math.sin(beta) - wn[1], math.sin(alpha) * cb - wn[2]
+    va = math.sqrt(ur * ur + vr * vr + wr * wr)
+    return va, math.atan2(wr, ur), math.asin(vr / va)
+
+
+@njit(cache=True)
+def wind_axes_turn(aa, ba, a, b, X, Y, Z):
+    """A force given in the wind axes of (aa, ba) (X forward, Y right, Z down) in the wind axes of (a, b):
+    R_wb(a, b) R_wb(aa, ba)^T [X, Y, Z] with R_wb the body-to-wind rotation (Stevens and Lewis)."""
+    ca, sa, cb, sb = math.cos(aa), math.sin(aa), math.cos(ba), math.sin(ba)
+    f0 = ca * cb * X - ca * sb * Y - sa * Z
+    f1 = sb * X + cb * Y
+    f2 = sa * cb * X - sa * sb * Y + ca * Z
+    ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
+    return (ca * cb * f0 + sb * f1 + sa * cb * f2, -ca * sb * f0 + cb * f1 - sa * sb * f2, -sa * f0 + ca * f2)
+
+
+@njit(cache=True)
+def derivative_wind(t, x, pre, dist, P, cnt, work, wn, out):
+    """derivative in the wind wn (3,) (body axes, over V; air_data): coefficients at the air-relative alpha_a,
+    beta_a, dynamic pressure scaled by (V_a / V)^2 (the rate-damping terms keep V), lift and side force turned
+    from the air-relative wind axes onto the inertial ones for NP (7)-(9); work (>= 52,) scratch."""
+    v, c, f, g, xa = work[0:28], work[28:34], work[34:40], work[40:46], work[46:52]
+    va, aa, ba = air_data(x[0], x[1], wn)
+    for i in range(6):
+        xa[i] = x[i]
+    xa[0], xa[1] = aa, ba
+    fm_at(xa, pre, t, P, cnt, v, c, f)
+    q2 = va * va
+    for i in range(6):
+        f[i] *= q2
+    _, side, z = wind_axes_turn(aa, ba, x[0], x[1], -f[0], f[2], -f[1])
+    kinematics(x, 0.0, 0.0, 0.0, out)
+    f_slow(x, -z, side, P, g)
+    out[0], out[1], out[2] = out[0] + g[0], out[1] + g[1], out[2] + g[2]                        # (7)-(9)
+    f_fast_inertial(x[3:6], P, g)
+    g0, g1, g2 = g[0], g[1], g[2]
+    moment_accel(f[3] + dist[0], f[4] + dist[1], f[5] + dist[2], P, g)
+    out[3], out[4], out[5] = g0 + g[0], g1 + g[1], g2 + g[2]                                    # (10)-(12)
+
+
+@njit(cache=True)
+def stage(t, x, pre, dist, P, cnt, work, wind, row, out):
+    """One RK4 stage's right-hand side: derivative, or derivative_wind in wind[row] when row >= 0."""
+    if row >= 0:
+        derivative_wind(t, x, pre, dist, P, cnt, work, wind[row], out)
+    else:
+        derivative(t, x, pre, dist, P, cnt, work, out)
+
+
+@njit(cache=True)
+def rk4_tick(x, u, dist, t0, dt, n_sub, P, BIG, cnt, pre, work, wind, wk):
     """Advance x (6,) in place by dt s in n_sub classical RK4 steps, deflections u (3,) rad and disturbance moments
-    dist (3,) N m held (zero-order hold). pre (28, 8), work (>= 80,) scratch."""
+    dist (3,) N m held (zero-order hold); with wind rows (N, 3) (body-axis wind over V per physics step, the last
+    held beyond) each step in its row wind[wk[0]] (wk[0] advances per step). pre (28, 8), work (>= 86,) scratch."""
     d_deg = work[0:3]
     for i in range(3):
         d_deg[i] = u[i] / DEG
     prepare(BIG, d_deg, pre)
-    k1, k2, k3, k4, xs, w = work[4:10], work[10:16], work[16:22], work[22:28], work[28:34], work[34:80]
+    k1, k2, k3, k4, xs, w = work[4:10], work[10:16], work[16:22], work[22:28], work[28:34], work[34:86]
     h = dt / n_sub
+    last = wind.shape[0] - 1
     for s in range(n_sub):
         t = t0 + s * h
-        derivative(t, x, pre, dist, P, cnt, w, k1)
+        row = -1
+        if last >= 0:
+            row = min(wk[0], last)
+            wk[0] += 1
+        stage(t, x, pre, dist, P, cnt, w, wind, row, k1)
         for i in range(6):
             xs[i] = x[i] + 0.5 * h * k1[i]
-        derivative(t + 0.5 * h, xs, pre, dist, P, cnt, w, k2)
+        stage(t + 0.5 * h, xs, pre, dist, P, cnt, w, wind, row, k2)
         for i in range(6):
             xs[i] = x[i] + 0.5 * h * k2[i]
-        derivative(t + 0.5 * h, xs, pre, dist, P, cnt, w, k3)
+        stage(t + 0.5 * h, xs, pre, dist, P, cnt, w, wind, row, k3)
         for i in range(6):
             xs[i] = x[i] + h * k3[i]
-        derivative(t + h, xs, pre, dist, P, cnt, w, k4)
+        stage(t + h, xs, pre, dist, P, cnt, w, wind, row, k4)
         for i in range(6):
             x[i] = x[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 

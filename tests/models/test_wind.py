@@ -126,3 +126,17 @@ def test_vertical_gust_changes_the_fahv_angle_of_attack_by_w_over_v():
     p = plant.params
     gdot = (lift + f[3] * math.sin(alpha)) / (p.mass * V) - p.g * math.cos(x[2]) / V
     assert gust[2] == pytest.approx(gdot, rel=1e-12) and gust[2] > still[2]
+
+
+def test_nsv_air_angles_in_a_gust():
+    """Body-axis gusts change the NSV's air-relative alpha by -w/V and beta by -v/V (first order);
+    the airspeed is the norm of the relative velocity."""
+    from mjtestbed.models.nsv import NSVPlant
+
+    plant = NSVPlant()
+    V = plant.params.velocity
+    x = np.array([0.04, 0.0, 0.0, 0.0, 0.0, 0.0])
+    va, a, b = plant.air_data(x, [0.0, -20.0, -30.0])
+    assert a - x[0] == pytest.approx(30.0 * math.cos(x[0]) / V, rel=1e-3)
+    assert b == pytest.approx(20.0 / V, rel=1e-3)
+    assert va == pytest.approx(math.sqrt(V**2 + 20.0**2 + 30.0**2 + 2 * 30.0 * V * math.sin(x[0])), rel=1e-9)

@@ -23,7 +23,7 @@ from mjtestbed.experiments import lean
 from mjtestbed.experiments.scenarios import nsv_kernels as K
 from mjtestbed.experiments.readings import (Finding, Hole, Reading, Reproduction, ReproRow, register_hole,
                                             register_reproduction)
-from mjtestbed.experiments.scenario import Scenario
+from mjtestbed.experiments.scenario import Scenario, rng
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
                                            VehicleFigure, register_scenario, register_vehicle)
@@ -31,6 +31,7 @@ from mjtestbed.experiments.view import RunInfo, Sample, VehicleView
 from mjtestbed.models.actuators import ActuatorParams
 from mjtestbed.models.base import substeps
 from mjtestbed.models import nsv_kernels
+from mjtestbed.models.turbulence import GustParams, WindParams, realise
 from mjtestbed.models.nsv import DEG, DISTURBANCE_NAMES, DISTURBANCE_UNITS, NSVModel, NSVParams, NSVPlant, attitude_quat
 from mjtestbed.observers.fuzzy_ado import lemma1_time
 
@@ -72,6 +73,9 @@ class NSVSetup:
     pi_tol: float = 1e-3                         # rad
     s_tol: float = 1e-2                          # rad/s
     noise_std: _F3 | None = None                 # (angle rad, rate rad/s, unused) sensor noise; None: noise-free
+    # wind in body axes [u, v, w] (m/s, z down); off by default (the paper has none). Dryden at the flight
+    # altitude (high-altitude forms), convected at the flight speed.
+    wind: WindParams = WindParams()
 
     def __post_init__(self):
         for ch in ANGLES:
@@ -419,7 +423,19 @@ def build(scn: Scenario) -> Case:
         noise = np.array([setup.noise_std[0]] * 3 + [setup.noise_std[1]] * 3)
     return Case(plant, scheme, x0, _reference(setup), REFERENCE_NAMES, _disturbance(setup), DISTURBANCE_NAMES,
                 noise, _analysis(scn), compiled=CompiledLoop.offer, reference_units=REFERENCE_UNITS,
-                disturbance_units=DISTURBANCE_UNITS)
+                disturbance_units=DISTURBANCE_UNITS, world=_wind(scn, plant))
+
+
+def _wind(scn: Scenario, plant: NSVPlant) -> dict:
+    """Set the plant's body-axis wind when setup.wind is on: Dryden at plant_params.altitude (or
+    setup.wind.height), convected at plant_params.velocity; the case's world signal 'wind' (m/s)."""
+    w, p = scn.setup.wind, scn.plant_params
+    if not w.on:
+        return {}
+    series, ticks = realise(w, scn.n_ticks, substeps(scn.dt, p.timestep), p.timestep, p.velocity,
+                            p.altitude if w.height is None else w.height, rng(scn.seed, "wind"))
+    plant.set_wind(series)
+    return {"wind": (ticks, "m/s")}
 
 
 # ------------------------------------------------------------------------------------------------ the record
@@ -553,6 +569,20 @@ def nsv_nominal() -> Scenario:
         plant_params=NSVParams(), scheme_params=NSVGains(), setup=NSVSetup(),
         paper={"note": "the paper reports no numerical results"},
     )
+
+
+@register_scenario("nsv-gusts")
+def nsv_gusts() -> Scenario:
+    """nsv-nominal in turbulence and a gust (mjtestbed's, not the paper's): MIL-F-8785C high-altitude Dryden at
+    the probability of exceedance 1e-6 (sigma = 7.2 ft/s, its 80 000 ft value, held above) on all three axes and a
+    40 m/s 1 - cos gust, lateral and upward, over 2 s at 8 s (beta and alpha change by about 0.5 deg)."""
+    base = nsv_nominal()
+    wind = WindParams(exceedance=1e-6, gust=GustParams(amplitude=(0.0, 40.0, -40.0), start=8.0, length=2.0,
+                                                       shape="bump"))
+    return replace(base, name="nsv-gusts",
+                   description=base.description + "; in high-altitude Dryden turbulence and a 40 m/s gust at 8 s",
+                   source=base.source + "; wind assumed by mjtestbed (MIL-F-8785C)",
+                   setup=replace(base.setup, wind=wind))
 
 
 # Perturbed corner (ZYK pull-bias H_L = 0.3 on m, J, C_L, C_D, C_Y, C_l, C_m, C_n; density left nominal, assumed)
