@@ -121,7 +121,8 @@ class FahvPlant:
     The arithmetic is compiled (models/fahv_kernels.py); this object owns the parameter vector `kp` and the state
     buffer (12,): the 11 states and the down-range distance (compiled loops hold it: it is written in place).
     The kernel interface (experiments/lean.py): kernel = fahv_kernels.rk4_tick; kernel_args = (x (12,), kp, work)
-    of rk4_tick, [h0 ft, POSE_SCALE] of fahv_kernels.pose, and wind (N, 3), wk (1,) of rk4_tick."""
+    of rk4_tick, [h0 ft, POSE_SCALE] of fahv_kernels.pose, and wind (N, 3), wk (1,) of rk4_tick_wind, the tick a
+    loop runs instead when wind has rows."""
 
     kernel = staticmethod(K.rk4_tick)
 
@@ -179,7 +180,10 @@ class FahvPlant:
             raise ConfigError(f"u: expected two finite values [phi, delta_e (rad)], got {u.tolist()}")
         if disturbance is not None and np.size(disturbance) != 0:
             raise ConfigError("disturbance: the FAHV plant takes none (pass None)")
-        K.rk4_tick(self.kp, self._x, u, dt, self.substeps(dt), self._work, self._wind, self._wk)
+        if self._wind.shape[0]:
+            K.rk4_tick_wind(self.kp, self._x, u, dt, self.substeps(dt), self._work, self._wind, self._wk)
+        else:
+            K.rk4_tick(self.kp, self._x, u, dt, self.substeps(dt), self._work)
         self.t += dt
 
     def state(self) -> np.ndarray:

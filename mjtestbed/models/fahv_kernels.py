@@ -118,9 +118,8 @@ def saturate(P, phi, de):
 
 
 @njit(cache=True)
-def rk4_tick(P, x, u, dt, n_sub, work, wind, wk):
-    """Advance x (12,) in place by dt s in n_sub classical RK4 steps with u = [phi, delta_e] saturated and held,
-    each step in its wind row wind[wk[0]] (the last beyond the end; wk[0] advances per step) when wind has rows.
+def rk4_tick(P, x, u, dt, n_sub, work):
+    """Advance x (12,) in place by dt s in n_sub classical RK4 steps with u = [phi, delta_e] saturated and held.
     A substep is skipped (and the rest) once h leaves [h_min, h_max] or V <= 0; h is then set to NaN (the
     atmosphere model is not extrapolated: the caller's envelope check stops the run). work (NWORK + 8,) scratch."""
     phi, de = saturate(P, u[0], u[1])
@@ -128,26 +127,19 @@ def rk4_tick(P, x, u, dt, n_sub, work, wind, wk):
                              work[4 * NX:5 * NX], work[5 * NX:5 * NX + 8])
     h = dt / n_sub
     hmin, hmax = P[HMIN], P[HMAX]
-    windy = wind.shape[0] > 0
-    last = wind.shape[0] - 1
-    wu, ww = 0.0, 0.0
     for _ in range(n_sub):
         if not (hmin <= x[1] <= hmax) or x[0] <= 0.0:
             break
-        if windy:
-            row = min(wk[0], last)
-            wu, ww = wind[row, 0], wind[row, 2]
-            wk[0] += 1
-        stage(P, x, phi, de, windy, wu, ww, f, k1)
+        rhs(P, x, phi, de, f, k1)
         for i in range(NX):
             xs[i] = x[i] + 0.5 * h * k1[i]
-        stage(P, xs, phi, de, windy, wu, ww, f, k2)
+        rhs(P, xs, phi, de, f, k2)
         for i in range(NX):
             xs[i] = x[i] + 0.5 * h * k2[i]
-        stage(P, xs, phi, de, windy, wu, ww, f, k3)
+        rhs(P, xs, phi, de, f, k3)
         for i in range(NX):
             xs[i] = x[i] + h * k3[i]
-        stage(P, xs, phi, de, windy, wu, ww, f, k4)
+        rhs(P, xs, phi, de, f, k4)
         h6 = h / 6.0
         for i in range(NX):
             x[i] = x[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
@@ -156,12 +148,38 @@ def rk4_tick(P, x, u, dt, n_sub, work, wind, wk):
 
 
 @njit(cache=True)
-def stage(P, x, phi, de, windy, wu, ww, f, out):
-    """One RK4 stage's right-hand side: rhs, or rhs_wind when windy."""
-    if windy:
-        rhs_wind(P, x, phi, de, wu, ww, f, out)
-    else:
-        rhs(P, x, phi, de, f, out)
+def rk4_tick_wind(P, x, u, dt, n_sub, work, wind, wk):
+    """rk4_tick in the wind: each step in its wind row wind[wk[0]] (rhs_wind; the last row beyond the end, wk[0]
+    advances per step). The still-air tick stays rk4_tick, so the plant without wind runs the code it always ran.
+    A substep is skipped (and the rest) once h leaves [h_min, h_max] or V <= 0; h is then set to NaN (the
+    atmosphere model is not extrapolated: the caller's envelope check stops the run). work (NWORK + 8,) scratch."""
+    phi, de = saturate(P, u[0], u[1])
+    k1, k2, k3, k4, xs, f = (work[0:NX], work[NX:2 * NX], work[2 * NX:3 * NX], work[3 * NX:4 * NX],
+                             work[4 * NX:5 * NX], work[5 * NX:5 * NX + 8])
+    h = dt / n_sub
+    hmin, hmax = P[HMIN], P[HMAX]
+    last = wind.shape[0] - 1
+    for _ in range(n_sub):
+        if not (hmin <= x[1] <= hmax) or x[0] <= 0.0:
+            break
+        row = min(wk[0], last)
+        wu, ww = wind[row, 0], wind[row, 2]
+        wk[0] += 1
+        rhs_wind(P, x, phi, de, wu, ww, f, k1)
+        for i in range(NX):
+            xs[i] = x[i] + 0.5 * h * k1[i]
+        rhs_wind(P, xs, phi, de, wu, ww, f, k2)
+        for i in range(NX):
+            xs[i] = x[i] + 0.5 * h * k2[i]
+        rhs_wind(P, xs, phi, de, wu, ww, f, k3)
+        for i in range(NX):
+            xs[i] = x[i] + h * k3[i]
+        rhs_wind(P, xs, phi, de, wu, ww, f, k4)
+        h6 = h / 6.0
+        for i in range(NX):
+            x[i] = x[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+    if not (hmin <= x[1] <= hmax):
+        x[1] = math.nan
 
 
 @njit(cache=True)

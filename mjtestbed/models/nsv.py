@@ -304,8 +304,8 @@ class NSVPlant:
     """The analytic NSV attitude plant behind the Plant interface, fixed-step RK4 (substeps of params.timestep).
 
     The kernel interface (experiments/lean.py): kernel = nsv_kernels.rk4_tick; kernel_args = (x (6,), P, BIG, cnt,
-    pre, work) of rk4_tick, Q (9,) of nsv_kernels.pose, and wind (N, 3), wk (1,) of rk4_tick; x is the state
-    buffer, written in place. Wind: off unless `set_wind` is given a series."""
+    pre, work) of rk4_tick, Q (9,) of nsv_kernels.pose, and wind (N, 3), wk (1,) of rk4_tick_wind, the tick a loop
+    runs instead when wind has rows; x is the state buffer, written in place. Wind: off unless `set_wind` is given a series."""
 
     kernel = staticmethod(nk.rk4_tick)
 
@@ -374,8 +374,11 @@ class NSVPlant:
         if n is None:
             n = self._n_sub[dt] = substeps(dt, self.params.timestep)
         m = self.model
-        nk.rk4_tick(self._x, np.array(ul), dl, self.t, dt, n, m.kp, m.aero.big, m.cnt, m._pre, m._work, self._wind,
-                    self._wk)
+        if self._wind.shape[0]:
+            nk.rk4_tick_wind(self._x, np.array(ul), dl, self.t, dt, n, m.kp, m.aero.big, m.cnt, m._pre, m._work,
+                             self._wind, self._wk)
+        else:
+            nk.rk4_tick(self._x, np.array(ul), dl, self.t, dt, n, m.kp, m.aero.big, m.cnt, m._pre, m._work)
         self.t += dt
 
     def state(self) -> np.ndarray:

@@ -237,19 +237,37 @@ def derivative_wind(t, x, pre, dist, P, cnt, work, wn, out):
 
 
 @njit(cache=True)
-def stage(t, x, pre, dist, P, cnt, work, wind, row, out):
-    """One RK4 stage's right-hand side: derivative, or derivative_wind in wind[row] when row >= 0."""
-    if row >= 0:
-        derivative_wind(t, x, pre, dist, P, cnt, work, wind[row], out)
-    else:
-        derivative(t, x, pre, dist, P, cnt, work, out)
+def rk4_tick(x, u, dist, t0, dt, n_sub, P, BIG, cnt, pre, work):
+    """Advance x (6,) in place by dt s in n_sub classical RK4 steps, deflections u (3,) rad and disturbance moments
+    dist (3,) N m held (zero-order hold). pre (28, 8), work (>= 80,) scratch."""
+    d_deg = work[0:3]
+    for i in range(3):
+        d_deg[i] = u[i] / DEG
+    prepare(BIG, d_deg, pre)
+    k1, k2, k3, k4, xs, w = work[4:10], work[10:16], work[16:22], work[22:28], work[28:34], work[34:80]
+    h = dt / n_sub
+    for s in range(n_sub):
+        t = t0 + s * h
+        derivative(t, x, pre, dist, P, cnt, w, k1)
+        for i in range(6):
+            xs[i] = x[i] + 0.5 * h * k1[i]
+        derivative(t + 0.5 * h, xs, pre, dist, P, cnt, w, k2)
+        for i in range(6):
+            xs[i] = x[i] + 0.5 * h * k2[i]
+        derivative(t + 0.5 * h, xs, pre, dist, P, cnt, w, k3)
+        for i in range(6):
+            xs[i] = x[i] + h * k3[i]
+        derivative(t + h, xs, pre, dist, P, cnt, w, k4)
+        for i in range(6):
+            x[i] = x[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
 @njit(cache=True)
-def rk4_tick(x, u, dist, t0, dt, n_sub, P, BIG, cnt, pre, work, wind, wk):
+def rk4_tick_wind(x, u, dist, t0, dt, n_sub, P, BIG, cnt, pre, work, wind, wk):
     """Advance x (6,) in place by dt s in n_sub classical RK4 steps, deflections u (3,) rad and disturbance moments
-    dist (3,) N m held (zero-order hold); with wind rows (N, 3) (body-axis wind over V per physics step, the last
-    held beyond) each step in its row wind[wk[0]] (wk[0] advances per step). pre (28, 8), work (>= 86,) scratch."""
+    dist (3,) N m held (zero-order hold), in the wind: each step in its row wind[wk[0]] (body-axis wind over V;
+    derivative_wind; the last row beyond the end, wk[0] advances per step). pre (28, 8), work (>= 86,) scratch.
+    The still-air tick stays rk4_tick, so the plant without wind runs the code it always ran."""
     d_deg = work[0:3]
     for i in range(3):
         d_deg[i] = u[i] / DEG
@@ -259,20 +277,18 @@ def rk4_tick(x, u, dist, t0, dt, n_sub, P, BIG, cnt, pre, work, wind, wk):
     last = wind.shape[0] - 1
     for s in range(n_sub):
         t = t0 + s * h
-        row = -1
-        if last >= 0:
-            row = min(wk[0], last)
-            wk[0] += 1
-        stage(t, x, pre, dist, P, cnt, w, wind, row, k1)
+        wn = wind[min(wk[0], last)]
+        wk[0] += 1
+        derivative_wind(t, x, pre, dist, P, cnt, w, wn, k1)
         for i in range(6):
             xs[i] = x[i] + 0.5 * h * k1[i]
-        stage(t + 0.5 * h, xs, pre, dist, P, cnt, w, wind, row, k2)
+        derivative_wind(t + 0.5 * h, xs, pre, dist, P, cnt, w, wn, k2)
         for i in range(6):
             xs[i] = x[i] + 0.5 * h * k2[i]
-        stage(t + 0.5 * h, xs, pre, dist, P, cnt, w, wind, row, k3)
+        derivative_wind(t + 0.5 * h, xs, pre, dist, P, cnt, w, wn, k3)
         for i in range(6):
             xs[i] = x[i] + h * k3[i]
-        stage(t + h, xs, pre, dist, P, cnt, w, wind, row, k4)
+        derivative_wind(t + h, xs, pre, dist, P, cnt, w, wn, k4)
         for i in range(6):
             x[i] = x[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 

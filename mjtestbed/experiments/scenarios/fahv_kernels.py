@@ -52,6 +52,7 @@ def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, plant, pt, scheme, re
     rr, rpose, rsig = rec[4], rec[5], rec[6]
     ny = y.shape[0]
     hdot = ny == 4
+    windy = wind.shape[0] > 0
     r = rr[0].copy()
     for k in range(k0, k1):
         prog[0] = k
@@ -64,7 +65,10 @@ def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, plant, pt, scheme, re
         code = lk.recorded(k, u, x, env, prog)
         if code != OK:
             return code
-        mk.rk4_tick(P, x, u, dt, n_sub, work, wind, wk)
+        if windy:
+            mk.rk4_tick_wind(P, x, u, dt, n_sub, work, wind, wk)
+        else:
+            mk.rk4_tick(P, x, u, dt, n_sub, work)
         pt[0] += dt
         code = lk.inside(x, env)
         if code != OK:

@@ -84,7 +84,10 @@ def run_ticks(k0, k1, dt, n_sub, lim, env, std, noise, y, refp, distp, plant, pt
         for i in range(3):
             if not -lim <= u[i] <= lim:
                 return INPUT_OVER_LIMIT
-        mk.rk4_tick(x, u, d, pt[0], dt, n_sub, P, BIG, cnt, pre, work, wind, wk)
+        if wind.shape[0] > 0:
+            mk.rk4_tick_wind(x, u, d, pt[0], dt, n_sub, P, BIG, cnt, pre, work, wind, wk)
+        else:
+            mk.rk4_tick(x, u, d, pt[0], dt, n_sub, P, BIG, cnt, pre, work)
         pt[0] += dt
         code = lk.sensed(k, x, y, env, std, noise)
         if code != OK:
