@@ -25,14 +25,15 @@ from mjtestbed.experiments.readings import (Finding, Hole, Reading, Reproduction
                                             register_reproduction)
 from mjtestbed.experiments.scenario import Scenario, rng
 from mjtestbed.experiments.requirements import Requirement, within_limits
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
-                                           VehicleFigure, register_scenario, register_vehicle)
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, Channels, EnvSpec, Interface, TellingAxis,
+                                           Vehicle, VehicleFigure, register_scenario, register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView
 from mjtestbed.models.actuators import ActuatorParams
 from mjtestbed.models.base import substeps
 from mjtestbed.models import nsv_kernels
+from mjtestbed.models.nsv import (DEG, DISTURBANCE_NAMES, DISTURBANCE_UNITS, INPUT_NAMES, STATE_NAMES, STATE_UNITS,
+                                  NSVModel, NSVParams, NSVPlant, attitude_quat)
 from mjtestbed.models.turbulence import GustParams, WindParams, realise
-from mjtestbed.models.nsv import DEG, DISTURBANCE_NAMES, DISTURBANCE_UNITS, NSVModel, NSVParams, NSVPlant, attitude_quat
 from mjtestbed.observers.fuzzy_ado import lemma1_time
 
 REFERENCE_NAMES = ("alpha_c", "beta_c", "mu_c", "alpha_c_dot", "beta_c_dot", "mu_c_dot", "alpha_cmd", "beta_cmd",
@@ -174,7 +175,7 @@ def true_lumped(ts: dict, scn: Scenario) -> tuple[np.ndarray, np.ndarray]:
     derivative from the plant's model (true parameters) at the recorded state, input and disturbance, and the
     nominal terms from the nominal model at the applied input."""
     true_m = NSVModel(scn.plant_params)
-    nom = NSVModel(scn.plant_params.nominal())
+    nom = NSVModel(scn.nominal)
     x, u, d, t = ts["x"], ts["u"], ts["d"], ts["t"]
     n = len(t)
     slow, fast = np.zeros((n, 3)), np.zeros((n, 3))
@@ -337,7 +338,7 @@ def _fig_estimates(ts: dict, scn: Scenario, plt, lumped):
         axs[i, 0].set_ylabel(f"Delta_s {ANGLES[i]} [rad/s]")
         axs[i, 1].plot(t, fast[:, i], "k", lw=1, label="true lumped")
         axs[i, 1].plot(t, ts["sig/d_hat_f"][:, i], "C1--", lw=1, label="estimate")
-        axs[i, 1].plot(t, ts["d"][:, i] * (1.0 / NSVModel(scn.plant_params.nominal()).inertia[i, i]), "C2:", lw=1,
+        axs[i, 1].plot(t, ts["d"][:, i] * (1.0 / NSVModel(scn.nominal).inertia[i, i]), "C2:", lw=1,
                        label="external only (d/I)")
         axs[i, 1].set_ylabel(f"Delta_f {RATES[i]} [rad/s^2]")
     axs[0, 0].legend(fontsize=8)
@@ -415,7 +416,7 @@ class CompiledLoop(lean.CompiledLoop):
 def build(scn: Scenario) -> Case:
     setup: NSVSetup = scn.setup
     plant = NSVPlant(scn.plant_params)
-    scheme = NSVTerminalSliding(scn.scheme_params, scn.dt, scn.plant_params,
+    scheme = NSVTerminalSliding(scn.scheme_params, scn.dt, scn.nominal,
                                 compensate=(scn.scheme == "fuzzy-ado-tsm"))
     x0 = np.concatenate([np.asarray(setup.initial_angles_deg) * DEG, setup.initial_rates])
     noise = None
@@ -509,6 +510,18 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
                       "the plant's deflection saturation (plant_params.delta_limit_deg), or the scenario's "
                       "actuators")
 
+_FRAME = ("attitude angles alpha (angle of attack), beta (sideslip), mu (bank about the velocity vector) in rad; "
+          "body rates p, q, r in rad/s")
+INTERFACE = Interface(
+    states=Channels(STATE_NAMES, STATE_UNITS, _FRAME),
+    outputs=Channels(STATE_NAMES, STATE_UNITS, _FRAME, "the full state, measured"),
+    inputs=Channels(INPUT_NAMES, ("rad",) * 3, "right elevon, left elevon (trailing edge up positive), rudder "
+                    "(trailing edge left positive), each within +/-delta_limit_deg"),
+    references=Channels(REFERENCE_NAMES, REFERENCE_UNITS, "filtered attitude commands, their rates and the raw "
+                        "commands"),
+    disturbances=Channels(DISTURBANCE_NAMES, DISTURBANCE_UNITS, "external moments about the c.g., body axes"))
+
+
 VEHICLE = register_vehicle(Vehicle(
     name="nsv",
     build=build,
@@ -549,6 +562,8 @@ VEHICLE = register_vehicle(Vehicle(
     env=EnvSpec("mjtestbed/NSV-v0", "nsv-nominal", ((0, 0, math.radians(1.0)), (1, 1, math.radians(1.0)),
                                                     (2, 2, math.radians(1.0))), None,
                 "alpha, beta, mu against alpha_c, beta_c, mu_c, scaled by 1 deg"),
+    nominal=NSVParams,              # the schemes' model: the unperturbed vehicle at its flight condition
+    interface=INTERFACE,
     requirements=_requirements,
 ))
 
@@ -566,7 +581,7 @@ def nsv_nominal() -> Scenario:
                     "moments; fuzzy ADO + terminal sliding mode",
         source=_SOURCE, plants=("analytic",), schemes=SCHEMES, plant="analytic", scheme="fuzzy-ado-tsm",
         duration=30.0, dt=0.01, transient=5.0, seed=0,
-        plant_params=NSVParams(), scheme_params=NSVGains(), setup=NSVSetup(),
+        plant_params=NSVParams(), scheme_params=NSVGains(), setup=NSVSetup(), nominal=NSVParams(),
         paper={"note": "the paper reports no numerical results"},
     )
 
@@ -790,9 +805,9 @@ def _findings(idx: dict[str, tuple[int, ...]]) -> tuple[Finding, ...]:
         return lambda rows: text.format(**{k: f(rows) for k, f in parts.items()})
 
     per = replace(NSVParams(), **PERTURBED)
-    rudder = (f"{abs(rudder_to_hold_deg(NSVParams(), 1.0)):.1f}",
-              f"{abs(rudder_to_hold_deg(replace(per, aero_sin_amplitude=0.0), 1.0)):.1f}",
-              f"{abs(rudder_to_hold_deg(per, 1.0)):.1f}")
+
+    def rudder(params):        # evaluated when the report is written, not on import (it trims the model)
+        return lambda rows: f"{abs(rudder_to_hold_deg(params, 1.0)):.1f}"
     f = Finding
     return (
         f(claim("(45) as printed (a proportional rate loop): the observers cut the nominal plant's tracking RMSE "
@@ -809,13 +824,14 @@ def _findings(idx: dict[str, tuple[int, ...]]) -> tuple[Finding, ...]:
                 slow=lambda rows: _rmse_text(rows[idx["tuned-printed-comp-slow"][0]])),
           idx["tuned-printed"] + idx["tuned-printed-comp-slow"] + idx["tuned-printed-comp-fast"]),
         f(claim("Perturbed plant with beta0 = 1 deg and no anti-windup: completed law fuzzy-ado-tsm {cf}, tsm {ct}; "
-                "printed law {pf}, {pt}. The rudder must cancel the sideslip's yaw moment: " + rudder[0] + " deg "
-                "on the nominal plant, " + rudder[1] + " deg of its 20 deg with the constant +/-30 % factors of the "
-                "perturbed plant and " + rudder[2] + " deg at t = 0 with its time-varying factor (C_n x 0.7 weakens "
+                "printed law {pf}, {pt}. The rudder must cancel the sideslip's yaw moment: {r0} deg "
+                "on the nominal plant, {r1} deg of its 20 deg with the constant +/-30 % factors of the "
+                "perturbed plant and {r2} deg at t = 0 with its time-varying factor (C_n x 0.7 weakens "
                 "the rudder's yaw moment, and the c.g. transfer of its side force, C_Y x 1.3, opposes it). "
                 "With anti-windup (completed law) both survive and the observers cut the RMSE {tr}.",
                 cf=out("perturbed"), ct=out("perturbed", 1), pf=out("perturbed-printed"),
-                pt=out("perturbed-printed", 1), tr=r("tuned")),
+                pt=out("perturbed-printed", 1), tr=r("tuned"), r0=rudder(NSVParams()),
+                r1=rudder(replace(per, aero_sin_amplitude=0.0)), r2=rudder(per)),
           idx["perturbed"] + idx["perturbed-printed"] + idx["tuned"]),
         f(claim("The sideslip offset decides it: without anti-windup beta0 = 0.25 deg survives (fuzzy-ado-tsm {a}, "
                 "tsm {b}) and beta0 = 0.5 deg diverges (fuzzy-ado-tsm {c}, tsm {d}).",

@@ -21,15 +21,15 @@ from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import uuv_kernels as K
 from mjtestbed.experiments.scenarios.uuv_twins import TWINS
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
-                                           VehicleFigure, register_scenario, register_vehicle)
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, Channels, EnvSpec, Interface, TellingAxis,
+                                           Vehicle, VehicleFigure, register_scenario, register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView, position_error_caption
 from mjtestbed.models import uuv_kernels as plant_kernels
 from mjtestbed.models.actuators import ActuatorParams
 from mjtestbed.models.base import substeps
 from mjtestbed.models.rotations import euler_to_quat
-from mjtestbed.models.uuv import (DISTURBANCE_NAMES, DISTURBANCE_UNITS, TorpedoFossen, TorpedoMujoco, UUVParams,
-                                  ned_to_zup)
+from mjtestbed.models.uuv import (DISTURBANCE_NAMES, DISTURBANCE_UNITS, INPUT_NAMES, INPUT_UNITS, OUTPUT_NAMES,
+                                  STATE_NAMES, STATE_UNITS, TorpedoFossen, TorpedoMujoco, UUVParams, ned_to_zup)
 
 REFERENCE_NAMES = ("x_d", "y_d", "z_d", "xdot_d", "ydot_d", "zdot_d", "xddot_d", "yddot_d", "zddot_d")
 REFERENCE_UNITS = ("m",) * 3 + ("m/s",) * 3 + ("m/s^2",) * 3
@@ -378,7 +378,7 @@ def build(scn: Scenario) -> Case:
     ref = reference_function(setup)
     gains.check_funnel(x0[:3] - ref(0.0)[:3])
     plant = (TorpedoMujoco if scn.plant == "mujoco" else TorpedoFossen)(params)
-    scheme = UUVPPCETC(gains, scn.dt, params.mass_matrix(), state_feedback=state_feedback)
+    scheme = UUVPPCETC(gains, scn.dt, scn.nominal.mass_matrix(), state_feedback=state_feedback)
     noise = np.asarray(setup.noise_std)
     if state_feedback:
         noise = np.concatenate([noise, np.zeros(6)])
@@ -460,6 +460,18 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
     return out + within_limits(INPUTS, INPUT_UNITS, input_limits(scn),
                                "the scenario's actuators (the paper's torpedo has no limits)")
 
+_FRAME = ("Fossen's: position in the earth-fixed NED frame (m), ZYX Euler angles (rad); velocities u, v, w (m/s) "
+          "and rates p, q, r (rad/s) in the body frame")
+INTERFACE = Interface(
+    states=Channels(STATE_NAMES, STATE_UNITS, _FRAME),
+    outputs=Channels(OUTPUT_NAMES, STATE_UNITS[:6], _FRAME, "positions and angles (output feedback); the scheme "
+                     "state-feedback-ppc-etc measures all twelve states"),
+    inputs=Channels(INPUT_NAMES, INPUT_UNITS, "body frame: surge force X (N), pitch and yaw moments M, N (N m)"),
+    references=Channels(REFERENCE_NAMES, REFERENCE_UNITS, "NED frame: beta_d(t) and its first two derivatives"),
+    disturbances=Channels(DISTURBANCE_NAMES, DISTURBANCE_UNITS, "body frame: forces (N) and moments (N m)",
+                          "none in the paper's scenarios"))
+
+
 VEHICLE = register_vehicle(Vehicle(
     name="uuv",
     build=build,
@@ -490,13 +502,16 @@ VEHICLE = register_vehicle(Vehicle(
     env=EnvSpec("mjtestbed/Torpedo-v0", "uuv-s1", ((0, 0, 1.0), (1, 1, 1.0), (2, 2, 1.0)), _env_bounds,
                 "x, y, z (m, NED) against x_d, y_d, z_d"),
     twins=TWINS,
+    nominal=UUVParams,              # the schemes' model: its mass matrix (rigid body and added mass) and X_uu
+    interface=INTERFACE,
     requirements=_requirements,
 ))
 
 
 def los_pid(scenario: Scenario) -> TorpedoLOSPID:
-    """LOS guidance + PID on surge, pitch and yaw, on the measured positions and angles only."""
-    params = scenario.plant_params
+    """LOS guidance + PID on surge, pitch and yaw, on the measured positions and angles only; its model (mass
+    matrix, surge drag X_uu) is the scenario's nominal model."""
+    params = scenario.nominal
     return TorpedoLOSPID(LOSPIDGains(), scenario.dt, params.mass_matrix(), params.X_uu)
 
 
@@ -558,6 +573,7 @@ def _scenario(name: str) -> Scenario:
         transient=STEADY_STATE_T,
         seed=0,
         plant_params=SCENARIO_PLANT,
+        nominal=SCENARIO_PLANT,
         scheme_params=UUVPPCGains(**_FUNNELS[name]),
         setup=_SETUPS[name],
         paper=_PAPER[name],
