@@ -109,6 +109,7 @@ def signal_meta(result: RunResult) -> dict:
     spec, case = result.case.plant.spec, result.case
     sig_units = {s.name: s.units for s in standard_signals(result.scenario.vehicle)}
     sig_units.update(getattr(case.scheme, "signal_units", None) or {})
+    sig_units.update({name: unit for name, (_, unit) in case.world.items()})      # the world's, e.g. wind
     return {
         "t": {"units": "s"},
         "x": {"names": spec.state_names, "units": spec.state_units},
