@@ -102,7 +102,7 @@ def run_directory(final: Path):
 
 def signal_meta(result: RunResult) -> dict:
     """Names and units of the recorded arrays (stored in timeseries.npz as 'meta'); a scheme signal's units are the
-    scheme's `signal_units`, else for a standard signal the vehicle's (Vehicle.signals); the world's (Case.world).
+    scheme's `signal_units`, else for a standard signal the vehicle's (Vehicle.signals); the world's (Case.world)."""
     from mjtestbed.experiments.registry import standard_signals
     from mjtestbed.experiments.table import group_units
 
