@@ -14,6 +14,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from mjtestbed.errors import ConfigError
+from mjtestbed.experiments.lean import kernel_of
 from mjtestbed.experiments.registry import build_case
 from mjtestbed.experiments.sensors import sensor_model
 from mjtestbed.experiments.vehicle import Case
@@ -45,6 +46,7 @@ class Recorder:
                            else np.zeros((n,) + np.shape(v)))
                     for name, v in signals.items()}
         self._sig_items = list(self.sig.items())
+        self.world = {name: v for name, (v, _) in case.world.items()}
 
     def record(self, k, t, x, y, u, r, d, signals, pose) -> None:
         self.t[k] = t
@@ -60,11 +62,13 @@ class Recorder:
         self.k = k + 1
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """{'t', 'x', 'y', 'u', 'r', 'd', 'pose', 'sig/<name>'...}, each trimmed to the recorded ticks."""
+        """{'t', 'x', 'y', 'u', 'r', 'd', 'pose', 'sig/<name>'...} (the scheme's signals and the case's world
+        signals), each trimmed to the recorded ticks."""
         k = self.k
         out = {"t": self.t[:k], "x": self.x[:k], "y": self.y[:k], "u": self.u[:k], "r": self.r[:k], "d": self.d[:k],
                "pose": self.pose[:k]}
         out.update({f"sig/{name}": buf[:k] for name, buf in self.sig.items()})
+        out.update({f"sig/{name}": v[:k] for name, v in self.world.items()})
         return out
 
 
@@ -108,7 +112,7 @@ def simulate(
     after the scheme has produced the tick's input u and before the plant advances.
     When the case offers a compiled loop (Case.compiled) and no frame callback is given, the ticks run compiled
     (the lean path, same numbers as the Python loop); otherwise, and for every plain-Python scheme or plant, the
-    Python loop below runs them.
+    Python loop below runs them, as it does every run with sensor models (Scenario.sensors).
     """
     case = case or build_case(scenario)
     plant, scheme = case.plant, case.scheme
@@ -131,8 +135,8 @@ def simulate(
 
     plant.reset(case.x0)
     x = plant.state()
-    if case.compiled is not None and frame_callback is None and sensors is None:
-        return _simulate_compiled(scenario, case, sensor_rng, progress)
+    if case.compiled is not None and frame_callback is None and sensors is None and kernel_of(scheme) is not None:
+        return _simulate_compiled(scenario, case, sensor_rng, progress)     # (a scheme without kernels: no offer)
     y = measure()
     scheme.reset(0.0, y)
     rec = None
@@ -184,7 +188,7 @@ def simulate(
         if bar is not None:
             bar.close()
     wall = time.perf_counter() - wall0 - (callback_s - callback0)
-    ts = _with_world(rec.arrays(), case) if rec is not None else {}
+    ts = rec.arrays() if rec is not None else {}
     simulated = rec.k * dt if rec is not None else 0.0
     return RunResult(scenario, case, ts, status, reason, wall, simulated, callback_s,
                      max(simulated - untimed * dt, 0.0))
@@ -241,11 +245,5 @@ def _simulate_compiled(scenario: Scenario, case: Case, sensor_rng, progress: boo
             plant.step(u, dt, rec.d[j])                # the plant's own error (ConfigError) for the input
         t_fail = j * dt if kind in ("input", "initial") else (j + 1) * dt
         status, reason = "diverged", f"diverged at t={t_fail:.4f} s: {divergence(x, u, np.asarray(spec.envelope, dtype=float), spec)}"
-    return RunResult(scenario, case, _with_world(rec.arrays(), case), status, reason, wall, rec.k * dt, 0.0)
+    return RunResult(scenario, case, rec.arrays(), status, reason, wall, rec.k * dt, 0.0)
 
-
-def _with_world(ts: dict, case: Case) -> dict:
-    """ts with the case's world series (Case.world) as 'world/<name>', trimmed to the recorded ticks."""
-    n = ts["t"].shape[0]
-    ts.update({f"world/{name}": a[:n] for name, a in case.world.items()})
-    return ts

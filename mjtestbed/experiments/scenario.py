@@ -7,6 +7,7 @@ initial state, noise) are frozen dataclasses of their own that validate themselv
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import math
 import types
@@ -33,6 +34,10 @@ class Scenario:
     seed: one integer from which every random stream derives. paper: the paper's reported figures (for display).
     actuators: the actuator model between scheme and plant (models/actuators.py; none by default, as in the papers).
     sensors: the sensor models between plant and scheme (experiments/sensors.py; none by default: the papers' noise).
+    plant_params: the true plant's parameters, the plant's alone. nominal: the nominal model, the model knowledge
+    every scheme is given instead (an instance of the vehicle's Vehicle.nominal class, its fields and units
+    documented there; None for a vehicle that declares none). A mismatch between the two is model error, studied
+    either way: `--set plant_params.mass=2.4` changes the truth, `--set nominal.mass=2.4` the schemes' belief.
     """
 
     name: str
@@ -53,6 +58,7 @@ class Scenario:
     paper: dict = field(default_factory=dict)
     actuators: ActuatorParams = ActuatorParams()
     sensors: SensorSettings = SensorSettings()
+    nominal: Any = None
 
     def __post_init__(self):
         alias = PLANT_ALIASES.get(self.plant)
@@ -168,6 +174,12 @@ def _broadcast(value: Any, current: Any) -> Any:
     return value
 
 
+@functools.lru_cache(maxsize=None)
+def _hints(cls: type) -> dict:
+    """typing.get_type_hints of a settings class, once per class (the --set of every sample reads them)."""
+    return typing.get_type_hints(cls)
+
+
 def _replace(obj: Any, keys: list[str], value: Any, path: str) -> Any:
     if not dataclasses.is_dataclass(obj):
         raise ConfigError(f"{path}: {'.'.join(keys)} does not lead into a group of settings")
@@ -178,7 +190,7 @@ def _replace(obj: Any, keys: list[str], value: Any, path: str) -> Any:
     if len(keys) > 1:
         new = _replace(getattr(obj, key), keys[1:], value, path)
     else:
-        hint = typing.get_type_hints(type(obj))[key]
+        hint = _hints(type(obj))[key]
         current = getattr(obj, key)
         if dataclasses.is_dataclass(current):
             raise ConfigError(f"{path}: {key} is a group; set one of its fields: "

@@ -21,6 +21,7 @@ from mjtestbed.errors import ConfigError
 from mjtestbed.experiments import plugins
 from mjtestbed.experiments.requirements import Requirement
 from mjtestbed.experiments.scenario import Scenario, rng
+from mjtestbed.experiments.standard import StandardSignal
 from mjtestbed.experiments.view import VehicleView
 from mjtestbed.models.actuators import ActuatorParams
 from mjtestbed.models.base import Plant
@@ -90,8 +91,8 @@ class Case:
     and plant that offer its kernels (experiments/lean.py; runner.simulate; noise: the sensor's standard normals,
     (n_ticks + 1, ny), or None). The loop offers run(k0, k1) -> (ticks recorded, '' or the divergence kind) and
     progress() -> (tick in progress, ticks recorded).
-    world: {name: (n_ticks + 1, m) array} of the world's realisations the plant is given (an ocean current, ...),
-    one row per tick, recorded as "world/<name>" over the recorded ticks; world_units: {name: unit}.
+    world: {name: (array (n_ticks, ...), unit)}: signals of the world the plant is in, one row per tick (the wind
+    at the tick's start), recorded as sig/<name> beside the scheme's signals; empty when the world is still.
     """
 
     plant: Plant
@@ -109,7 +110,6 @@ class Case:
     reference_units: tuple[str, ...] = ()
     disturbance_units: tuple[str, ...] = ()
     world: dict = field(default_factory=dict)
-    world_units: dict = field(default_factory=dict)
 
     def __post_init__(self):
         for group in ("reference", "disturbance"):
@@ -259,6 +259,39 @@ class Twins:
     envelope: str = ""
 
 
+@dataclass(frozen=True)
+class Assumed:
+    """One bound of the space a paper's proof assumes: lo <= the value at the `--set` path `path` <= hi (the
+    path's units), and the equation or statement of the paper that assumes it."""
+
+    path: str
+    lo: float
+    hi: float
+    equation: str
+
+    def __post_init__(self):
+        if not (math.isfinite(self.lo) and math.isfinite(self.hi) and self.lo < self.hi):
+            raise ConfigError(f"assumed bound {self.path}: needs finite lo < hi, got {self.lo!r}, {self.hi!r}")
+
+
+@dataclass(frozen=True)
+class Claim:
+    """A paper's main claim for `falsify` and `reproduce --falsify`: the requirement (a name of the vehicle's
+    requirements) on a scenario, and the space the proof assumes (Assumed bounds; `falsify --within-assumptions`
+    searches it; a search without --space searches it too). budget: the simulations `reproduce --falsify` gives
+    it."""
+
+    scenario: str
+    requirement: str
+    assumptions: tuple[Assumed, ...]
+    budget: int = 48
+    source: str = ""
+
+    def space(self) -> list[str]:
+        """The assumed space as `falsify --space` specs, PATH=LO:HI."""
+        return [f"{a.path}={a.lo!r}:{a.hi!r}" for a in self.assumptions]
+
+
 def piecewise_random(seed: int, purpose: str, hold: float, duration: float, lo, hi) -> Callable[[float], np.ndarray]:
     """Seeded piecewise-constant input u(t): a new uniform draw in [lo, hi] (arrays) every `hold` seconds."""
     g = rng(seed, purpose)
@@ -270,6 +303,34 @@ def piecewise_random(seed: int, purpose: str, hold: float, duration: float, lo, 
 def chirp(t: float, f0: float, f1: float, duration: float, phase: float = 0.0) -> float:
     """Linear chirp sin(2 pi (f0 t + (f1 - f0) t^2 / (2 T)) + phase), f0 to f1 Hz over T = duration s."""
     return math.sin(2.0 * math.pi * (f0 * t + 0.5 * (f1 - f0) * t * t / duration) + phase)
+
+
+@dataclass(frozen=True)
+class Channels:
+    """One group of a vehicle's signals as `mjtestbed describe` shows them: names, one unit per name ("-" for
+    dimensionless), the frame or coordinates they are given in, and a note (e.g. what changes the group)."""
+
+    names: tuple[str, ...]
+    units: tuple[str, ...]
+    frame: str
+    note: str = ""
+
+    def __post_init__(self):
+        if len(self.names) != len(self.units):
+            raise ConfigError(f"channels {self.names}: {len(self.units)} units for {len(self.names)} names")
+
+
+@dataclass(frozen=True)
+class Interface:
+    """What a vehicle's schemes and plants exchange (the layouts of the Plant and Scheme contracts, docs/api.md):
+    the true state x, the output y a scheme measures, the input u it returns, the reference r(t) it is handed and
+    the disturbance d(t) the plant applies (None: none)."""
+
+    states: Channels
+    outputs: Channels
+    inputs: Channels
+    references: Channels
+    disturbances: Channels | None = None
 
 
 @dataclass(frozen=True)
@@ -298,6 +359,13 @@ class Vehicle:
     actuators: its `*-actuated` scenario (Actuated), registered with the record; None: none.
     env: its Gymnasium environment (EnvSpec); None: none.
     twins: its MuJoCo plant and analytic twin for `crosscheck` (Twins); None: `crosscheck` refuses it.
+    nominal: the class of its nominal model (a frozen dataclass, each field's unit and source beside it), of which
+        every scenario's `nominal` is an instance: the only model its schemes see (their factories are handed the
+        scenario with plant_params replaced by it, plugins.scheme_view), built from the scenario's nominal
+        parameters, never from plant_params (the truth, the plant's alone). `mjtestbed describe` lists its fields.
+        None: its schemes get no model.
+    interface: its states, outputs, inputs, references and disturbances with their units and frames (Interface),
+        shown by `mjtestbed describe` without building anything; None: not declared.
     requirements(scenario) -> tuple of experiments.requirements.Requirement: what a run of that scenario must meet,
         judged once at the end of every run (metrics.json: requirements, verdict). A function of the scenario so
         that constants the scenario holds (its transient, dt, funnel gains, actuator limits) fill the formulas;
@@ -305,7 +373,10 @@ class Vehicle:
         First the paper's claims, each citing its theorem or equation, then practical requirements, each bound
         sourced or "assumed: why". A requirement over a scheme signal that a run lacks is not judged there.
         None: no requirements.
-    signals: its standard signals (empty for now: the judging of runs fills it).
+    signals: its standard signals (experiments.standard.StandardSignal): what any scheme's observer reports as
+        sig/<name> in a documented layout and units, each component scored against a true disturbance channel or
+        state (metrics.json: estimation.standard; registry.standard_signals). (): none.
+    claim: its paper's main claim and the space its proof assumes (Claim), for `falsify`; None: none declared.
     """
 
     name: str
@@ -321,8 +392,11 @@ class Vehicle:
     actuators: Actuated | None = None
     env: EnvSpec | None = None
     twins: Twins | None = None
+    nominal: type | None = None
+    interface: Interface | None = None
     requirements: Callable[[Scenario], tuple[Requirement, ...]] | None = None
-    signals: tuple = ()
+    signals: tuple[StandardSignal, ...] = ()
+    claim: Claim | None = None
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name or self.name != self.name.strip():
@@ -332,8 +406,77 @@ class Vehicle:
         if self.requirements is not None and not callable(self.requirements):
             raise ConfigError(f"vehicle {self.name}: requirements must be a function scenario -> tuple of "
                               f"Requirement, got {type(self.requirements).__name__}")
+        if self.nominal is not None and not (isinstance(self.nominal, type) and dataclasses.is_dataclass(self.nominal)):
+            raise ConfigError(f"vehicle {self.name}: nominal must be a dataclass class (its nominal model), got "
+                              f"{self.nominal!r}")
+        if not isinstance(self.signals, tuple) or not all(isinstance(s, StandardSignal) for s in self.signals) or \
+                len({s.name for s in self.signals}) != len(self.signals):
+            raise ConfigError(f"vehicle {self.name}: signals must be a tuple of StandardSignal of distinct names")
         if isinstance(self.papers, str):
             raise ConfigError(f"vehicle {self.name}: papers must be a tuple of paper ids, got {self.papers!r}")
+
+
+def field_notes(cls: type) -> dict[str, str]:
+    """{field: the comment beside it in the class's source} of a dataclass (units and sources, the house's
+    convention for parameters); {} where the source cannot be read."""
+    import inspect
+    import re
+
+    try:
+        lines = inspect.getsource(cls).splitlines()
+    except (OSError, TypeError):
+        return {}
+    names = {f.name for f in dataclasses.fields(cls)}
+    out = {}
+    for line in lines:
+        m = re.match(r"\s+(\w+)\s*:[^#]*#\s*(.*)$", line)
+        if m and m.group(1) in names and m.group(1) not in out:
+            out[m.group(1)] = m.group(2).strip()
+    return out
+
+
+def _default(f: dataclasses.Field):
+    if f.default is not dataclasses.MISSING:
+        return f.default
+    if f.default_factory is not dataclasses.MISSING:
+        return f.default_factory()
+    return None
+
+
+def _plain(v):
+    """A JSON-ready form of a value: dataclasses as dicts, tuples as lists, other objects as their repr."""
+    if dataclasses.is_dataclass(v) and not isinstance(v, type):
+        return {k: _plain(x) for k, x in dataclasses.asdict(v).items()}
+    if isinstance(v, (list, tuple)):
+        return [_plain(x) for x in v]
+    if isinstance(v, Mapping):
+        return {str(k): _plain(x) for k, x in v.items()}
+    return v if isinstance(v, (int, float, str, bool, type(None))) else repr(v)
+
+
+def describe(vehicle: Vehicle) -> dict:
+    """What a vehicle's schemes and plants exchange, as plain data, read from its record alone (nothing is built,
+    run or compiled): {"vehicle", "papers", "interface": {group: {"frame", "note", "channels": [{"name",
+    "unit"}]}} for states, outputs, inputs, references and disturbances (None: not declared), "signals": the
+    record's standard signals as they are held, "nominal": {"class", "doc", "fields": [{"name", "type",
+    "default", "note"}]} or None}."""
+    iface = vehicle.interface
+    groups = {}
+    for group in ("states", "outputs", "inputs", "references", "disturbances"):
+        ch = getattr(iface, group) if iface is not None else None
+        groups[group] = None if ch is None else {
+            "frame": ch.frame, "note": ch.note,
+            "channels": [{"name": n, "unit": u} for n, u in zip(ch.names, ch.units)]}
+    nominal = None
+    if vehicle.nominal is not None:
+        cls, notes = vehicle.nominal, field_notes(vehicle.nominal)
+        doc = (cls.__doc__ or "").strip()
+        nominal = {"class": f"{cls.__module__}.{cls.__qualname__}", "doc": doc.splitlines()[0] if doc else "",
+                   "fields": [{"name": f.name, "type": f.type if isinstance(f.type, str) else repr(f.type),
+                               "default": _plain(_default(f)), "note": notes.get(f.name, "")}
+                              for f in dataclasses.fields(cls)]}
+    return {"vehicle": vehicle.name, "papers": list(vehicle.papers), "interface": groups,
+            "signals": [_plain(s) for s in vehicle.signals], "nominal": nominal}
 
 
 # Filled by register_vehicle / register_scenario; read through experiments.registry, which imports the vehicle

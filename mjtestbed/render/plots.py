@@ -23,6 +23,8 @@ matplotlib.rcParams["axes.formatter.limits"] = (-3, 5)   # scientific tick label
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from mjtestbed.experiments import registry, standard  # noqa: E402
+from mjtestbed.experiments.results import signal_meta  # noqa: E402
 from mjtestbed.experiments.vehicle import VehicleFigure  # noqa: E402
 
 WIDTH_IN = 8.0              # figure width, inches: 640 px at DPI
@@ -407,7 +409,7 @@ def draw_vehicle_figure(fig: VehicleFigure, ts: dict, scenario, out_dir) -> list
         return []
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    figure = fig.draw(ts, scenario, plt)
+    figure = fig.draw(ts, _vehicle_view(scenario), plt)
     if figure is None:
         return []
     if fig.layout is not None:
@@ -419,7 +421,16 @@ def _vehicle_figures(fn, ts, scn, out_dir: Path) -> list[Path]:
     """The paths one Analysis.plots entry writes: a VehicleFigure record or a function (ts, scenario, out_dir)."""
     if isinstance(fn, VehicleFigure):
         return draw_vehicle_figure(fn, ts, scn, out_dir)
-    return [Path(p) for p in fn(ts, scn, out_dir)]
+    return [Path(p) for p in fn(ts, _vehicle_view(scn), out_dir)]
+
+
+def _vehicle_view(scn):
+    """The scenario as the vehicle's own figures read it (registry.vehicle_view: its own scheme_params where a
+    plug-in scheme's declared parameters stand)."""
+    from mjtestbed.experiments.registry import vehicle_view
+    from mjtestbed.experiments.scenario import Scenario
+
+    return vehicle_view(scn) if isinstance(scn, Scenario) else scn
 
 
 def vehicle_figures(analysis, ts: dict, scenario, out_dir) -> list[Path]:
@@ -447,6 +458,13 @@ def plot_jobs(result, out: Path) -> list[tuple]:
     if estimation:
         jobs.append((2 * len(estimation), plot_estimation, (t, estimation, units, scn.transient,
                                                             out / "estimation.png", f"{scn.name}: estimates vs truth")))
+    signals = registry.standard_signals(scn.vehicle)
+    scored, scored_units, _ = standard.pairs(ts, signal_meta(result), signals)
+    if scored:
+        jobs.append((2 * len(scored), plot_estimation, (
+            t, scored, scored_units, scn.transient, out / "standard_estimation.png",
+            f"{scn.name}: {', '.join(f'sig/{s.name}' for s in signals if f'sig/{s.name}' in ts)} against the truth "
+            f"({scn.scheme})")))
     jobs.append((len(spec.input_names) + 1, plot_events, (t, ts["u"], spec.input_names, spec.input_units,
                                                           analysis.events(ts), out / "inputs.png",
                                                           f"{scn.name}: inputs and event instants")))

@@ -27,12 +27,12 @@ def test_uuv_current_is_recorded_and_both_loops_agree(plant):
     case = build_case(scn)
     fast = simulate(scn, case=case)
     slow = simulate(scn, case=replace(build_case(scn), compiled=None))
-    cur = fast.timeseries["world/current"]
-    assert cur.shape == (50, 3) and np.array_equal(cur, case.world["current"][:50])
+    cur = fast.timeseries["sig/current"]
+    assert cur.shape == (50, 3) and np.array_equal(cur, case.world["current"][0])
     speed = np.hypot(cur[:, 0], cur[:, 1])
     assert 0.2 < speed.mean() < 0.8 and np.ptp(speed) > 0.0 and np.all(cur[:, 2] == 0.0)
     units = {name: unit for name, unit, _ in columns(fast.timeseries, signal_meta(fast))}
-    assert units["world/current[0]"] == "m/s" and "world/current[2]" in units          # exports carry it
+    assert units["sig/current[0]"] == "m/s" and "sig/current[2]" in units          # exports carry it
     assert np.array_equal(fast.timeseries["x"], slow.timeseries["x"])
     calm = simulate(scenario_from_options("uuv-s1", plant=plant, duration=0.5))
     assert np.max(np.abs(fast.timeseries["x"][:, :3] - calm.timeseries["x"][:, :3])) > 1e-3

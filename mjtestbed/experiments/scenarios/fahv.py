@@ -31,16 +31,21 @@ from mjtestbed.experiments.readings import (
 )
 from mjtestbed.experiments.scenario import Scenario, apply_overrides, rng
 from mjtestbed.experiments.sensors import Channel, SensorSet, SensorSettings, gyro, register_sensor_set
+from mjtestbed.experiments.standard import StandardSignal
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import fahv_kernels as K
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
-                                           VehicleFigure, register_scenario, register_vehicle)
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Channels, Claim, EnvSpec,
+                                           Interface, TellingAxis, Vehicle, VehicleFigure, register_scenario,
+                                           register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView
 from mjtestbed.models import fahv_kernels
 from mjtestbed.models.actuators import ActuatorParams
-from mjtestbed.models.fahv import POSE_SCALE, FahvPlant, calibrate_modal_loads, table1_state, trim
+from mjtestbed.models.fahv import (HDOT_NAME, HDOT_UNIT, INPUT_NAMES, INPUT_UNITS, OUTPUT_NAMES, OUTPUT_UNITS,
+                                   POSE_SCALE, STATE_NAMES, STATE_UNITS, FahvPlant, calibrate_modal_loads, table1_state,
+                                   trim)
 from mjtestbed.models.fahv_params import TABLE1_RIGID, FahvParams, canard_gain, n_aero_entries, perturbed
 from mjtestbed.models.rotations import euler_to_quat
+from mjtestbed.models.turbulence import FT, GustParams, WindParams, realise
 
 REFERENCE_NAMES = ("V_d", "V_d_dot", "h_d", "h_d_dot", "h_d_ddot")
 REFERENCE_UNITS = ("ft/s", "ft/s^2", "ft", "ft/s", "ft/s^2")      # the sources' ft units
@@ -64,6 +69,9 @@ class FahvSetup:
     # (None: the V channel's variance, noise_variance[0]; assumed: a velocity-grade navigation output)
     hdot_source: str = "difference"
     hdot_noise_variance: float | None = None
+    # wind in body axes [u, v, w] (m/s, z down; v has no effect on the longitudinal model); off by default (TP has
+    # none). Dryden at the start altitude (high-altitude forms above 2000 ft), convected at the start airspeed.
+    wind: WindParams = WindParams()
 
     def __post_init__(self):
         check_finite("setup", V_step=self.V_step, h_step=self.h_step, omega_V=self.omega_V, omega_h=self.omega_h,
@@ -273,6 +281,13 @@ FIGURES = (VehicleFigure("fahv_tracking.png", _fig_tracking, 4, {}),
            VehicleFigure("fahv_observer.png", _fig_observer, 4, dict(hspace=0.6)))
 
 
+# The standard signal: what a scheme estimates of the unmeasured flight-path angle and angle of attack (TP's schemes:
+# the reduced-order observer (27)-(28)). The plant takes no disturbance, so none is scored.
+SIGNALS = (StandardSignal("x_hat", ("x/gamma", "x/alpha"), ("rad", "rad"),
+                          "[gamma, alpha]: flight-path angle and angle of attack, the plant's states 3 and 4",
+                          "the unmeasured rigid-body states"),)
+
+
 def _analysis() -> Analysis:
     def tracking(ts):
         x, r = ts["x"], ts["r"]
@@ -317,9 +332,11 @@ class CompiledLoop(lean.CompiledLoop):
 
 
 def build(scn: Scenario) -> Case:
+    """The plant: plant_params (perturbed by setup.uncertainty); the scheme's model: the scenario's nominal."""
     setup: FahvSetup = scn.setup
-    nominal: FahvParams = scn.plant_params
-    plant_params = nominal if setup.uncertainty == 0.0 else perturbed(nominal, uncertainty_deltas(scn))
+    nominal: FahvParams = scn.nominal
+    truth: FahvParams = scn.plant_params
+    plant_params = truth if setup.uncertainty == 0.0 else perturbed(truth, uncertainty_deltas(scn))
     plant = FahvPlant(plant_params, measure_hdot=setup.hdot_source == "sensor")
     if setup.start == "table1":
         x0 = table1_state()
@@ -331,7 +348,21 @@ def build(scn: Scenario) -> Case:
     scheme = FahvCfbScheme(gains, scn.dt, estimator=_ESTIMATOR[scn.scheme], model_params=nominal,
                            rng=rng(scn.seed, "fahv-theta0"), hdot_source=setup.hdot_source)
     return Case(plant, scheme, x0, _reference(setup, float(x0[0]), float(x0[1])), REFERENCE_NAMES, None, (),
-                setup.noise_std(), _analysis(), compiled=CompiledLoop.offer, reference_units=REFERENCE_UNITS)
+                setup.noise_std(), _analysis(), compiled=CompiledLoop.offer, reference_units=REFERENCE_UNITS,
+                world=_wind(scn, plant, x0))
+
+
+def _wind(scn: Scenario, plant: FahvPlant, x0: np.ndarray) -> dict:
+    """Set the plant's body-axis wind (ft/s) when setup.wind is on: Dryden at the start altitude (or
+    setup.wind.height), convected at the start airspeed; the case's world signal 'wind' (ft/s)."""
+    w = scn.setup.wind
+    if not w.on:
+        return {}
+    h = plant.params.timestep
+    series, ticks = realise(w, scn.n_ticks, plant.substeps(scn.dt), h, float(x0[0]) * FT,
+                            float(x0[1]) * FT if w.height is None else w.height, rng(scn.seed, "wind"))
+    plant.set_wind(series / FT)
+    return {"wind": (ticks / FT, "ft/s")}
 
 
 # --- the record ---
@@ -429,6 +460,29 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
                       "the plant's saturation: fuel ratio within plant_params.phi_limits, elevator within "
                       "+/-plant_params.de_limit (or the scenario's actuators)")
 
+# The space of TP Sec. 6.2's claims: every aerodynamic coefficient perturbed by up to +/-30 % and the measurement
+# noise variances on [V, h, q] up to [25, 100, 1e-4].
+CLAIM = Claim("fahv-nominal", "theorem1_observer_errors", (
+    Assumed("setup.uncertainty", 0.0, 0.3, "Sec. 6.2: coefficients perturbed by up to 30 % (Theorem 1: any bounded "
+                                           "uncertainty the IT2 approximator of Assumption 4 covers)"),
+    Assumed("setup.noise_variance[0]", 0.0, 25.0, "Sec. 6.2: noise variance of V, 25 ft^2/s^2"),
+    Assumed("setup.noise_variance[1]", 0.0, 100.0, "Sec. 6.2: noise variance of h, 100 ft^2"),
+    Assumed("setup.noise_variance[2]", 0.0, 1e-4, "Sec. 6.2: noise variance of q, 1e-4 rad^2/s^2"),
+), source="Theorem 1 with the observers (27)-(28): bounded tracking and observer errors")
+
+_FRAME = ("longitudinal, the sources' units: speed V (ft/s), altitude h (ft), flight-path angle gamma, angle of "
+          "attack alpha (rad), pitch rate q (rad/s), modal coordinates eta_i (-) and their rates (1/s)")
+INTERFACE = Interface(
+    states=Channels(STATE_NAMES, STATE_UNITS, _FRAME),
+    outputs=Channels(OUTPUT_NAMES + (HDOT_NAME,), OUTPUT_UNITS + (HDOT_UNIT,), _FRAME + "; hdot = V sin(gamma) (ft/s)",
+                     "four values with an altitude-rate sensor (setup.hdot_source = sensor, the default); the first "
+                     "three with hdot_source = difference"),
+    inputs=Channels(INPUT_NAMES, INPUT_UNITS, "fuel equivalence ratio phi (-), elevator delta_e (rad); the canard "
+                    "is ganged, delta_c = k_ec delta_e (TP Sec. 3)"),
+    references=Channels(REFERENCE_NAMES, REFERENCE_UNITS, "filtered steps of speed and altitude and their "
+                        "derivatives (ft, s)"))
+
+
 VEHICLE = register_vehicle(Vehicle(
     name="fahv",
     build=build,
@@ -464,7 +518,11 @@ VEHICLE = register_vehicle(Vehicle(
         source="assumed: elevator rate 1 rad/s, lag 0.05 s; fuel-ratio rate 1 /s, lag 0.1 s; limits as the plant's")),
     env=EnvSpec("mjtestbed/FAHV-v0", "fahv-nominal", ((0, 0, 100.0), (1, 2, 100.0)), None,
                 "V and h against V_d and h_d, scaled by 100 ft/s and 100 ft"),
+    nominal=FahvParams,             # the schemes' control-oriented model (TP Sec. 3) and trim: the FAHV data
+    interface=INTERFACE,
     requirements=_requirements,
+    signals=SIGNALS,
+    claim=CLAIM,
 ))
 
 
@@ -484,10 +542,19 @@ def mass_params(mass: float, Iyy: float, base: FahvParams = FahvParams()) -> Fah
     return p
 
 
-def _mass_options(mass: float, Iyy: float) -> dict:
-    p = mass_params(mass, Iyy)
-    return {"plant_params.mass": p.mass, "plant_params.Iyy": p.Iyy,
-            "plant_params.modal_load_per_CL": list(p.modal_load_per_CL)}
+def vehicle_data(**values) -> dict:
+    """{path: value} setting the vehicle's data in both the plant (plant_params) and the schemes' nominal model:
+    what the FAHV is, as opposed to a model error."""
+    return {f"{group}.{k}": v for group in ("plant_params", "nominal") for k, v in values.items()}
+
+
+def _mass_options(mass: float, Iyy: float):
+    """The options of a mass reading, computed on first use (the modal loads' calibration trims the plant)."""
+    def make() -> dict:
+        p = mass_params(mass, Iyy)
+        return vehicle_data(mass=p.mass, Iyy=p.Iyy, modal_load_per_CL=list(p.modal_load_per_CL))
+
+    return make
 
 
 PAPER = "fahv"
@@ -588,7 +655,7 @@ def _base(name: str, description: str, setup: FahvSetup) -> Scenario:
         name=name, vehicle="fahv", description=description, source=_SOURCE,
         plants=("analytic",), schemes=SCHEMES, plant="analytic", scheme="it2-observer-cfb",
         duration=100.0, dt=0.01, transient=10.0, seed=0,
-        plant_params=FahvParams(), scheme_params=FahvCfbGains(), setup=setup,
+        plant_params=FahvParams(), scheme_params=FahvCfbGains(), setup=setup, nominal=FahvParams(),
         paper={"trim_alpha_rad": TABLE1_RIGID[3], "observer_gain_L": [7.9233, 7.1647],
                "V_step_ft_s": 500.0, "h_step_ft": 1000.0},
     )
@@ -615,12 +682,16 @@ def fahv_noisy() -> Scenario:
 
 # --- tuned variants (this project's, not the paper's): the rigid-CFM mass data with a gain and start that fly ---
 TUNED_READINGS = {"mass_inertia": "m300-i5e5", "initial_condition": "trim-prior"}
-TUNED = {**MASS_HOLE.reading("m300-i5e5").options, **IC_HOLE.reading("trim-prior").options,
-         "scheme_params.k_gamma": 1.0}
+
+
+def tuned_options() -> dict:
+    """{set-path: value} of the tuned variants: their readings' options and k_gamma = 1."""
+    return {**MASS_HOLE.reading("m300-i5e5").options, **IC_HOLE.reading("trim-prior").options,
+            "scheme_params.k_gamma": 1.0}
 
 
 def _tuned(base: Scenario) -> Scenario:
-    scn = apply_overrides(base, as_overrides(TUNED))
+    scn = apply_overrides(base, as_overrides(tuned_options()))
     return dataclasses.replace(
         scn, name=base.name + "-tuned",
         description=base.description + " [tuned by mjtestbed for the rigid-CFM mass data m = 300 slug/ft, "
@@ -667,6 +738,20 @@ def fahv_nominal_tuned_sensors() -> Scenario:
 
 
 
+@register_scenario("fahv-gusts")
+def fahv_gusts() -> Scenario:
+    """fahv-nominal-tuned in turbulence and a vertical gust (this project's, not TP's): MIL-F-8785C high-altitude
+    Dryden at the severe probability of exceedance 1e-5 (sigma = 5.1 ft/s, its 80 000 ft value) and a 15 m/s
+    1 - cos updraft over 2 s at 20 s (alpha + 0.38 deg at its peak)."""
+    base = fahv_nominal_tuned()
+    wind = WindParams(exceedance=1e-5, gust=GustParams(amplitude=(0.0, 0.0, -15.0), start=20.0, length=2.0,
+                                                       shape="bump"))
+    return dataclasses.replace(
+        base, name="fahv-gusts", description=base.description + "; in severe high-altitude Dryden turbulence "
+        "and a 15 m/s vertical 1 - cos gust at 20 s", source=base.source + "; wind assumed by mjtestbed "
+        "(MIL-F-8785C)", setup=dataclasses.replace(base.setup, wind=wind))
+
+
 # --- reproduction plan: TP's Cases under each reading, and the runs that isolate the causes (findings) ---
 _IT2, _LU = SCHEMES
 _ROWS: list[ReproRow] = []
@@ -698,7 +783,7 @@ for _sch in SCHEMES:
         _row(f"iso/m300-i86723/trim{_h}/{_sch}", "fahv-nominal", _sch,
              {"mass_inertia": "m300-i86723", "initial_condition": "trim", **_hr}, duration=20.0)
         _row(f"iso/m147.9-i5e5/trim{_h}/{_sch}", "fahv-nominal", _sch, {"initial_condition": "trim", **_hr},
-             ("plant_params.Iyy=500000.0",), 20.0,
+             as_overrides(vehicle_data(Iyy=500000.0)), 20.0,
              ", ".join(["initial_condition=trim"] + [f"hdot_source={v}" for v in _hr.values()])
              + ", m 147.9 with Iyy 5e5 (isolating)")
         _row(f"iso/m300-i86723/table1{_h}/{_sch}", "fahv-nominal", _sch, {"mass_inertia": "m300-i86723", **_hr},
@@ -716,11 +801,11 @@ for _h, _hr in (("", {}), ("/difference", {"hdot_source": "difference"})):
     _row(f"iso/m300-i5e5/trim-prior{_h}/{_IT2}", "fahv-nominal", _IT2,
          {"mass_inertia": "m300-i5e5", "initial_condition": "trim-prior", **_hr}, duration=20.0)
 # the trim gap: canard data varied on the m = 300 plant (the trim is what counts: 0.5 s runs)
-for _name, _ov in (("CL_dc=0.2", "plant_params.CL_dc=0.2"), ("CL_dc=3.0", "plant_params.CL_dc=3.0"),
-                   ("CM_dc=0.5", "plant_params.CM_dc=0.5"), ("CM_dc=2.5", "plant_params.CM_dc=2.5"),
-                   ("CD_dc2=0", "plant_params.CD_dc2=0.0"), ("k_ec=0", "plant_params.k_ec=0.0")):
-    _row(f"trim/m300/{_name}", "fahv-nominal", _LU, {"mass_inertia": "m300-i5e5"}, (_ov,), 0.5)
-_row("trim/m147.9/k_ec=0", "fahv-nominal", _LU, {}, ("plant_params.k_ec=0.0",), 0.5)
+for _name, _ov in (("CL_dc=0.2", dict(CL_dc=0.2)), ("CL_dc=3.0", dict(CL_dc=3.0)), ("CM_dc=0.5", dict(CM_dc=0.5)),
+                   ("CM_dc=2.5", dict(CM_dc=2.5)), ("CD_dc2=0", dict(CD_dc2=0.0)), ("k_ec=0", dict(k_ec=0.0))):
+    _row(f"trim/m300/{_name}", "fahv-nominal", _LU, {"mass_inertia": "m300-i5e5"}, as_overrides(vehicle_data(**_ov)),
+         0.5)
+_row("trim/m147.9/k_ec=0", "fahv-nominal", _LU, {}, as_overrides(vehicle_data(k_ec=0.0)), 0.5)
 
 
 def compare(metrics: dict, scenario: Scenario) -> tuple[dict, dict]:

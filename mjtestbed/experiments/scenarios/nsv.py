@@ -23,16 +23,20 @@ from mjtestbed.experiments import lean
 from mjtestbed.experiments.scenarios import nsv_kernels as K
 from mjtestbed.experiments.readings import (Finding, Hole, Reading, Reproduction, ReproRow, register_hole,
                                             register_reproduction)
-from mjtestbed.experiments.scenario import Scenario
+from mjtestbed.experiments.scenario import Scenario, rng
 from mjtestbed.experiments.sensors import GYRO, Channel, SensorSet, SensorSettings, gyro, register_sensor_set
 from mjtestbed.experiments.requirements import Requirement, within_limits
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
-                                           VehicleFigure, register_scenario, register_vehicle)
+from mjtestbed.experiments.standard import StandardSignal
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Channels, Claim, EnvSpec,
+                                           Interface, TellingAxis, Vehicle, VehicleFigure, register_scenario,
+                                           register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView
 from mjtestbed.models.actuators import ActuatorParams
 from mjtestbed.models.base import substeps
 from mjtestbed.models import nsv_kernels
-from mjtestbed.models.nsv import DEG, DISTURBANCE_NAMES, DISTURBANCE_UNITS, NSVModel, NSVParams, NSVPlant, attitude_quat
+from mjtestbed.models.nsv import (DEG, DISTURBANCE_NAMES, DISTURBANCE_UNITS, INPUT_NAMES, STATE_NAMES, STATE_UNITS,
+                                  NSVModel, NSVParams, NSVPlant, attitude_quat)
+from mjtestbed.models.turbulence import GustParams, WindParams, realise
 from mjtestbed.observers.fuzzy_ado import lemma1_time
 
 REFERENCE_NAMES = ("alpha_c", "beta_c", "mu_c", "alpha_c_dot", "beta_c_dot", "mu_c_dot", "alpha_cmd", "beta_cmd",
@@ -73,6 +77,9 @@ class NSVSetup:
     pi_tol: float = 1e-3                         # rad
     s_tol: float = 1e-2                          # rad/s
     noise_std: _F3 | None = None                 # (angle rad, rate rad/s, unused) sensor noise; None: noise-free
+    # wind in body axes [u, v, w] (m/s, z down); off by default (the paper has none). Dryden at the flight
+    # altitude (high-altitude forms), convected at the flight speed.
+    wind: WindParams = WindParams()
 
     def __post_init__(self):
         for ch in ANGLES:
@@ -171,7 +178,7 @@ def true_lumped(ts: dict, scn: Scenario) -> tuple[np.ndarray, np.ndarray]:
     derivative from the plant's model (true parameters) at the recorded state, input and disturbance, and the
     nominal terms from the nominal model at the applied input."""
     true_m = NSVModel(scn.plant_params)
-    nom = NSVModel(scn.plant_params.nominal())
+    nom = NSVModel(scn.nominal)
     x, u, d, t = ts["x"], ts["u"], ts["d"], ts["t"]
     n = len(t)
     slow, fast = np.zeros((n, 3)), np.zeros((n, 3))
@@ -197,6 +204,14 @@ def _reach_time(t: np.ndarray, v: np.ndarray, tol: float) -> float | None:
     return float(t[idx[0]]) if idx.size else None
 
 
+# The standard signal: what a scheme estimates of the disturbance moments the plant is driven by, in their layout and
+# units; the paper's schemes give I_nom d_hat_f (the fast ADO's estimate in moment form, NP (14)).
+SIGNALS = (StandardSignal(
+    "d_hat", tuple(f"d/{n}" for n in DISTURBANCE_NAMES), DISTURBANCE_UNITS,
+    "the plant's disturbance layout (d_l, d_m, d_n): external moments about the c.g. in body axes",
+    "the disturbance moment per body axis"),)
+
+
 def _analysis(scn: Scenario) -> Analysis:
     setup: NSVSetup = scn.setup
     gains: NSVGains = scn.scheme_params
@@ -218,7 +233,7 @@ def _analysis(scn: Scenario) -> Analysis:
         out.update({f"Delta_f_{ch}": (ts["sig/d_hat_f"][:, i], fast[:, i]) for i, ch in enumerate(RATES)})
         # Moment form: I_nom d_f (N m) against the external disturbance moment alone (equal to the lumped term only
         # for the nominal plant and up to the allocation's linearisation).
-        out.update({f"moment_{ax}": (ts["sig/M_hat"][:, i], ts["d"][:, i]) for i, ax in enumerate(AXES)})
+        out.update({f"moment_{ax}": (ts["sig/d_hat"][:, i], ts["d"][:, i]) for i, ax in enumerate(AXES)})
         return out
 
     def events(ts):
@@ -334,7 +349,7 @@ def _fig_estimates(ts: dict, scn: Scenario, plt, lumped):
         axs[i, 0].set_ylabel(f"Delta_s {ANGLES[i]} [rad/s]")
         axs[i, 1].plot(t, fast[:, i], "k", lw=1, label="true lumped")
         axs[i, 1].plot(t, ts["sig/d_hat_f"][:, i], "C1--", lw=1, label="estimate")
-        axs[i, 1].plot(t, ts["d"][:, i] * (1.0 / NSVModel(scn.plant_params.nominal()).inertia[i, i]), "C2:", lw=1,
+        axs[i, 1].plot(t, ts["d"][:, i] * (1.0 / NSVModel(scn.nominal).inertia[i, i]), "C2:", lw=1,
                        label="external only (d/I)")
         axs[i, 1].set_ylabel(f"Delta_f {RATES[i]} [rad/s^2]")
     axs[0, 0].legend(fontsize=8)
@@ -412,7 +427,7 @@ class CompiledLoop(lean.CompiledLoop):
 def build(scn: Scenario) -> Case:
     setup: NSVSetup = scn.setup
     plant = NSVPlant(scn.plant_params)
-    scheme = NSVTerminalSliding(scn.scheme_params, scn.dt, scn.plant_params,
+    scheme = NSVTerminalSliding(scn.scheme_params, scn.dt, scn.nominal,
                                 compensate=(scn.scheme == "fuzzy-ado-tsm"))
     x0 = np.concatenate([np.asarray(setup.initial_angles_deg) * DEG, setup.initial_rates])
     noise = None
@@ -420,7 +435,19 @@ def build(scn: Scenario) -> Case:
         noise = np.array([setup.noise_std[0]] * 3 + [setup.noise_std[1]] * 3)
     return Case(plant, scheme, x0, _reference(setup), REFERENCE_NAMES, _disturbance(setup), DISTURBANCE_NAMES,
                 noise, _analysis(scn), compiled=CompiledLoop.offer, reference_units=REFERENCE_UNITS,
-                disturbance_units=DISTURBANCE_UNITS)
+                disturbance_units=DISTURBANCE_UNITS, world=_wind(scn, plant))
+
+
+def _wind(scn: Scenario, plant: NSVPlant) -> dict:
+    """Set the plant's body-axis wind when setup.wind is on: Dryden at plant_params.altitude (or
+    setup.wind.height), convected at plant_params.velocity; the case's world signal 'wind' (m/s)."""
+    w, p = scn.setup.wind, scn.plant_params
+    if not w.on:
+        return {}
+    series, ticks = realise(w, scn.n_ticks, substeps(scn.dt, p.timestep), p.timestep, p.velocity,
+                            p.altitude if w.height is None else w.height, rng(scn.seed, "wind"))
+    plant.set_wind(series)
+    return {"wind": (ticks, "m/s")}
 
 
 # ------------------------------------------------------------------------------------------------ the record
@@ -494,6 +521,28 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
                       "the plant's deflection saturation (plant_params.delta_limit_deg), or the scenario's "
                       "actuators")
 
+# The space Theorems 2 and 4 assume: a bounded compound disturbance (17)-(19), Hypothesis 1, on a vehicle whose
+# aerodynamics change severely; sized as the scenario's own (the paper prints no simulation): the ZYK disturbance
+# moments (setup.disturbance_amplitude) and +/-30 % on mass and inertia (the perturbed scenarios').
+CLAIM = Claim("nsv-perturbed-tuned", "theorem2_slow_surfaces_converge", (
+    Assumed("plant_params.mass_scale", 0.7, 1.3, "Abstract, (17): severely changed parameters; +/-30 % assumed"),
+    Assumed("plant_params.inertia_scale", 0.7, 1.3, "(17): Delta f_s, uncertain part; +/-30 % assumed"),
+    Assumed("setup.disturbance_amplitude[0]", 0.0, 2e5, "Hypothesis 1, (18)-(19): bounded disturbance; ZYK: 2e5 N m"),
+    Assumed("setup.disturbance_amplitude[1]", 0.0, 3e5, "Hypothesis 1, (18)-(19): bounded disturbance; ZYK: 3e5 N m"),
+), source="Theorem 2: the slow-loop sliding variables reach zero in finite time")
+
+_FRAME = ("attitude angles alpha (angle of attack), beta (sideslip), mu (bank about the velocity vector) in rad; "
+          "body rates p, q, r in rad/s")
+INTERFACE = Interface(
+    states=Channels(STATE_NAMES, STATE_UNITS, _FRAME),
+    outputs=Channels(STATE_NAMES, STATE_UNITS, _FRAME, "the full state, measured"),
+    inputs=Channels(INPUT_NAMES, ("rad",) * 3, "right elevon, left elevon (trailing edge up positive), rudder "
+                    "(trailing edge left positive), each within +/-delta_limit_deg"),
+    references=Channels(REFERENCE_NAMES, REFERENCE_UNITS, "filtered attitude commands, their rates and the raw "
+                        "commands"),
+    disturbances=Channels(DISTURBANCE_NAMES, DISTURBANCE_UNITS, "external moments about the c.g., body axes"))
+
+
 VEHICLE = register_vehicle(Vehicle(
     name="nsv",
     build=build,
@@ -534,7 +583,11 @@ VEHICLE = register_vehicle(Vehicle(
     env=EnvSpec("mjtestbed/NSV-v0", "nsv-nominal", ((0, 0, math.radians(1.0)), (1, 1, math.radians(1.0)),
                                                     (2, 2, math.radians(1.0))), None,
                 "alpha, beta, mu against alpha_c, beta_c, mu_c, scaled by 1 deg"),
+    nominal=NSVParams,              # the schemes' model: the unperturbed vehicle at its flight condition
+    interface=INTERFACE,
     requirements=_requirements,
+    signals=SIGNALS,
+    claim=CLAIM,
 ))
 
 _SOURCE = ("Built from reference/nsv_parameters.md (the NSV paper has no simulation section): vehicle TM-102610 gross "
@@ -551,7 +604,7 @@ def nsv_nominal() -> Scenario:
                     "moments; fuzzy ADO + terminal sliding mode",
         source=_SOURCE, plants=("analytic",), schemes=SCHEMES, plant="analytic", scheme="fuzzy-ado-tsm",
         duration=30.0, dt=0.01, transient=5.0, seed=0,
-        plant_params=NSVParams(), scheme_params=NSVGains(), setup=NSVSetup(),
+        plant_params=NSVParams(), scheme_params=NSVGains(), setup=NSVSetup(), nominal=NSVParams(),
         paper={"note": "the paper reports no numerical results"},
     )
 
@@ -575,6 +628,20 @@ def nsv_nominal_sensors() -> Scenario:
     return replace(base, name="nsv-nominal-sensors", sensors=SensorSettings(set="fads-imu"),
                    description=base.description + "; measured by flush air data and an IMU (sensor set fads-imu)",
                    source=base.source + "; sensors: assumed, gyro from the RotorS ADIS16448 model")
+
+
+@register_scenario("nsv-gusts")
+def nsv_gusts() -> Scenario:
+    """nsv-nominal in turbulence and a gust (mjtestbed's, not the paper's): MIL-F-8785C high-altitude Dryden at
+    the probability of exceedance 1e-6 (sigma = 7.2 ft/s, its 80 000 ft value, held above) on all three axes and a
+    40 m/s 1 - cos gust, lateral and upward, over 2 s at 8 s (beta and alpha change by about 0.5 deg)."""
+    base = nsv_nominal()
+    wind = WindParams(exceedance=1e-6, gust=GustParams(amplitude=(0.0, 40.0, -40.0), start=8.0, length=2.0,
+                                                       shape="bump"))
+    return replace(base, name="nsv-gusts",
+                   description=base.description + "; in high-altitude Dryden turbulence and a 40 m/s gust at 8 s",
+                   source=base.source + "; wind assumed by mjtestbed (MIL-F-8785C)",
+                   setup=replace(base.setup, wind=wind))
 
 
 # Perturbed corner (ZYK pull-bias H_L = 0.3 on m, J, C_L, C_D, C_Y, C_l, C_m, C_n; density left nominal, assumed)
@@ -782,9 +849,9 @@ def _findings(idx: dict[str, tuple[int, ...]]) -> tuple[Finding, ...]:
         return lambda rows: text.format(**{k: f(rows) for k, f in parts.items()})
 
     per = replace(NSVParams(), **PERTURBED)
-    rudder = (f"{abs(rudder_to_hold_deg(NSVParams(), 1.0)):.1f}",
-              f"{abs(rudder_to_hold_deg(replace(per, aero_sin_amplitude=0.0), 1.0)):.1f}",
-              f"{abs(rudder_to_hold_deg(per, 1.0)):.1f}")
+
+    def rudder(params):        # evaluated when the report is written, not on import (it trims the model)
+        return lambda rows: f"{abs(rudder_to_hold_deg(params, 1.0)):.1f}"
     f = Finding
     return (
         f(claim("(45) as printed (a proportional rate loop): the observers cut the nominal plant's tracking RMSE "
@@ -801,13 +868,14 @@ def _findings(idx: dict[str, tuple[int, ...]]) -> tuple[Finding, ...]:
                 slow=lambda rows: _rmse_text(rows[idx["tuned-printed-comp-slow"][0]])),
           idx["tuned-printed"] + idx["tuned-printed-comp-slow"] + idx["tuned-printed-comp-fast"]),
         f(claim("Perturbed plant with beta0 = 1 deg and no anti-windup: completed law fuzzy-ado-tsm {cf}, tsm {ct}; "
-                "printed law {pf}, {pt}. The rudder must cancel the sideslip's yaw moment: " + rudder[0] + " deg "
-                "on the nominal plant, " + rudder[1] + " deg of its 20 deg with the constant +/-30 % factors of the "
-                "perturbed plant and " + rudder[2] + " deg at t = 0 with its time-varying factor (C_n x 0.7 weakens "
+                "printed law {pf}, {pt}. The rudder must cancel the sideslip's yaw moment: {r0} deg "
+                "on the nominal plant, {r1} deg of its 20 deg with the constant +/-30 % factors of the "
+                "perturbed plant and {r2} deg at t = 0 with its time-varying factor (C_n x 0.7 weakens "
                 "the rudder's yaw moment, and the c.g. transfer of its side force, C_Y x 1.3, opposes it). "
                 "With anti-windup (completed law) both survive and the observers cut the RMSE {tr}.",
                 cf=out("perturbed"), ct=out("perturbed", 1), pf=out("perturbed-printed"),
-                pt=out("perturbed-printed", 1), tr=r("tuned")),
+                pt=out("perturbed-printed", 1), tr=r("tuned"), r0=rudder(NSVParams()),
+                r1=rudder(replace(per, aero_sin_amplitude=0.0)), r2=rudder(per)),
           idx["perturbed"] + idx["perturbed-printed"] + idx["tuned"]),
         f(claim("The sideslip offset decides it: without anti-windup beta0 = 0.25 deg survives (fuzzy-ado-tsm {a}, "
                 "tsm {b}) and beta0 = 0.5 deg diverges (fuzzy-ado-tsm {c}, tsm {d}).",

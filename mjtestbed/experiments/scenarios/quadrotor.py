@@ -18,18 +18,21 @@ from mjtestbed.experiments.plugins import register_scheme
 from mjtestbed.experiments.readings import (Finding, Hole, Reading, ReproRow, Reproduction, register_hole,
                                             register_reproduction)
 from mjtestbed.experiments.requirements import Requirement, within_limits
-from mjtestbed.experiments.scenario import Scenario
+from mjtestbed.experiments.scenario import Scenario, rng
 from mjtestbed.experiments.sensors import GYRO, Channel, SensorSet, SensorSettings, gyro, register_sensor_set
 from mjtestbed.experiments.scenarios import quadrotor_kernels as K
+from mjtestbed.experiments.standard import StandardSignal
 from mjtestbed.experiments.scenarios.quadrotor_twins import TWINS
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
-                                           register_scenario, register_vehicle)
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Channels, Claim, EnvSpec,
+                                           Interface, TellingAxis, Vehicle, register_scenario, register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView, position_error_caption
 from mjtestbed.models import quadrotor_kernels as plant_kernels
 from mjtestbed.models.actuators import ActuatorParams
 from mjtestbed.models.base import substeps
-from mjtestbed.models.quadrotor import (DISTURBANCE_NAMES, DISTURBANCE_UNITS, INPUT_NAMES, Mixer, QuadrotorAnalytic,
-                                       QuadrotorDecoupled, QuadrotorMujoco, QuadrotorParams)
+from mjtestbed.models.quadrotor import (CHANNEL_INPUT_NAMES, DISTURBANCE_NAMES, DISTURBANCE_UNITS, INPUT_NAMES,
+                                       STATE_NAMES, STATE_UNITS, Mixer, QuadrotorAnalytic, QuadrotorDecoupled,
+                                       QuadrotorMujoco, QuadrotorParams)
+from mjtestbed.models.turbulence import GustParams, WindParams, realise
 
 REFERENCE_NAMES = ("r_x", "r_y", "r_z", "r_psi", "rdot_x", "rdot_y", "rdot_z", "rdot_psi")
 REFERENCE_UNITS = ("m", "m", "m", "rad", "m/s", "m/s", "m/s", "rad/s")
@@ -51,6 +54,7 @@ class QuadrotorSetup:
     initial_position: tuple[float, float, float] = (1.0, 2.0, 0.5)   # m
     initial_attitude: tuple[float, float, float] = (0.6, 0.1, 0.0)   # rad
     noise_std: _SIX = (0.0,) * 6            # on positions (m) and angles (rad); rates get none (assumed)
+    wind: WindParams = WindParams()         # world frame (z up); off by default (the paper has none)
 
     def __post_init__(self):
         check_finite("setup", radius=self.radius, omega=self.omega, climb_rate=self.climb_rate, yaw=self.yaw,
@@ -62,6 +66,26 @@ class QuadrotorSetup:
         if any(abs(a) >= 1.45 for a in self.initial_attitude[:2]):
             raise ConfigError(f"setup.initial_attitude: |phi|, |theta| must stay below 1.45 rad, got "
                               f"{self.initial_attitude}")
+
+
+def _wind(scn: Scenario, plant) -> dict:
+    """Set the plant's wind series (models/turbulence.py) when setup.wind is on; the case's world signal 'wind'.
+
+    Frames: mean and gust in the world frame; the Dryden u axis along the horizontal mean wind (world x when it
+    has none), v to its left, w up; the turbulence is convected at the mean wind speed (W20 in calm air) and takes
+    its low-altitude parameters at setup.wind.height (5 m when null: about the helix's mid height)."""
+    w = scn.setup.wind
+    if not w.on:
+        return {}
+    h = plant.params.timestep
+    mean = np.asarray(w.mean, dtype=float)
+    horiz = math.hypot(mean[0], mean[1])
+    c, s = (mean[0] / horiz, mean[1] / horiz) if horiz > 0 else (1.0, 0.0)
+    axes = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    series, ticks = realise(w, scn.n_ticks, substeps(scn.dt, h), h, float(np.linalg.norm(mean)) or w.w20,
+                            5.0 if w.height is None else w.height, rng(scn.seed, "wind"), axes)
+    plant.set_wind(series)
+    return {"wind": (ticks, "m/s")}
 
 
 def _reference(setup: QuadrotorSetup):
@@ -94,9 +118,10 @@ _CHANNEL_TO_DISTURBANCE = [3, 4, 5, 2, 0, 1]
 _CHANNEL_TO_STATE = [3, 4, 5, 2, 0, 1]
 
 
-def _analysis(gains: QuadrotorGains) -> Analysis:
-    g_vec = np.array([gains.arm / gains.inertia[0], gains.arm / gains.inertia[1], gains.arm / gains.inertia[2],
-                      1 / gains.mass, 1 / gains.mass, 1 / gains.mass])
+def _analysis(model: QuadrotorParams) -> Analysis:
+    """model: the nominal model, whose eq. (2) gains turn the plant's disturbance into the channels' D_i."""
+    g_vec = np.array([model.arm / model.inertia[0], model.arm / model.inertia[1], model.arm / model.inertia[2],
+                      1 / model.mass, 1 / model.mass, 1 / model.mass])
 
     def tracking(ts):
         x, r, ra = ts["x"], ts["r"], ts["sig/r_att"]
@@ -105,8 +130,9 @@ def _analysis(gains: QuadrotorGains) -> Analysis:
 
     def estimation(ts):
         """D_hat against the external disturbance (Table 2's comparison) and against the lumped term it estimates,
-        Dbar - W_a^T S = dE2/dt - G U - Fa, with dE2/dt from the recorded E2 (central differences)."""
-        d_hat, d = ts["sig/d_hat"], ts["d"]
+        Dbar - W_a^T S = dE2/dt - G U - Fa, with dE2/dt from the recorded E2 (central differences); per channel
+        (phi, theta, psi, z, x, y). The standard signal sig/d_hat (SIGNALS) is scored in metrics."""
+        d_hat, d = ts["sig/D_hat"], ts["d"]
         e2dot = np.gradient(ts["sig/e2"], ts["t"], axis=0) if len(ts["t"]) > 2 else np.zeros_like(d_hat)
         lumped = e2dot - g_vec * ts["sig/u"] - ts["sig/actor"]
         out = {}
@@ -128,6 +154,14 @@ def _analysis(gains: QuadrotorGains) -> Analysis:
              for kind in ("D", "lumped") for ch in CHANNELS}
     return Analysis(tracking, estimation, events, path3d, units=units)
 
+
+# The standard signal: what a scheme estimates of the disturbance d(t) the plant is driven by, in its layout and
+# units (eqs. (1), (3)); the paper's scheme gives D_hat + Fa (its NNDO and actor together, (17)-(19)).
+SIGNALS = (StandardSignal(
+    "d_hat", tuple(f"d/{n}" for n in DISTURBANCE_NAMES), DISTURBANCE_UNITS,
+    "the plant's disturbance layout (d_x, d_y, d_z, d_phi, d_theta, d_psi): world-frame accelerations of x, y, z "
+    "and accelerations of the ZYX angles phi, theta, psi, added to the plant's accelerations",
+    "the disturbance acceleration per channel"),)
 
 _PLANTS = {"mujoco": QuadrotorMujoco, "analytic": QuadrotorAnalytic, "decoupled": QuadrotorDecoupled}
 _COUPLED = ("mujoco", "analytic")            # the plants of rotor thrusts (4 inputs); decoupled takes 6 channel inputs
@@ -169,14 +203,14 @@ class CompiledLoop(lean.CompiledLoop):
 def build(scn: Scenario) -> Case:
     setup: QuadrotorSetup = scn.setup
     plant = _PLANTS[scn.plant](scn.plant_params)
-    scheme = ActorCriticNNDOETC(scn.scheme_params, scn.dt, channel_inputs=scn.plant == "decoupled")
+    scheme = ActorCriticNNDOETC(scn.scheme_params, scn.dt, channel_inputs=scn.plant == "decoupled", model=scn.nominal)
     x0 = np.zeros(12)
     x0[:3], x0[3:6] = setup.initial_position, setup.initial_attitude
     noise = np.concatenate([setup.noise_std, np.zeros(6)])
     return Case(plant, scheme, x0, _reference(setup), REFERENCE_NAMES, _disturbance(setup), DISTURBANCE_NAMES,
-                noise if np.any(noise > 0) else None, _analysis(scn.scheme_params),
+                noise if np.any(noise > 0) else None, _analysis(scn.nominal),
                 reference_position=lambda r: r[:3], compiled=CompiledLoop.offer, reference_units=REFERENCE_UNITS,
-                disturbance_units=DISTURBANCE_UNITS)
+                disturbance_units=DISTURBANCE_UNITS, world=_wind(scn, plant))
 
 
 def _input_limits(scn: Scenario) -> list[tuple[float, float]] | None:
@@ -203,7 +237,7 @@ def _view_reference(s: Sample, info: RunInfo):
 
 
 _VARIATIONS = (
-    "plant_params.mass=pct(10)",                    # payload uncertainty (the controller keeps its nominal 2 kg)
+    "plant_params.mass=pct(10)",                    # payload uncertainty (the schemes keep the nominal 2 kg)
     "plant_params.inertia=pct(10)",
     "plant_params.drag=pct(30)",                    # Table 1's drag coefficients are rough
     "setup.disturbance_amplitude=scale(0.5,1.5)",
@@ -243,6 +277,30 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
     return claims + practical
 
 
+# The space Theorem 1's proof assumes (Assumption 2, Remark 2, (15)): disturbances bounded with bounded rates,
+# |dD_i/dt| <= d_i, the bounds d_i unknown. Taken at the size of Sec. 4's own disturbances, d_x = 0.1 cos(30 t),
+# d_y = 0.1 sin(20 t), d_z = 0.1 cos(30 t): amplitudes up to 0.1 and frequencies up to 30 rad/s.
+CLAIM = Claim("quadrotor-tuned", "theorem1_bounded_tracking", (
+    Assumed("setup.disturbance_amplitude[0]", 0.0, 0.1, "Assumption 2, (15): bounded D_x; Sec. 4: d_x = 0.1 cos(30t)"),
+    Assumed("setup.disturbance_amplitude[1]", 0.0, 0.1, "Assumption 2, (15): bounded D_y; Sec. 4: d_y = 0.1 sin(20t)"),
+    Assumed("setup.disturbance_amplitude[2]", 0.0, 0.1, "Assumption 2, (15): bounded D_z; Sec. 4: d_z = 0.1 cos(30t)"),
+    Assumed("setup.disturbance_frequency[0]", 0.0, 30.0,
+            "Assumption 2, (15): |dD_x/dt| = 0.1 w bounded; Sec. 4: w = 30 rad/s"),
+), source="Theorem 1: uniformly ultimately bounded tracking for every disturbance of Assumption 2")
+
+_STATES = Channels(STATE_NAMES, STATE_UNITS, "world frame, z up (m, m/s); ZYX Euler angles of the body and their "
+                   "rates (rad, rad/s)")
+INTERFACE = Interface(
+    states=_STATES,
+    outputs=Channels(STATE_NAMES, STATE_UNITS, _STATES.frame, "the full state, measured"),
+    inputs=Channels(INPUT_NAMES, ("N",) * 4, "eq. (1): u_l the total lift along the body z axis, u_phi, u_theta, "
+                    "u_psi scaled by the arm L into body moments (N m)",
+                    f"the decoupled plant (eq. (3)) takes the six channel inputs {', '.join(CHANNEL_INPUT_NAMES)} (N)"),
+    references=Channels(REFERENCE_NAMES, REFERENCE_UNITS, "world frame, z up: position and yaw, their rates"),
+    disturbances=Channels(DISTURBANCE_NAMES, DISTURBANCE_UNITS, "added to the accelerations of eq. (1): world "
+                          "frame (m/s^2), Euler-angle accelerations (rad/s^2)"))
+
+
 VEHICLE = register_vehicle(Vehicle(
     name="quadrotor",
     build=build,
@@ -273,15 +331,22 @@ VEHICLE = register_vehicle(Vehicle(
     env=EnvSpec("mjtestbed/Quadrotor-v0", "quadrotor", ((0, 0, 1.0), (1, 1, 1.0), (2, 2, 1.0), (5, 3, 1.0)),
                 _env_bounds, "x, y, z (m) and psi (rad) against r_x, r_y, r_z, r_psi"),
     twins=TWINS,
+    nominal=QuadrotorParams,        # the schemes' model: mass, gravity, arm, inertia (and the rest) of Table 1
+    interface=INTERFACE,
     requirements=_requirements,
+    signals=SIGNALS,
+    claim=CLAIM,
 ))
 
 
 # ------------------------------------------------------------------------------------------------ baseline
 
 def cascaded_pid(scenario: Scenario) -> QuadrotorCascadedPID:
-    """Cascaded PID (position PID, attitude PD) with the Table 1 nominal model."""
-    return QuadrotorCascadedPID(CascadedPIDGains(), scenario.dt)
+    """Cascaded PID (position PID, attitude PD) with the scenario's nominal model (mass, gravity, arm, inertia,
+    drag)."""
+    m = scenario.nominal
+    return QuadrotorCascadedPID(CascadedPIDGains(mass=m.mass, gravity=m.gravity, arm=m.arm, inertia=m.inertia,
+                                                 drag=m.drag), scenario.dt)
 
 
 register_scheme("quadrotor", "cascaded-pid", cascaded_pid, label=QuadrotorCascadedPID.label,
@@ -290,9 +355,9 @@ register_scheme("quadrotor", "cascaded-pid", cascaded_pid, label=QuadrotorCascad
 
 
 def se3_geometric(scenario: Scenario) -> QuadrotorSE3:
-    """Lee, Leok and McClamroch's SE(3) tracking law with the nominal model of scheme_params (mass, gravity, arm,
+    """Lee, Leok and McClamroch's SE(3) tracking law with the scenario's nominal model (mass, gravity, arm,
     inertia) and the paper's Sec. V gains scaled to it."""
-    return QuadrotorSE3(SE3Gains(), scenario.scheme_params, scenario.dt, channel_inputs=scenario.plant == "decoupled")
+    return QuadrotorSE3(SE3Gains(), scenario.nominal, scenario.dt, channel_inputs=scenario.plant == "decoupled")
 
 
 register_scheme("quadrotor", "se3-geometric", se3_geometric, label=QuadrotorSE3.label,
@@ -320,6 +385,7 @@ def quadrotor() -> Scenario:
         plant_params=QuadrotorParams(),
         scheme_params=QuadrotorGains(),
         setup=QuadrotorSetup(),
+        nominal=QuadrotorParams(),
         paper={"table2_nndo_mse": {"D_phi": 0.0120, "D_theta": 0.0143, "D_psi": 0.0962, "D_z": 0.0397,
                                    "D_x": 0.0052, "D_y": 0.0174}},
     )
@@ -367,6 +433,22 @@ def quadrotor_tuned_sensors() -> Scenario:
     return replace(base, name="quadrotor-tuned-sensors", sensors=SensorSettings(set="imu-mocap"),
                    description=base.description + "; measured by motion capture and an IMU (sensor set imu-mocap)",
                    source=base.source + "; sensors: RotorS ADIS16448 gyro model, motion capture assumed")
+
+
+@register_scenario("quadrotor-wind")
+def quadrotor_wind() -> Scenario:
+    """quadrotor-tuned in wind (this project's, not the paper's): a 4 m/s mean wind along x, light low-altitude
+    Dryden turbulence (W20 = 4 m/s: sigma_w = 0.4 m/s) and a 3 m/s 1 - cos gust along y at 20 s, through the
+    airframe's rotor and body drag, on top of the paper's disturbances."""
+    from dataclasses import replace
+
+    base = quadrotor_tuned()
+    wind = WindParams(mean=(4.0, 0.0, 0.0), w20=4.0, gust=GustParams(amplitude=(0.0, 3.0, 0.0), start=20.0,
+                                                                     length=2.0, shape="bump"))
+    return replace(base, name="quadrotor-wind",
+                   description="As `quadrotor-tuned` in a 4 m/s wind with Dryden turbulence and a 1 - cos gust",
+                   source=base.source + "; wind assumed by mjtestbed: MIL-F-8785C Dryden low-altitude forms, "
+                          "RotorPy drag coefficients", setup=replace(base.setup, wind=wind))
 
 
 # ------------------------------------------------------------------------------------------------ readings

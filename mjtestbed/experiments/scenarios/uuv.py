@@ -22,16 +22,18 @@ from mjtestbed.experiments.sensors import Channel, SensorSet, SensorSettings, gy
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import uuv_kernels as K
 from mjtestbed.experiments.scenarios.uuv_twins import TWINS
-from mjtestbed.experiments.vehicle import (Actuated, Analysis, Bound, Case, EnvSpec, TellingAxis, Vehicle,
-                                           VehicleFigure, register_scenario, register_vehicle)
+from mjtestbed.experiments.standard import StandardSignal
+from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Channels, Claim, EnvSpec,
+                                           Interface, TellingAxis, Vehicle, VehicleFigure, register_scenario,
+                                           register_vehicle)
 from mjtestbed.experiments.view import RunInfo, Sample, VehicleView, position_error_caption
 from mjtestbed.models import uuv_kernels as plant_kernels
 from mjtestbed.models.actuators import ActuatorParams
 from mjtestbed.models.base import substeps
 from mjtestbed.models.current import CurrentParams
 from mjtestbed.models.rotations import euler_to_quat
-from mjtestbed.models.uuv import (DISTURBANCE_NAMES, DISTURBANCE_UNITS, TorpedoFossen, TorpedoMujoco, UUVParams,
-                                  ned_to_zup)
+from mjtestbed.models.uuv import (DISTURBANCE_NAMES, DISTURBANCE_UNITS, INPUT_NAMES, INPUT_UNITS, OUTPUT_NAMES,
+                                  STATE_NAMES, STATE_UNITS, TorpedoFossen, TorpedoMujoco, UUVParams, ned_to_zup)
 
 REFERENCE_NAMES = ("x_d", "y_d", "z_d", "xdot_d", "ydot_d", "zdot_d", "xddot_d", "yddot_d", "zddot_d")
 REFERENCE_UNITS = ("m",) * 3 + ("m/s",) * 3 + ("m/s^2",) * 3
@@ -383,19 +385,26 @@ def build(scn: Scenario) -> Case:
     ref = reference_function(setup)
     gains.check_funnel(x0[:3] - ref(0.0)[:3])
     plant = (TorpedoMujoco if scn.plant == "mujoco" else TorpedoFossen)(params)
-    scheme = UUVPPCETC(gains, scn.dt, params.mass_matrix(), state_feedback=state_feedback)
+    scheme = UUVPPCETC(gains, scn.dt, scn.nominal.mass_matrix(), state_feedback=state_feedback)
     noise = np.asarray(setup.noise_std)
     if state_feedback:
         noise = np.concatenate([noise, np.zeros(6)])
-    world, world_units = {}, {}
-    if setup.current.on:
-        world["current"] = setup.current.series(scn.n_ticks + 1, scn.dt, rng(scn.seed, "current"))
-        world_units["current"] = "m/s"
-        plant.set_current(world["current"])
+    world = {}
+    if setup.current.on:                           # the NED current per tick, recorded as sig/current
+        world["current"] = (setup.current.series(scn.n_ticks, scn.dt, rng(scn.seed, "current")), "m/s")
+        plant.set_current(world["current"][0])
     return Case(plant, scheme, x0, ref, REFERENCE_NAMES, None, DISTURBANCE_NAMES,
                 noise if np.any(noise > 0) else None, _analysis(gains), compiled=CompiledLoop.offer,
-                reference_units=REFERENCE_UNITS, disturbance_units=DISTURBANCE_UNITS, world=world,
-                world_units=world_units)
+                reference_units=REFERENCE_UNITS, disturbance_units=DISTURBANCE_UNITS, world=world)
+
+
+# The standard signal: what a scheme estimates of the body velocities (the paper's scheme: nu_hat = Omega^-1
+# chi2_hat, its observer's estimate; the full-state comparison: the measured velocities). The scenarios drive no
+# disturbance, so no disturbance estimate is scored.
+SIGNALS = (StandardSignal(
+    "nu_hat", tuple(f"x/{n}" for n in VEL), ("m/s",) * 3 + ("rad/s",) * 3,
+    "body frame (Fossen): surge, sway, heave velocities u, v, w and roll, pitch, yaw rates p, q, r",
+    "the body velocities nu"),)
 
 
 # ------------------------------------------------------------------------------------------------------ the record
@@ -471,6 +480,28 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
     return out + within_limits(INPUTS, INPUT_UNITS, input_limits(scn),
                                "the scenario's actuators (the paper's torpedo has no limits)")
 
+# The admissible initial set Theorem 1 assumes: after (15), -phi1 rho_i(0) < gamma_i(0) < phi2 rho_i(0), with
+# phi1 = phi2 = 1 and rho_1,0 = 25, rho_2,0 = rho_3,0 = 15 m for Scenario 1 (Sec. 4), read on the initial position
+# error against the reference at t = 0, (30, 0, 0) m (Table 1, Scenario 1; zero initial attitude: body = NED axes).
+CLAIM = Claim("uuv-s1", "theorem1_funnel_x", (
+    Assumed("setup.initial_position[0]", 5.0, 55.0,
+            "after (15): |gamma_1(0)| < phi rho_1,0 = 25 m about x_d(0) = 30 m"),
+    Assumed("setup.initial_position[1]", -15.0, 15.0, "after (15): |gamma_2(0)| < phi rho_2,0 = 15 m about y_d(0) = 0"),
+    Assumed("setup.initial_position[2]", -15.0, 15.0, "after (15): |gamma_3(0)| < phi rho_3,0 = 15 m about z_d(0) = 0"),
+), source="Theorem 1 with Lemma 2: the error stays in the funnel (15) for every admissible initial condition")
+
+_FRAME = ("Fossen's: position in the earth-fixed NED frame (m), ZYX Euler angles (rad); velocities u, v, w (m/s) "
+          "and rates p, q, r (rad/s) in the body frame")
+INTERFACE = Interface(
+    states=Channels(STATE_NAMES, STATE_UNITS, _FRAME),
+    outputs=Channels(OUTPUT_NAMES, STATE_UNITS[:6], _FRAME, "positions and angles (output feedback); the scheme "
+                     "state-feedback-ppc-etc measures all twelve states"),
+    inputs=Channels(INPUT_NAMES, INPUT_UNITS, "body frame: surge force X (N), pitch and yaw moments M, N (N m)"),
+    references=Channels(REFERENCE_NAMES, REFERENCE_UNITS, "NED frame: beta_d(t) and its first two derivatives"),
+    disturbances=Channels(DISTURBANCE_NAMES, DISTURBANCE_UNITS, "body frame: forces (N) and moments (N m)",
+                          "none in the paper's scenarios"))
+
+
 VEHICLE = register_vehicle(Vehicle(
     name="uuv",
     build=build,
@@ -501,13 +532,18 @@ VEHICLE = register_vehicle(Vehicle(
     env=EnvSpec("mjtestbed/Torpedo-v0", "uuv-s1", ((0, 0, 1.0), (1, 1, 1.0), (2, 2, 1.0)), _env_bounds,
                 "x, y, z (m, NED) against x_d, y_d, z_d"),
     twins=TWINS,
+    nominal=UUVParams,              # the schemes' model: its mass matrix (rigid body and added mass) and X_uu
+    interface=INTERFACE,
     requirements=_requirements,
+    signals=SIGNALS,
+    claim=CLAIM,
 ))
 
 
 def los_pid(scenario: Scenario) -> TorpedoLOSPID:
-    """LOS guidance + PID on surge, pitch and yaw, on the measured positions and angles only."""
-    params = scenario.plant_params
+    """LOS guidance + PID on surge, pitch and yaw, on the measured positions and angles only; its model (mass
+    matrix, surge drag X_uu) is the scenario's nominal model."""
+    params = scenario.nominal
     return TorpedoLOSPID(LOSPIDGains(), scenario.dt, params.mass_matrix(), params.X_uu)
 
 
@@ -569,6 +605,7 @@ def _scenario(name: str) -> Scenario:
         transient=STEADY_STATE_T,
         seed=0,
         plant_params=SCENARIO_PLANT,
+        nominal=SCENARIO_PLANT,
         scheme_params=UUVPPCGains(**_FUNNELS[name]),
         setup=_SETUPS[name],
         paper=_PAPER[name],
