@@ -30,7 +30,7 @@ against MuJoCo and analytic plants (quadrotor, torpedo UUV, flexible hypersonic 
 near-space vehicle) and write run directories with metrics, timeseries, plots and videos.
 
 exit codes: 0 ok (run: every requirement passes), 1 a run diverged or a requirement (or a check)
-failed, 2 bad input, 130 interrupted."""
+failed, 2 bad input, 3 (run) an exception in a scheme or plant, 130 interrupted."""
 
 TOP_EPILOG = """examples:
   mjtestbed list
@@ -62,8 +62,8 @@ def _terminate(signum, frame):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Exit codes: 0 ok, 1 diverged or a failed requirement or check, 2 bad input, 130 interrupted (SIGINT or
-    SIGTERM)."""
+    """Exit codes: 0 ok, 1 diverged or a failed requirement or check, 2 bad input, 3 (run) an exception in a scheme
+    or plant, 130 interrupted (SIGINT or SIGTERM)."""
     args = build_parser().parse_args(argv)
     previous = signal.signal(signal.SIGTERM, _terminate)
     try:

@@ -17,8 +17,11 @@ EPILOG = """examples:
 DESCRIPTION = """run a scenario and write a run directory
 
 The run is judged by its vehicle's requirements (`mjtestbed requirements SCENARIO`) and those given with --require:
-it prints `verdict: pass|fail|diverged` with the tightest margin, and every failed requirement.
-exit codes: 0 every requirement passes, 1 the run diverged or a requirement failed, 2 bad input, 130 interrupted."""
+it prints `verdict: pass|fail|diverged` with the tightest margin, and every failed requirement. A run whose scheme
+or plant raises an exception ends with `status: error` (one line: the exception, its message and the file:line
+that raised it), verdict error, and its run directory written, with the traceback in traceback.txt.
+exit codes: 0 every requirement passes, 1 the run diverged or a requirement failed, 2 bad input, 3 an exception in
+a scheme or plant, 130 interrupted."""
 
 
 def register(subparsers) -> None:
@@ -55,6 +58,9 @@ def cmd_run(args) -> int:
     video = run.manifest.get("video") or {}
     print(summary(run.metrics, video.get("wall_time_s", 0.0)))
     print(f"\nrun directory: {run.dir}")
+    if run.metrics["verdict"] == "error":
+        print(f"verdict: error (the traceback: {run.dir / 'traceback.txt'})")
+        return 3
     for line in verdict_lines(run.metrics):
         print(line)
     for name, entry in run.metrics["requirements"].items():

@@ -1,13 +1,21 @@
 """The closed-loop runner (docs/architecture.md, A run's data flow).
 
 Per control tick k (t = k dt): y = sensor(plant.output()); u = scheme.step(t, y, r(t)); record; plant.step(u, dt, d(t))
-with u and d held over the tick (zero-order hold). The divergence guard stops at the first non-finite or
-out-of-envelope state or input, or an arithmetic error in the scheme or plant, and keeps what was recorded.
+with u and d held over the tick (zero-order hold). Two ways a run stops early, both keeping what was recorded:
+
+- diverged: the runner's own guard found a non-finite or out-of-envelope state, or a non-finite input;
+- error: the scheme's or the plant's code (reset, step, output, ...) raised an exception. Every exception counts,
+  numerical ones included (ZeroDivisionError, FloatingPointError, OverflowError, a math domain ValueError): what
+  raises is the code, not the closed loop, so it is never counted as divergence. The reason names the exception,
+  its message and the file:line where it was raised (innermost frame); RunResult.traceback holds the whole
+  traceback. ConfigError (bad input, e.g. a plant refusing an input outside its limits) and KeyboardInterrupt are
+  raised as they are.
 """
 
 from __future__ import annotations
 
 import time
+import traceback
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 
@@ -72,13 +80,24 @@ class RunResult:
     scenario: Scenario
     case: Case
     timeseries: dict[str, np.ndarray]
-    status: str            # "ok" or "diverged"
-    reason: str            # "" or "diverged at t=... s: <signal>=<value>"
+    status: str            # "ok" (finished), "diverged" or "error"
+    reason: str            # "", "diverged at t=... s: <signal>=<value>" or "error at t=... s: <Type>: <message>
+    # (<file>:<line>)"
     wall_time_s: float     # the simulation loop alone: frame_callback's time and set-up excluded (see timed_s)
     simulated_s: float
     callback_s: float = 0.0   # time spent in frame_callback (in-loop video rendering)
     timed_s: float | None = None  # simulated time wall_time_s covers (None: simulated_s). The Python loop starts
     # its clock at the second tick: in the first, a fresh process loads the compiled kernels the tick calls
+    traceback: str = ""    # status "error": the exception's full traceback
+
+
+def _error(e: Exception, t: float) -> tuple[str, str, str]:
+    """("error", the one-line reason, the full traceback) of an exception raised at simulated time t (s)."""
+    frames = traceback.extract_tb(e.__traceback__)
+    where = f" ({frames[-1].filename}:{frames[-1].lineno})" if frames else ""
+    message = "; ".join(line.strip() for line in str(e).splitlines() if line.strip())
+    reason = f"error at t={t:.4f} s: {type(e).__name__}{': ' + message if message else ''}{where}"
+    return "error", reason, "".join(traceback.format_exception(e))
 
 
 def _divergence(x, u, envelope, spec) -> str:
@@ -125,12 +144,8 @@ def simulate(
             y = y + noise * noise_buf
         return y
 
-    plant.reset(case.x0)
-    x = plant.state()
     if case.compiled is not None and frame_callback is None:
         return _simulate_compiled(scenario, case, sensor_rng, progress)
-    y = measure()
-    scheme.reset(0.0, y)
     rec = None
     next_frame = 0.0
     bar = None
@@ -138,11 +153,16 @@ def simulate(
         from tqdm import tqdm
 
         bar = tqdm(total=n, desc=scenario.name, unit="tick", mininterval=0.5, leave=False)
-    status, reason = "ok", ""
+    status, reason, trace = "ok", "", ""
     callback_s = 0.0
     wall0 = time.perf_counter()
     untimed, callback0 = 0, 0.0          # ticks before the clock started; callback time by then
+    t = 0.0
     try:
+        plant.reset(case.x0)
+        x = plant.state()
+        y = measure()
+        scheme.reset(0.0, y)
         for k in range(n):
             if k == 1:              # the first tick, which loads the kernels it calls, is set-up: not timed
                 wall0, callback0, untimed = time.perf_counter(), callback_s, 1
@@ -171,11 +191,10 @@ def simulate(
             if bar is not None and k % 1000 == 0:
                 bar.n = k
                 bar.refresh()
-    except (ArithmeticError, ValueError) as e:
-        if isinstance(e, ConfigError):
-            raise
-        # Arithmetic failure inside the scheme or the plant (e.g. a division by cos(theta) = 0): a divergence too.
-        status, reason = "diverged", f"diverged at t={t:.4f} s: {type(e).__name__}: {e}"
+    except ConfigError:
+        raise
+    except Exception as e:  # noqa: BLE001 - the scheme's or plant's exception is the run's outcome (docstring)
+        status, reason, trace = _error(e, t)
     finally:
         if bar is not None:
             bar.close()
@@ -183,7 +202,7 @@ def simulate(
     ts = rec.arrays() if rec is not None else {}
     simulated = rec.k * dt if rec is not None else 0.0
     return RunResult(scenario, case, ts, status, reason, wall, simulated, callback_s,
-                     max(simulated - untimed * dt, 0.0))
+                     max(simulated - untimed * dt, 0.0), trace)
 
 
 CHUNK = 1000     # ticks per compiled call on the lean path (the progress bar advances between calls)
@@ -196,16 +215,23 @@ def _simulate_compiled(scenario: Scenario, case: Case, sensor_rng, progress: boo
     plant, scheme, spec = case.plant, case.scheme, case.plant.spec
     dt, n = scenario.dt, scenario.n_ticks
     noise = None
-    y = plant.output()
-    if case.noise_std is not None:
-        noise = sensor_rng.standard_normal((n + 1, spec.ny))
-        y = y + np.asarray(case.noise_std, dtype=float) * noise[0]
-    scheme.reset(0.0, y)
+    try:
+        plant.reset(case.x0)
+        y = plant.output()
+        if case.noise_std is not None:
+            noise = sensor_rng.standard_normal((n + 1, spec.ny))
+            y = y + np.asarray(case.noise_std, dtype=float) * noise[0]
+        scheme.reset(0.0, y)
+    except ConfigError:
+        raise
+    except Exception as e:  # noqa: BLE001 - as in simulate
+        status, reason, trace = _error(e, 0.0)
+        return RunResult(scenario, case, {}, status, reason, 0.0, 0.0, traceback=trace)
     rec = Recorder(n, case, scheme.signals(), getattr(scheme, "layout", None))
     loop = case.compiled(scenario, case, rec, y, noise)
     if loop is None:
         return simulate(scenario, case=replace(case, compiled=None), progress=progress)
-    status, reason, kind = "ok", "", ""
+    status, reason, kind, trace = "ok", "", "", ""
     bar = None
     if progress:
         from tqdm import tqdm
@@ -220,11 +246,11 @@ def _simulate_compiled(scenario: Scenario, case: Case, sensor_rng, progress: boo
             if bar is not None:
                 bar.n = k
                 bar.refresh()
-    except (ArithmeticError, ValueError) as e:
-        if isinstance(e, ConfigError):
-            raise
+    except ConfigError:
+        raise
+    except Exception as e:  # noqa: BLE001 - as in simulate
         tick, k = loop.progress()
-        status, reason = "diverged", f"diverged at t={tick * dt:.4f} s: {type(e).__name__}: {e}"
+        status, reason, trace = _error(e, tick * dt)
     finally:
         if bar is not None:
             bar.close()
@@ -237,4 +263,4 @@ def _simulate_compiled(scenario: Scenario, case: Case, sensor_rng, progress: boo
             plant.step(u, dt, rec.d[j])                # the plant's own error (ConfigError) for the input
         t_fail = j * dt if kind in ("input", "initial") else (j + 1) * dt
         status, reason = "diverged", f"diverged at t={t_fail:.4f} s: {_divergence(x, u, np.asarray(spec.envelope, dtype=float), spec)}"
-    return RunResult(scenario, case, rec.arrays(), status, reason, wall, rec.k * dt, 0.0)
+    return RunResult(scenario, case, rec.arrays(), status, reason, wall, rec.k * dt, 0.0, traceback=trace)

@@ -1,4 +1,5 @@
-"""Run a scenario into a run directory: simulate (optionally rendering), metrics, timeseries, plots, manifest."""
+"""Run a scenario into a run directory: simulate (optionally rendering), metrics, timeseries, plots, manifest, and
+traceback.txt when the scheme or plant raised."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from mjtestbed.experiments import registry
 from mjtestbed.experiments.metrics import compute_metrics
 from mjtestbed.experiments.registry import scenario_dict
 from mjtestbed.experiments.registry import build_case
-from mjtestbed.experiments.results import manifest, run_directory, write_json, write_timeseries
+from mjtestbed.experiments.results import manifest, run_directory, write_json, write_text, write_timeseries
 from mjtestbed.experiments.runner import RunResult, simulate
 from mjtestbed.experiments.scenario import Scenario
 
@@ -50,7 +51,8 @@ def run_to_directory(scenario: Scenario, out_dir: Path, *, video: bool = False, 
                      progress: bool = False, case=None, compress: bool = False,
                      requirements: Sequence = ()) -> tuple[RunResult, dict, Path]:
     """Simulate and write config.json, metrics.json, timeseries.npz (deflated when compress), manifest.json, plots
-    (and video.mp4). The run is judged at its end by its vehicle's requirements and `requirements` (more
+    (and video.mp4); a run whose scheme or plant raised (status "error") is written the same way, with what was
+    recorded up to the exception, and its traceback in traceback.txt. The run is judged at its end by its vehicle's requirements and `requirements` (more
     Requirement objects; metrics.json: requirements, verdict).
 
     `case`: a prebuilt case (e.g. with a user's scheme object in it); default build_case(scenario). An existing
@@ -80,6 +82,8 @@ def run_to_directory(scenario: Scenario, out_dir: Path, *, video: bool = False, 
         write_json(tmp / "config.json", scenario_dict(scenario, case.scheme))
         write_json(tmp / "metrics.json", metrics)
         write_timeseries(tmp / "timeseries.npz", result, compress=compress)
+        if result.traceback:
+            write_text(tmp / "traceback.txt", result.traceback)
         plots = painters.draw(result, tmp)
         extra_manifest["plots"] = [p.name for p in plots]
         if case.analysis.skipped:
