@@ -9,10 +9,10 @@ __version__ = "0.1.0"
 
 from mjtestbed.api import Run, Timeseries, compare, load, register_plant, register_scheme, run, scenario  # noqa: E402
 from mjtestbed.controllers.base import Scheme  # noqa: E402
-from mjtestbed.errors import ConfigError  # noqa: E402
+from mjtestbed.errors import ConfigError, UserCodeError  # noqa: E402
 from mjtestbed.experiments.vehicle import register_scenario, register_vehicle  # noqa: E402
 from mjtestbed.models.base import Plant, PlantSpec  # noqa: E402
 
 __all__ = ["scenario", "run", "load", "compare", "Run", "Timeseries", "Plant", "PlantSpec", "Scheme",
-           "ConfigError", "register_scheme", "register_plant", "register_scenario", "register_vehicle",
+           "ConfigError", "UserCodeError", "register_scheme", "register_plant", "register_scenario", "register_vehicle",
            "__version__"]

@@ -1,6 +1,7 @@
 """Errors that carry a message meant for the user, and the validators that raise them."""
 
 import math
+import traceback
 
 
 class ConfigError(ValueError):
@@ -24,3 +25,17 @@ def check_finite(owner: str, **values) -> None:
 
 class Interrupted(Exception):
     """The user stopped a command (SIGINT/SIGTERM); the message says what was kept. The CLI exits with code 130."""
+
+
+class UserCodeError(Exception):
+    """A scheme's or plant's factory raised before the run (the message: one line, `in_one_line` of the exception;
+    the exception itself is __cause__). The CLI exits with code 3, as for a run that ends in an exception."""
+
+
+def in_one_line(e: BaseException) -> str:
+    """'Type: message (file:line)': the exception, its message on one line and where it was raised (the innermost
+    frame of its traceback)."""
+    frames = traceback.extract_tb(e.__traceback__)
+    where = f" ({frames[-1].filename}:{frames[-1].lineno})" if frames else ""
+    message = "; ".join(line.strip() for line in str(e).splitlines() if line.strip())
+    return f"{type(e).__name__}{': ' + message if message else ''}{where}"

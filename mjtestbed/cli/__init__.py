@@ -23,7 +23,7 @@ from mjtestbed.cli import (
     run,
     sweep,
 )
-from mjtestbed.errors import ConfigError, Interrupted
+from mjtestbed.errors import ConfigError, Interrupted, UserCodeError
 
 DESCRIPTION = """Run observer-based robust and adaptive controllers from four papers in closed loop
 against MuJoCo and analytic plants (quadrotor, torpedo UUV, flexible hypersonic vehicle,
@@ -71,6 +71,9 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    except UserCodeError as e:      # a scheme's or plant's factory raised: one line, no traceback
+        print(f"error: {e}", file=sys.stderr)
+        return 3
     except Interrupted as e:
         print(str(e), file=sys.stderr)
         return 130

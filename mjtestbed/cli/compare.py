@@ -2,7 +2,9 @@
 
 Writes into DIR: runs/<scheme>/seed-<k>/ (one run directory each), compare.json (every metric as mean, std and n
 over the seeds that finished, input effort, event rates, run statuses), compare.md and compare.html (the same
-tables), compare_tracking.png and compare_errors.png (seed 0 of every scheme overlaid).
+tables), compare_tracking.png and compare_errors.png (seed 0 of every scheme overlaid). A run whose scheme or plant
+raised an exception (status "error", its traceback in its run directory) is counted in `errors`, never as a
+divergence, and enters no metric.
 
 Input effort per input: RMS and peak |u| over the run, and, where the plant has actuator limits
 (experiments.limits), the peak as a fraction of the limit and the fraction of ticks at or beyond the limit.

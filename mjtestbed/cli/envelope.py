@@ -4,11 +4,13 @@ A grid over any ``--set`` paths (sensor noise, plant-parameter scale as model er
 period, input delay, disturbance amplitude), each cell run with several seeds and one or more schemes through the
 sweep machinery (resumable, local pool or Dask). Each cell gets its survival fraction over seeds (no divergence) and
 the key metrics of its runs; a cell *meets the bound* when every seed survived and the worst seed's key metric is
-within the scenario's bound (``--bound``; by default its vehicle record's `bound`).
+within the scenario's bound (``--bound``; by default its vehicle record's `bound`). A seed whose scheme or plant
+raised an exception is counted as an error (`errors`), apart: in no survival fraction and no metric, and its cell
+does not meet the bound; the command then exits 1.
 
 Output directory DIR:
 
-    envelope.json     the definition and, per scheme, every cell: values, survival, metrics, meets_bound
+    envelope.json     the definition and, per scheme, every cell: values, survival, errors, metrics, meets_bound
     envelope.csv      one row per (scheme, cell)
     survival-SCHEME.png, metric-SCHEME.png   heat maps (the bound's boundary drawn as a contour on 2-D grids)
     difference.png    with two schemes: first minus second (survival and key metric)
@@ -81,5 +83,6 @@ def format_results(doc: dict) -> str:
             surv = "-" if r["survival"] is None else f"{r['survival']:.2f}"
             worst = "-" if r["bound_metric_worst"] is None else f"{r['bound_metric_worst']:.4g}"
             lines.append(f"  {vals:<48} survival {surv:>5}  worst {worst:>10}  "
-                         f"{'meets bound' if r['meets_bound'] else 'misses bound'}")
+                         f"{'meets bound' if r['meets_bound'] else 'misses bound'}"
+                         + (f"  errors {r['errors']}" if r["errors"] else ""))
     return "\n".join(lines)

@@ -10,14 +10,15 @@ Layout of the output directory DIR:
                             timeseries.npz with --timeseries, the run's figures with --plots
     summary.csv             one row per finished sample, rebuilt from samples/ (summary.parquet too with pyarrow)
     timing.csv              wall time and worker of each sample (kept out of summary.csv, which is deterministic)
-    stats.json, stats.csv   success rate and per-metric median / 5th / 95th percentiles of the successful samples
+    stats.json, stats.csv   success rate (ok / (ok + diverged); errors counted apart) and per-metric median / 5th /
+                            95th percentiles of the successful samples
     histograms.png, boxplots.png
 
 Samples run through the batch engine (mjtestbed.studies.batch), in a pool worker or on a Dask worker, and come back as
 plain data; only this process writes files, so a cluster needs no shared file system, a killed sweep leaves at worst a hidden partial
 directory (removed on restart), and a sample is done exactly when its directory exists. A sample that diverges is an
-ordinary result (status "diverged"); one that raises is recorded with status "error" and its traceback; neither stops
-the sweep. Restarting the same command skips every recorded sample (`--retry-failed` redoes the "error" ones).
+ordinary result (status "diverged"); one whose scheme or plant raises is recorded with status "error", its one-line
+reason and its traceback (sample.json, traceback.txt), never as a divergence; neither stops the sweep. Restarting the same command skips every recorded sample (`--retry-failed` redoes the "error" ones).
 
 Seeds: sample i runs with seed sweep_spec.sample_seed(sweep_seed, i), sweep_seed being --seed (default: the
 scenario's seed); its varied values are drawn from that seed, so the sweep is reproducible and any sample reruns

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mjtestbed.errors import ConfigError
+from mjtestbed.errors import ConfigError, UserCodeError, in_one_line
 from mjtestbed.experiments import lean
 
 GROUP = "mjtestbed.plugins"
@@ -251,14 +251,25 @@ def _label(obj) -> str:
     return getattr(obj, "label", "") or (doc.splitlines()[0] if doc else "")
 
 
-def _call(e: Entry, scenario):
+def call_factory(factory, scenario, what: str):
+    """factory(scenario); an exception it raises, ConfigError (bad input) aside, becomes UserCodeError naming `what`
+    ('--scheme NAME'), the exception and where it was raised."""
     try:
-        return e.factory(scenario)
+        return factory(scenario)
     except ConfigError:
         raise
-    except TypeError as err:
+    except Exception as err:  # noqa: BLE001 - the user's code raised: said in one line, the exception kept as cause
+        raise UserCodeError(f"{what}: the factory raised {in_one_line(err)}") from err
+
+
+def _call(e: Entry, scenario):
+    try:
+        return call_factory(e.factory, scenario, f"--{e.kind} {e.name}")
+    except UserCodeError as err:
+        if not isinstance(err.__cause__, TypeError):
+            raise
         raise ConfigError(f"--{e.kind} {e.name}: the factory must take the scenario, factory(scenario) -> "
-                          f"{e.kind} ({err})") from None
+                          f"{e.kind} ({err.__cause__})") from None
 
 
 def check_plant(plant, spec, name: str) -> None:

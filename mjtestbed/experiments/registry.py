@@ -145,10 +145,11 @@ def _is_object(x) -> bool:
     return x is not None and not isinstance(x, str)
 
 
-def _instance(x, scn: Scenario):
-    """An instance from an object (used as is) or a factory (class or function of the scenario)."""
+def _instance(x, scn: Scenario, what: str):
+    """An instance from an object (used as is) or a factory (class or function of the scenario; UserCodeError
+    naming `what` when it raises)."""
     if isinstance(x, type) or (callable(x) and not hasattr(x, "step")):
-        return x(scn)
+        return plugins.call_factory(x, scn, what)
     return x
 
 
@@ -175,7 +176,8 @@ def prepare(scn: Scenario, *, scheme=None, plant=None) -> tuple[Scenario, Case]:
     case = build_case(scn)
     for kind in ("plant", "scheme"):      # the plant first: the scheme is checked against its input size
         if kind in objects:
-            plugins.install(case, kind, _instance(objects[kind], scn), provenance[kind])
+            plugins.install(case, kind, _instance(objects[kind], scn, f"{kind} {provenance[kind]['name']}"),
+                            provenance[kind])
     if provenance:
         scn = dataclasses.replace(scn, **{k: p["name"] for k, p in provenance.items()})
     return scn, case

@@ -21,7 +21,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from mjtestbed.errors import ConfigError
+from mjtestbed.errors import ConfigError, in_one_line
 from mjtestbed.experiments.registry import build_case
 from mjtestbed.experiments.vehicle import Case
 from mjtestbed.experiments.scenario import Scenario, rng
@@ -93,11 +93,7 @@ class RunResult:
 
 def _error(e: Exception, t: float) -> tuple[str, str, str]:
     """("error", the one-line reason, the full traceback) of an exception raised at simulated time t (s)."""
-    frames = traceback.extract_tb(e.__traceback__)
-    where = f" ({frames[-1].filename}:{frames[-1].lineno})" if frames else ""
-    message = "; ".join(line.strip() for line in str(e).splitlines() if line.strip())
-    reason = f"error at t={t:.4f} s: {type(e).__name__}{': ' + message if message else ''}{where}"
-    return "error", reason, "".join(traceback.format_exception(e))
+    return "error", f"error at t={t:.4f} s: {in_one_line(e)}", "".join(traceback.format_exception(e))
 
 
 def _divergence(x, u, envelope, spec) -> str:

@@ -7,8 +7,8 @@ data) and only this process writes files (`write`: its run directory under the s
 experiments.results.run_directory). So a cluster needs no shared file system and a killed batch leaves at worst a
 hidden partial directory (removed on restart). `SampleTask`, one run of a registered scenario with --set overrides,
 is the task most studies use: its directory's sample.json is its completion record, a run that diverges is an
-ordinary outcome (status "diverged") and one that raises is recorded with status "error" and its traceback; neither
-stops the batch.
+ordinary outcome (status "diverged") and one that raises (in its scheme's or plant's code, or in building it) is
+recorded with status "error" and its traceback; neither stops the batch.
 
     run_tasks(tasks, out_dir, definition)   the resumable entry point: under an exclusive lock on out_dir, checks
                                             that out_dir's definition file describes the same work, runs the tasks
@@ -153,6 +153,9 @@ class SampleTask:
                 save_timeseries(buf, result, compress=True)     # kept per sample: small on disk and in transit
                 out["timeseries"] = buf.getvalue()
             out["files"] = self.extra_files(result)
+            if result.traceback:      # the scheme or plant raised during the run (runner: status "error")
+                out["error"], out["traceback"] = result.reason, result.traceback
+                out["files"]["traceback.txt"] = result.traceback.encode()
         except Exception as e:  # noqa: BLE001 - a failing sample is a result, recorded with its traceback
             out["status"] = "error"
             out["error"] = f"{type(e).__name__}: {e}"

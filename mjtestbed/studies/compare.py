@@ -1,5 +1,6 @@
 """Comparisons: several schemes on the same plant, references, disturbances and seeds (compare), their metrics as
-mean, std and n over the seeds, input effort (RMS and peak |u| per input, and against the actuator limits of
+mean, std and n over the seeds (a run whose scheme or plant raised is counted in `errors`, apart from divergence,
+and enters no metric), input effort (RMS and peak |u| per input, and against the actuator limits of
 experiments.limits where the plant has them), and compare.json, compare.md and compare.html with the overlaid
 figures. A comparison directory's files are listed in `mjtestbed compare --help` (mjtestbed/cli/compare.py)."""
 
@@ -161,16 +162,17 @@ def compare(scenario, schemes: list, *, plant=None, seeds: int = 1, out, force: 
             run_dir = out / "runs" / tasks[i * seeds + k].path
             metrics = read_json(run_dir / "metrics.json")
             ts = load_timeseries(run_dir / "timeseries.npz")[0]
-            limits = input_limits(scn, case.plant)
-            efforts.append(_effort(ts.get("u", np.zeros((0, 0))), case.plant.spec.input_names, limits))
-            leaves.append(_leaves(metrics))
+            if metrics["status"] != "error":      # an exception in the scheme or plant enters no metric
+                limits = input_limits(scn, case.plant)
+                efforts.append(_effort(ts.get("u", np.zeros((0, 0))), case.plant.spec.input_names, limits))
+                leaves.append(_leaves(metrics))
             runs.append({"dir": str(run_dir.relative_to(out)), "seed": scn.seed, "status": metrics["status"],
                          "reason": metrics["reason"], "skipped": metrics["skipped"]})
             if k == 0:
                 first[label] = (case, ts)
         keys = list(dict.fromkeys(c for lv in leaves for c in lv))
         effort = {}
-        for name in case.plant.spec.input_names:
+        for name in case.plant.spec.input_names if efforts else ():
             effort[name] = {q: _stats([e[name].get(q) for e in efforts])
                             for q in ("rms", "peak", "peak_fraction", "at_limit_fraction") if q in efforts[0][name]}
             if "limit" in efforts[0][name]:
@@ -178,6 +180,7 @@ def compare(scenario, schemes: list, *, plant=None, seeds: int = 1, out, force: 
         report["schemes"][label] = {
             "scheme": label, "provenance": case.plugins.get("scheme"),
             "runs": runs, "ok": sum(r["status"] == "ok" for r in runs),
+            "errors": sum(r["status"] == "error" for r in runs),
             "metrics": {c: _stats([lv.get(c) for lv in leaves]) for c in keys},
             "effort": effort,
         }
@@ -239,8 +242,9 @@ def _tables(report: dict) -> list[tuple[str, list[str], list[list[str]]]]:
     """(title, header, rows) of the report's tables."""
     labels = list(report["schemes"])
     sch = report["schemes"]
-    tables = [("Runs", ["scheme"] + ["finished ok", "statuses", "skipped (signals the scheme does not provide)"],
-               [[lab, f"{sch[lab]['ok']}/{len(sch[lab]['runs'])}",
+    tables = [("Runs", ["scheme"] + ["finished ok", "errors", "statuses",
+                                     "skipped (signals the scheme does not provide)"],
+               [[lab, f"{sch[lab]['ok']}/{len(sch[lab]['runs'])}", str(sch[lab].get("errors", 0)),
                  ", ".join(sorted({r['status'] for r in sch[lab]['runs']})),
                  "; ".join(f"{k}: {', '.join(v)}" for k, v in sch[lab]["runs"][0]["skipped"].items()) or "-"]
                 for lab in labels])]

@@ -133,8 +133,9 @@ def _mean(vals: list) -> float | None:
 
 
 def cell_results(env: Envelope, out_dir: Path) -> dict:
-    """{scheme: [cell dict]} from the finished sample directories: survival over seeds, the mean over survivors of
-    each key metric, the worst seed's bound metric, meets_bound."""
+    """{scheme: [cell dict]} from the finished sample directories: survival over the seeds that finished or diverged,
+    errors (seeds whose scheme or plant raised: counted apart, in no survival or metric; a cell with one does not
+    meet its bound), the mean over survivors of each key metric, the worst seed's bound metric, meets_bound."""
     bound = Bound(**{**env.definition["bound"], "channels": tuple(env.definition["bound"]["channels"])})
     runs: dict = {}
     for t, (rec, metrics) in zip(env.tasks, recorded(out_dir / "samples", env.tasks)):
@@ -147,11 +148,13 @@ def cell_results(env: Envelope, out_dir: Path) -> dict:
             entries = runs.get(scheme, {}).get(cell["index"], [])
             finished = [(r, m) for r, m in entries if r is not None]
             ok = [m for r, m in finished if r["status"] == "ok" and m is not None]
+            errors = sum(r["status"] == "error" for r, _ in finished)
             bound_vals = [bound.value(m) for m in ok]
             rows.append({
                 "index": cell["index"], "values": cell["values"], "runs": len(finished),
-                "survival": len(ok) / len(finished) if finished else None,
-                "errors": sum(r["status"] == "error" for r, _ in finished),
+                # over the runs that ended in the loop (ok or diverged): an error is the code's, not instability
+                "survival": len(ok) / (len(finished) - errors) if len(finished) > errors else None,
+                "errors": errors,
                 "bound_metric_worst": max(bound_vals) if bound_vals and None not in bound_vals else None,
                 "meets_bound": bool(finished and len(ok) == len(finished) and bound_vals
                                     and None not in bound_vals and max(bound_vals) <= bound.limit),
@@ -192,7 +195,8 @@ def _write_csv(env: Envelope, out_dir: Path, results: dict) -> Path:
 
     axes = [a["path"] for a in env.definition["axes"]]
     units = env.definition["bound"]["units"]
-    cols = ["scheme", "cell"] + axes + ["runs", "survival [-]", f"bound_metric_worst [{units}]", "meets_bound"]
+    cols = ["scheme", "cell"] + axes + ["runs", "errors", "survival [-]", f"bound_metric_worst [{units}]",
+                                        "meets_bound"]
     metric_cols: list[str] = []
     for rows in results.values():
         for row in rows:
@@ -208,7 +212,7 @@ def _write_csv(env: Envelope, out_dir: Path, results: dict) -> Path:
         for row in rows:
             flat = {f"{g}.{n}": v for g, vals in row["metrics"].items() for n, v in vals.items()}
             w.writerow([scheme, row["index"]] + [row["values"][a] for a in axes]
-                       + [row["runs"], row["survival"], row["bound_metric_worst"], row["meets_bound"]]
+                       + [row["runs"], row["errors"], row["survival"], row["bound_metric_worst"], row["meets_bound"]]
                        + [flat.get(c) for c in metric_cols])
     path = out_dir / "envelope.csv"
     write_text(path, buf.getvalue())

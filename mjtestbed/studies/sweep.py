@@ -223,7 +223,9 @@ def headline_columns(columns: list[str], rows: list[dict]) -> dict[str, list[str
 
 
 def statistics(columns: list[str], rows: list[dict], n_samples: int) -> dict:
-    """Success rate and per-metric median, 5th and 95th percentiles over the successful samples."""
+    """Success rate (ok over the samples that ran their course or diverged: a sample whose scheme or plant raised,
+    status "error", is counted apart, never as a failure of the loop) and per-metric median, 5th and 95th
+    percentiles over the successful samples."""
     counts = {s: sum(r["status"] == s for r in rows) for s in ("ok", "diverged", "error")}
     ok = [r for r in rows if r["status"] == "ok"]
     metrics = {}
@@ -236,7 +238,8 @@ def statistics(columns: list[str], rows: list[dict], n_samples: int) -> dict:
                           "p95": float(np.percentile(x, 95)), "mean": float(np.mean(x)), "min": float(x.min()),
                           "max": float(x.max())}
     return {"samples": n_samples, "recorded": len(rows), "counts": counts,
-            "success_rate": counts["ok"] / len(rows) if rows else None, "metrics": metrics,
+            "success_rate": counts["ok"] / (counts["ok"] + counts["diverged"]) if counts["ok"] + counts["diverged"]
+            else None, "metrics": metrics,
             "headline": headline_columns(columns, rows)}
 
 
