@@ -47,3 +47,8 @@ def raising_line(kind: str) -> int:
     """The line of this file that raises `kind` (ValueError or IndexError)."""
     with open(__file__) as f:
         return next(i for i, line in enumerate(f, 1) if f"# RAISES_AT {kind}" in line)
+
+
+def factory_raises(scenario):
+    """A scheme factory that fails before the run."""
+    raise KeyError("gain schedule")                                   # RAISES_AT KeyError

@@ -81,7 +81,7 @@ def test_diverging_run_stops_and_keeps_its_data():
     assert m["status"] == "diverged" and m["duration_s"] < 20.0
 
 
-def test_arithmetic_failure_in_the_scheme_counts_as_divergence():
+def test_arithmetic_failure_in_the_scheme_is_an_error_not_a_divergence():
     from mjtestbed.experiments.registry import build_case
 
     scn = _scenario(plant="analytic", duration=1.0)
@@ -95,7 +95,8 @@ def test_arithmetic_failure_in_the_scheme_counts_as_divergence():
 
     case.scheme.step = failing
     res = simulate(scn, case=case)
-    assert res.status == "diverged" and "ZeroDivisionError" in res.reason and "t=0.25" in res.reason
+    assert res.status == "error" and "ZeroDivisionError: float division by zero" in res.reason
+    assert "t=0.25" in res.reason and f"{__file__}:" in res.reason and "Traceback" in res.traceback
     assert len(res.timeseries["t"]) == 250
 
 
