@@ -670,7 +670,7 @@ def _window_min(v: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
 
 # ---------------------------------------------------------------- building and judging a run's requirements
 
-VERDICTS = ("pass", "fail", "diverged", "error")     # "error": an exception in a scheme or plant (reserved)
+VERDICTS = ("pass", "fail", "diverged", "error")     # "error": an exception in a scheme or plant (runner)
 _USER = re.compile(r"\s*(?P<name>[A-Za-z_][A-Za-z0-9_.\-]*)\s*(?:\[(?P<unit>[^\]=]*)\])?\s*=(?P<formula>.*)\Z", re.S)
 
 
