@@ -8,8 +8,8 @@ with u and d held over the tick (zero-order hold). Two ways a run stops early, b
   numerical ones included (ZeroDivisionError, FloatingPointError, OverflowError, a math domain ValueError): what
   raises is the code, not the closed loop, so it is never counted as divergence. The reason names the exception,
   its message and the file:line where it was raised (innermost frame); RunResult.traceback holds the whole
-  traceback. ConfigError (bad input, e.g. a plant refusing an input outside its limits) and KeyboardInterrupt are
-  raised as they are.
+  traceback. ConfigError (bad input, e.g. a plant refusing an input outside its limits), KeyboardInterrupt and an
+  exception of the frame callback (the renderer's) are raised as they are.
 """
 
 from __future__ import annotations
@@ -153,7 +153,7 @@ def simulate(
     callback_s = 0.0
     wall0 = time.perf_counter()
     untimed, callback0 = 0, 0.0          # ticks before the clock started; callback time by then
-    t = 0.0
+    t, rendering = 0.0, False
     try:
         plant.reset(case.x0)
         x = plant.state()
@@ -170,10 +170,10 @@ def simulate(
                 rec = Recorder(n, case, scheme.signals(), getattr(scheme, "layout", None))
             rec.record(k, t, x, y, u, r, d, scheme.signals(), plant.pose())
             if frame_callback is not None and t >= next_frame - 1e-12:
-                c0 = time.perf_counter()
+                c0, rendering = time.perf_counter(), True
                 frame_callback(t, plant, r, u)
                 callback_s += time.perf_counter() - c0
-                next_frame += frame_dt
+                next_frame, rendering = next_frame + frame_dt, False
             if not (np.isfinite(u).all() and (k > 0 or (np.abs(x) <= envelope).all())):
                 status, reason = "diverged", f"diverged at t={t:.4f} s: {_divergence(x, u, envelope, spec)}"
                 break
@@ -187,9 +187,9 @@ def simulate(
             if bar is not None and k % 1000 == 0:
                 bar.n = k
                 bar.refresh()
-    except ConfigError:
-        raise
     except Exception as e:  # noqa: BLE001 - the scheme's or plant's exception is the run's outcome (docstring)
+        if isinstance(e, ConfigError) or rendering:    # bad input; the frame callback's own failure
+            raise
         status, reason, trace = _error(e, t)
     finally:
         if bar is not None:
