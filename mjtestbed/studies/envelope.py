@@ -336,14 +336,15 @@ def attach(scenario: Scenario, axis: str, out_dir: Path, *, schemes: list[str] |
            base_overrides: list[str] | None = None, workers: int | None = None, progress: bool = False,
            what: str = "", log=print) -> dict:
     """Run a one-axis envelope into out_dir (resumable) and return its summary for a report: per scheme and
-    value the survival, the worst seed's bound metric and whether the bound is met, and the maps' file names."""
+    value the survival, the errors, the worst seed's bound metric and whether the bound is met, and the maps' file
+    names."""
     env = plan_envelope(scenario, schemes=list(schemes or []), axes=[axis], seeds=seeds,
                         base_overrides=list(base_overrides or []), bound=parse_bound("", scenario.vehicle))
     results = run_envelope(env, out_dir, workers=workers, progress=progress, log=log)
     path = env.definition["axes"][0]["path"]
     return {"scenario": scenario.name, "axis": axis, "what": what, "bound": env.definition["bound"],
             "dir": str(out_dir), "seeds": seeds,
-            "schemes": {s: [{"value": c["values"][path], "survival": c["survival"],
+            "schemes": {s: [{"value": c["values"][path], "survival": c["survival"], "errors": c["errors"],
                              "bound_metric_worst": c["bound_metric_worst"], "meets_bound": c["meets_bound"]}
                             for c in rows] for s, rows in results.items()},
             "figures": sorted(p.name for p in Path(out_dir).glob("*.png"))}
@@ -359,7 +360,9 @@ def attachment_markdown(att: dict, link_dir: str | None = None) -> list[str]:
     for s, cells in att["schemes"].items():
         for c in cells:
             worst = "-" if c["bound_metric_worst"] is None else f"{c['bound_metric_worst']:.4g}"
-            lines.append(f"| {s} | {c['value']:g} | {c['survival']:.2f} | {worst} | "
+            surv = "-" if c["survival"] is None else f"{c['survival']:.2f}"
+            surv += f" ({c['errors']} errors)" if c.get("errors") else ""
+            lines.append(f"| {s} | {c['value']:g} | {surv} | {worst} | "
                          f"{'met' if c['meets_bound'] else 'missed'} |")
     if link_dir:
         lines += [""] + [f"![{f}]({link_dir}/{f})" for f in att["figures"]]
