@@ -156,6 +156,9 @@ def run(scn: Scenario | str, *, scheme=None, plant=None, out=None, force: bool =
     requirements: more requirements to judge the run by, besides its vehicle's: Requirement objects or
     'NAME=FORMULA' / 'NAME[UNIT]=FORMULA' text (`--require`; ConfigError naming the column of a bad formula).
     The Run's metrics then hold "requirements" and "verdict" (docs/api.md).
+    An exception in the scheme's or plant's code during the run does not raise here: the Run has status "error",
+    its reason names the exception and file:line, and RUN_DIR/traceback.txt holds the traceback (a factory that
+    raises before the run: UserCodeError).
     """
     from mjtestbed.experiments.results import check_output_dir
     from mjtestbed.studies.execute import run_to_directory
