@@ -346,12 +346,15 @@ def readings(paper: str | None = None) -> str:
 
 
 def reproduce(paper: str, out, *, workers: int | None = None, duration: float | None = None, force: bool = False,
-              envelope: bool = False, report_dir=None, progress: bool = False, log=print) -> dict:
+              envelope: bool = False, report_dir=None, progress: bool = False, seeds: int | None = None,
+              log=print) -> dict:
     """Each paper's setups (`paper` a vehicle name, or "all") under each reading on every plant, beside the
-    paper's figures: runs the rows not yet recorded in out (every row with force), writes reproduce.json, report.md
-    and report.html there (copied into report_dir when given) and returns reproduce.json's content. envelope: also
-    map each paper's scheme along its most telling axis into OUT/envelopes/PAPER."""
+    paper's figures: runs the rows not yet recorded in out (every row with force), a row with random draws on
+    `seeds` seeds (None: 20), and the vehicle's strongest baseline beside each row of the paper's scheme; writes
+    reproduce.json, report.md and report.html there (copied into report_dir when given) and returns
+    reproduce.json's content. envelope: also map each paper's scheme along its most telling axis into
+    OUT/envelopes/PAPER."""
     from mjtestbed.studies.reproduce import reproduce as _reproduce
 
     return _reproduce(paper, Path(out), workers=workers, duration=duration, force=force, envelope=envelope,
-                      report_dir=report_dir, progress=progress, log=log)
+                      report_dir=report_dir, progress=progress, seeds=seeds, log=log)

@@ -20,7 +20,13 @@ not see the code it ran). A plan's compare and findings are re-evaluated from th
 
 Verdicts per row: ``diverges (t=...)`` when the run did not finish, else by the worst factor max(r, 1/r) of
 ours/paper over the paper's figures: ``within 2x``, ``within 10x``, ``not reproduced``; ``no paper figure`` when the
-paper prints none for the row; ``error`` when the run raised. Exit status 0 when the report is written (diverging
+paper prints none for the row; ``error`` when the run raised. A row with random draws (registry.draws: sensor
+noise, random initial weights, a drawn model perturbation) runs on --seeds seeds (default 20), each its own
+directory (NNN-SETUP-PLANT-seedS); its verdict is the worst draw's, then the count of each verdict and the pass
+rate of the vehicle's requirements with its 95 % Wilson interval (reproduce.json: n, counts, pass_rate, ci95);
+its figures are medians over the finished draws (metrics_iqr: quartiles). A row of the paper's scheme also runs
+the vehicle's strongest baseline (Vehicle.baseline) on the same setup, plant and seeds (runs/PAPER/baseline-*):
+the row's `baseline` gives its pass rate under the same requirements. Exit status 0 when the report is written (diverging
 rows are results), 1 when a row raised an error, 2 on bad input.
 
 The committed report (docs/reproduction: reproduce.json, report.md, report.html; the run directories are not
@@ -55,6 +61,8 @@ def register(subparsers) -> None:
                                                    "(e.g. docs/reproduction)")
     p.add_argument("--workers", type=int, help="local worker processes (default: the number of cores)")
     p.add_argument("--duration", type=float, help="seconds, for every row (default: each row's or setup's)")
+    p.add_argument("--seeds", type=int, help="seeds per row with random draws: the setup's seed and the next ones "
+                                             "(default 20; a row without random draws runs once)")
     p.add_argument("--force", action="store_true", help="write into a non-empty DIR; rerun every row")
     p.add_argument("--envelope", action="store_true",
                    help="also map each paper's scheme along its most telling axis (its vehicle record's "
@@ -66,9 +74,10 @@ def register(subparsers) -> None:
 def cmd_reproduce(args) -> int:
     out = args.out or Path("runs") / f"reproduce-{args.paper}"
     doc = api.reproduce(args.paper, out, workers=args.workers, duration=args.duration, force=args.force,
-                        envelope=args.envelope, report_dir=args.report_dir, progress=not args.quiet)
+                        envelope=args.envelope, report_dir=args.report_dir, progress=not args.quiet,
+                        seeds=args.seeds)
     for p, entry in doc["papers"].items():
-        verdicts = [r["verdict"].split(" (")[0] for r in entry["rows"]]
+        verdicts = [r["class"].split(" (")[0] for r in entry["rows"]]
         print(f"{p}: {len(verdicts)} rows: " + ", ".join(f"{v} {verdicts.count(v)}" for v in dict.fromkeys(verdicts)))
     print(f"report: {out / 'report.md'}, {out / 'report.html'}, {out / 'reproduce.json'}"
           + (f" (copied to {args.report_dir})" if args.report_dir else ""))

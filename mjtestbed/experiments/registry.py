@@ -132,6 +132,16 @@ def requirements(scenario: Scenario, extra: Sequence = ()) -> tuple:
     return reqs
 
 
+def draws(scenario: Scenario) -> tuple[str, ...]:
+    """What a run of the scenario draws from its seed (its vehicle's Vehicle.draws; () : nothing). ConfigError for a
+    vehicle's function returning anything but strings."""
+    make = vehicle(scenario.vehicle).draws
+    out = tuple(make(scenario)) if make is not None else ()
+    if not all(isinstance(d, str) and d for d in out):
+        raise ConfigError(f"draws of {scenario.name}: expected non-empty strings, got {out!r}")
+    return out
+
+
 def build_case(scenario: Scenario) -> Case:
     """The case of a scenario: its vehicle's own, with registered or `module:Factory` schemes and plants swapped in
     where the scenario names one (experiments.plugins.build), and its actuators before the plant."""

@@ -302,6 +302,12 @@ class Vehicle:
         sourced or "assumed: why". A requirement over a scheme signal that a run lacks is not judged there.
         None: no requirements.
     signals: its standard signals (empty for now: the judging of runs fills it).
+    draws(scenario) -> tuple of str: what a run of that scenario draws from its seed ('sensor noise', 'initial
+        fuzzy weights', ...; () : nothing, so every seed gives the same run). Read from the scenario only, like
+        requirements; compare, envelope and reproduce judge a scenario with draws over many seeds
+        (studies.draws). None: its runs draw nothing.
+    baseline: its strongest standard baseline scheme (a name among its scenarios' schemes), against which
+        reproduce and compare judge its paper's scheme under the same requirements; None: none.
     """
 
     name: str
@@ -319,6 +325,8 @@ class Vehicle:
     twins: Twins | None = None
     requirements: Callable[[Scenario], tuple[Requirement, ...]] | None = None
     signals: tuple = ()
+    draws: Callable[[Scenario], tuple[str, ...]] | None = None
+    baseline: str | None = None
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name or self.name != self.name.strip():
@@ -328,6 +336,9 @@ class Vehicle:
         if self.requirements is not None and not callable(self.requirements):
             raise ConfigError(f"vehicle {self.name}: requirements must be a function scenario -> tuple of "
                               f"Requirement, got {type(self.requirements).__name__}")
+        if self.draws is not None and not callable(self.draws):
+            raise ConfigError(f"vehicle {self.name}: draws must be a function scenario -> tuple of str, got "
+                              f"{type(self.draws).__name__}")
         if isinstance(self.papers, str):
             raise ConfigError(f"vehicle {self.name}: papers must be a tuple of paper ids, got {self.papers!r}")
 

@@ -16,6 +16,7 @@ from mjtestbed.errors import ConfigError
 from mjtestbed.experiments import readings, registry
 from mjtestbed.experiments.results import atomic_path
 from mjtestbed.studies.batch import SampleTask, recorded, run_command, run_tasks
+from mjtestbed.studies.draws import pass_rate, rate_text, seed_count, spread
 
 FORMAT_VERSION = 1
 RUN_PATHS = ("plant", "scheme", "duration")      # options that are run settings rather than --set overrides
@@ -32,6 +33,7 @@ class RowTask(SampleTask):
     row: int = 0
     reading: str = "default"
     figure: bool = False
+    draw: int = 0                # which seed of the row's draws: seed = the setup's seed + draw
 
     @property
     def path(self) -> str:
@@ -61,17 +63,41 @@ class RowTask(SampleTask):
 # ------------------------------------------------------------------------------------------------------ planning
 
 def row_task(paper: str, index: int, setup: str, plant: str, options: dict, *, row: int = 0,
-             reading: str = "default", figure: bool = False) -> RowTask:
-    """The task that runs setup on plant with options {path: value} (scheme and duration among them)."""
+             reading: str = "default", figure: bool = False, draw: int = 0, prefix: str = "") -> RowTask:
+    """The task that runs setup on plant with options {path: value} (scheme and duration among them), on the
+    setup's seed + draw; its directory NNN-SETUP-PLANT (prefix before it, '-seedS' after it for draw > 0)."""
     from mjtestbed.experiments.registry import get_scenario
 
-    base = get_scenario(setup)
+    seed = get_scenario(setup).seed + draw
     sets = readings.as_overrides({k: v for k, v in options.items() if k not in RUN_PATHS})
-    name = f"{index:03d}-{setup}-{plant}"
-    cmd = run_command(setup, plant, options["scheme"], options["duration"], base.seed, tuple(sets),
+    name = f"{prefix}{index:03d}-{setup}-{plant}" + (f"-seed{seed}" if draw else "")
+    cmd = run_command(setup, plant, options["scheme"], options["duration"], seed, tuple(sets),
                       f"rerun/{paper}/{name}")
-    return RowTask(index, name, base.seed, setup, plant, options["scheme"], options["duration"], tuple(sets),
-                   dict(options), False, cmd, paper=paper, row=row, reading=reading, figure=figure)
+    return RowTask(index, name, seed, setup, plant, options["scheme"], options["duration"], tuple(sets),
+                   dict(options), False, cmd, paper=paper, row=row, reading=reading, figure=figure and not draw,
+                   draw=draw)
+
+
+def draw_tasks(task: RowTask, seeds: int | None = None) -> list[RowTask]:
+    """The runs that judge a row: its setup's seed and the next ones, DRAW_SEEDS (or `seeds`) of them when its
+    scenario has random draws (registry.draws), else the one run (studies.draws.seed_count)."""
+    n = seed_count(registry.draws(task.build_scenario()), seeds)
+    prefix = "baseline-" if task.name.startswith("baseline-") else ""
+    return [task] + [row_task(task.paper, task.index, task.scenario, task.plant, task.values, row=task.row,
+                              reading=task.reading, draw=k, prefix=prefix) for k in range(1, n)]
+
+
+def baseline_task(task: RowTask, index: int) -> RowTask | None:
+    """The row's setup, plant and options on its vehicle's strongest baseline (Vehicle.baseline: the paper's
+    scheme-gain options dropped), or None: the row does not run the paper's scheme, or the vehicle has no
+    baseline."""
+    scn = task.build_scenario()
+    baseline = registry.vehicle(scn.vehicle).baseline
+    if baseline is None or baseline == task.scheme or registry.scheme_paper(scn.vehicle, task.scheme) != task.paper:
+        return None
+    options = {k: v for k, v in task.values.items() if not k.startswith("scheme_params.")}
+    options["scheme"] = baseline
+    return row_task(task.paper, index, task.scenario, task.plant, options, row=task.row, prefix="baseline-")
 
 
 def expand(paper: str, duration: float | None = None, log=None) -> list[RowTask]:
@@ -181,9 +207,12 @@ def judge(status: str, simulated_s: float | None, ours: dict, paper: dict) -> tu
     return ratio, "within 2x" if worst <= 2 else "within 10x" if worst <= 10 else "not reproduced"
 
 
-def row_result(plan: readings.Reproduction, task: RowTask, record: dict, metrics: dict | None,
-               run_dir: str) -> dict:
-    """A row of reproduce.json from a finished task: its sample.json record and metrics.json (None on error)."""
+_CLASSES = ("error", "diverges", "not reproduced", "within 10x", "within 2x", "no paper figure")   # worst first
+
+
+def draw_result(plan: readings.Reproduction, task: RowTask, record: dict, metrics: dict | None) -> dict:
+    """One run of a row, judged: {seed, status, reason, simulated_s, wall_time_s, ours, paper, ratio, class
+    (judge's verdict), verdict (the run's requirements verdict: pass, fail, diverged, error)}."""
     status, reason = record["status"], record.get("reason") or record.get("error", "")
     ours, paper = {}, {}
     if metrics is not None:
@@ -192,11 +221,70 @@ def row_result(plan: readings.Reproduction, task: RowTask, record: dict, metrics
         except Exception as e:  # noqa: BLE001 - a plan's compare that fails is reported on its row
             status, reason = "error", f"compare failed: {type(e).__name__}: {e}"
             print(f"warning: {task.paper} row {task.index} ({task.scenario}): {reason}", file=sys.stderr)
-    ratio, verdict = judge(status, record.get("simulated_s"), ours, paper)
-    return {"setup": task.scenario, "reading": task.reading, "options": dict(task.values), "plant": task.plant,
-            "status": status, "reason": reason,
-            "metrics": {**ours, "simulated_s": record.get("simulated_s"), "wall_time_s": record.get("wall_time_s")},
-            "paper_values": paper, "ratio": ratio, "verdict": verdict, "run_dir": run_dir}
+    ratio, cls = judge(status, record.get("simulated_s"), ours, paper)
+    verdict = "error" if status == "error" or metrics is None else metrics.get("verdict", status)
+    return {"seed": task.seed, "status": status, "reason": reason, "simulated_s": record.get("simulated_s"),
+            "wall_time_s": record.get("wall_time_s"), "ours": ours, "paper": paper, "ratio": ratio, "class": cls,
+            "verdict": "diverged" if verdict == "diverged" or status == "diverged" else verdict}
+
+
+def _worst(draws: list[dict]) -> dict:
+    """The draw whose class is worst (the first of them): a row meets a class only if every draw does."""
+    return min(draws, key=lambda d: _CLASSES.index(d["class"].split(" (")[0]))
+
+
+def _medians(draws: list[dict], worst: dict) -> tuple[dict, dict]:
+    """({figure: median over the finished draws}, {figure: [q1, q3]}); a figure that is not a number anywhere
+    keeps the first finished draw's value; without a finished draw, the worst draw's figures."""
+    finished = [d for d in draws if d["status"] == "ok"]
+    if len(draws) == 1 or not finished:
+        return dict(worst["ours"]), {}
+    medians, iqr = {}, {}
+    for k in dict.fromkeys(k for d in finished for k in d["ours"]):
+        s = spread(d["ours"].get(k) for d in finished)
+        medians[k] = s["median"] if s["n"] else finished[0]["ours"].get(k)
+        if s["n"]:
+            iqr[k] = [s["q1"], s["q3"]]
+    return medians, iqr
+
+
+def _classes_text(draws: list[dict]) -> str:
+    """'within 2x 12, within 10x 8' over the draws (classes in the order of _CLASSES, best first)."""
+    names = [d["class"].split(" (")[0] for d in draws]
+    return ", ".join(f"{c} {names.count(c)}" for c in reversed(_CLASSES) if c in names)
+
+
+def row_result(plan: readings.Reproduction, task: RowTask, draws: list[dict], run_dir: str,
+               baseline: list[dict] | None = None, baseline_scheme: str = "") -> dict:
+    """A row of reproduce.json from its judged draws (draw_result; the first on the setup's seed). status, reason,
+    simulated_s and class are the worst draw's (a row meets a class only if every draw does); metrics, the
+    medians over the finished draws (metrics_iqr: their quartiles) and ratio the medians over the paper's
+    figures; n, counts, pass_rate and ci95 (95 % Wilson) of the draws' requirements verdicts, which the verdict
+    text states for a row with random draws. baseline: the judged draws of the vehicle's strongest baseline
+    (baseline_scheme) on the row's setup, if any."""
+    worst = _worst(draws)
+    medians, iqr = _medians(draws, worst)
+    paper = worst["paper"] or draws[0]["paper"]
+    ratio = worst["ratio"] if len(draws) == 1 or not iqr else judge("ok", None, medians, paper)[0]
+    rates = pass_rate([d["verdict"] for d in draws])
+    drawn = list(registry.draws(task.build_scenario()))
+    verdict = worst["class"]
+    if drawn or len(draws) > 1:
+        verdict += f"; over {len(draws)} draws: {_classes_text(draws)}; requirements {rate_text(rates)}"
+    out = {"setup": task.scenario, "reading": task.reading, "options": dict(task.values), "plant": task.plant,
+           "status": worst["status"], "reason": worst["reason"],
+           "metrics": {**medians, "simulated_s": worst["simulated_s"], "wall_time_s": draws[0]["wall_time_s"]},
+           "paper_values": paper, "ratio": ratio, "class": worst["class"], "verdict": verdict, "run_dir": run_dir,
+           "drawn": drawn, "seeds": [d["seed"] for d in draws], "n": rates["n"], "counts": rates["counts"],
+           "pass_rate": rates["pass_rate"], "ci95": rates["ci95"]}
+    if iqr:
+        out["metrics_iqr"] = iqr
+    if baseline:
+        b = pass_rate([d["verdict"] for d in baseline])
+        out["baseline"] = {"scheme": baseline_scheme, "n": b["n"], "counts": b["counts"], "pass_rate": b["pass_rate"],
+                           "ci95": b["ci95"], "text": f"strongest baseline {baseline_scheme}: requirements "
+                                                      f"{rate_text(b)}"}
+    return out
 
 
 def paper_entry(plan: readings.Reproduction, rows: list[dict], tasks: list[RowTask]) -> dict:
@@ -239,28 +327,68 @@ def _open_output(out: Path, which: str, force: bool) -> bool:
     return False
 
 
-def _collect(paper: str, tasks: list[RowTask], out: Path) -> dict:
+@dataclass
+class PaperRuns:
+    """A paper's rows (expand: one task per row and plant) and every run that judges them: each row's draws, and
+    the draws of the vehicle's strongest baseline on each row's setup (shared by the rows of one setup)."""
+
+    rows: list[RowTask]
+    draws: list[list[RowTask]]                   # per row
+    baselines: list[list[RowTask] | None]        # per row: its baseline's draws, or None
+
+    def all(self) -> list[RowTask]:
+        """Every run, each once."""
+        runs = [t for d in self.draws for t in d] + [t for b in self.baselines if b for t in b]
+        return list({t.path: t for t in runs}.values())
+
+
+def plan_runs(paper: str, duration: float | None = None, seeds: int | None = None, log=None) -> PaperRuns:
+    """The rows of `paper` (expand) with their draws and baselines; seeds: draws per row with random draws
+    (None: studies.draws.DRAW_SEEDS)."""
+    rows = expand(paper, duration, log=log)
+    by_options: dict = {}
+    baselines = []
+    for t in rows:
+        b = baseline_task(t, len(by_options))            # the rows of one setup and options share one
+        baselines.append(None if b is None else by_options.setdefault((b.scenario, b.plant, b.overrides,
+                                                                       b.duration), b))
+    cache: dict = {}
+    return PaperRuns(rows, [draw_tasks(t, seeds) for t in rows],
+                     [None if b is None else cache.setdefault(b.path, draw_tasks(b, seeds)) for b in baselines])
+
+
+def _judged(plan, tasks: list[RowTask], out: Path) -> list[dict]:
+    return [draw_result(plan, t, rec, m) for t, (rec, m) in zip(tasks, recorded(out / "runs", tasks))]
+
+
+def _collect(paper: str, runs: PaperRuns, out: Path) -> dict:
     """The paper's reproduce.json entry from the run directories in out."""
     plan = registry.reproduction(paper)
-    rows = [row_result(plan, t, record, metrics, f"runs/{t.path}")
-            for t, (record, metrics) in zip(tasks, recorded(out / "runs", tasks))]
-    return paper_entry(plan, rows, tasks)
+    rows = []
+    for t, draws, base in zip(runs.rows, runs.draws, runs.baselines):
+        rows.append(row_result(plan, t, _judged(plan, draws, out), f"runs/{t.path}",
+                               _judged(plan, base, out) if base else None, base[0].scheme if base else ""))
+    return paper_entry(plan, rows, runs.rows)
 
 
 def reproduce(which: str, out: Path, *, workers: int | None = None, duration: float | None = None,
               force: bool = False, envelope: bool = False, report_dir: Path | None = None, progress: bool = True,
-              log=print) -> dict:
+              seeds: int | None = None, log=print) -> dict:
     """`mjtestbed reproduce` of one paper or "all": run the rows not yet recorded in out (every row with force),
-    then write reproduce.json, report.md and report.html there; with envelope, add each paper's envelope along its
-    most telling axis; copy the reports into report_dir when given. Returns the reproduce.json object."""
+    each row with random draws over `seeds` seeds (None: DRAW_SEEDS), and the vehicle's strongest baseline on each
+    paper-scheme row's setup; then write reproduce.json, report.md and report.html there; with envelope, add each
+    paper's envelope along its most telling axis; copy the reports into report_dir when given. Returns the
+    reproduce.json object."""
     from mjtestbed.studies.reproduce_report import write_reports
 
     if workers is not None and workers < 1:
         raise ConfigError(f"--workers: must be a positive integer, got {workers}")
     if duration is not None and not (math.isfinite(duration) and duration > 0):
         raise ConfigError(f"--duration: must be a positive number of seconds, got {duration}")
+    seed_count((), seeds)                                     # a bad --seeds is refused before anything runs
     papers = _papers(which)
-    tasks = {p: expand(p, duration, log=lambda text: print(text, file=sys.stderr)) for p in papers}
+    runs = {p: plan_runs(p, duration, seeds, log=lambda text: print(text, file=sys.stderr)) for p in papers}
+    tasks = {p: r.all() for p, r in runs.items()}
     out = Path(out)
     if _open_output(out, which, force):
         log(f"reproduce {which}: resuming {out}")
@@ -270,7 +398,7 @@ def reproduce(which: str, out: Path, *, workers: int | None = None, duration: fl
     run_tasks(longest_first, out, plan, store="runs", definition_file="plan.json", workers=workers, in_process=None,
               retry_failed=True, rerun_changed=True, rerun_all=force, progress=progress,
               desc=f"reproduce {', '.join(papers)}", unit="row", noun="rows", what="reproduce", log=log)
-    doc = {"papers": {p: _collect(p, tasks[p], out) for p in papers}}
+    doc = {"papers": {p: _collect(p, runs[p], out) for p in papers}}
     write_reports(doc, out)
     if envelope:
         _attach_envelopes(doc, out, workers=workers, duration=duration, progress=progress)
@@ -280,11 +408,15 @@ def reproduce(which: str, out: Path, *, workers: int | None = None, duration: fl
 
 
 def recheck_row(paper: str, row: dict) -> dict:
-    """Re-run one row of a reproduce.json (same setup, plant and options, in this process) and return the fresh row
-    (run_dir empty): what the committed verdicts are checked against."""
-    task = row_task(paper, 0, row["setup"], row["plant"], row["options"], reading=row["reading"])
-    outcome = task.execute()
-    return row_result(registry.reproduction(paper), task, outcome, outcome["metrics"], "")
+    """Re-run one row of a reproduce.json (same setup, plant, options and seeds, in this process; its baseline
+    left out) and return the fresh row (run_dir empty): what the committed verdicts are checked against."""
+    plan = registry.reproduction(paper)
+    draws = []
+    for k in range(row.get("n", 1)):
+        task = row_task(paper, 0, row["setup"], row["plant"], row["options"], reading=row["reading"], draw=k)
+        outcome = task.execute()
+        draws.append(draw_result(plan, task, outcome, outcome["metrics"]))
+    return row_result(plan, task, draws, "")
 
 
 def _attach_envelopes(doc: dict, out: Path, *, workers, duration, progress: bool) -> None:

@@ -12,7 +12,13 @@ from mjtestbed.studies.envelope import attachment_markdown
 
 VERDICTS = ("Verdict per row: `diverges (t=...)` when the run stopped before its end; otherwise by the worst factor "
             "max(r, 1/r) of r = ours/paper over the figures the paper prints: `within 2x`, `within 10x`, "
-            "`not reproduced`; `no paper figure` when the paper prints none for the row; `error` when the run raised.")
+            "`not reproduced`; `no paper figure` when the paper prints none for the row; `error` when the run raised. "
+            "A row with random draws (sensor noise, random initial weights, a drawn model perturbation) runs on "
+            "20 seeds: its verdict is its worst draw's (a row meets a class only if every draw does), followed by "
+            "the count of each class and the pass rate of the vehicle's requirements with its 95 % Wilson "
+            "interval; its figures are medians over the finished draws. A row of the paper's scheme also gives "
+            "the pass rate of the vehicle's strongest baseline on the same setup and seeds, under the same "
+            "requirements.")
 HEADER = ("#", "setup", "scheme", "reading", "plant", "status", "ours vs paper", "ours/paper", "verdict")
 
 
@@ -71,8 +77,9 @@ def table(entry: dict) -> list[list[str]]:
         vs = "; ".join(f"{k} {_fmt(ours.get(k))}" + (f" vs {_fmt(paper[k])}" if k in paper else "") for k in keys)
         ratio = "; ".join(f"{k} {_fmt(v)}" for k, v in r["ratio"].items() if v is not None)
         status = r["reason"] or r["status"]
+        verdict = r["verdict"] + (f"; {r['baseline']['text']}" if r.get("baseline") else "")
         out.append([str(i), r["setup"], str(r["options"].get("scheme", "")), r["reading"], r["plant"], status,
-                    vs or "-", ratio or "-", r["verdict"]])
+                    vs or "-", ratio or "-", verdict])
     return out
 
 

@@ -428,6 +428,15 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
                       "the plant's saturation: fuel ratio within plant_params.phi_limits, elevator within "
                       "+/-plant_params.de_limit (or the scenario's actuators)")
 
+def _draws(scn: Scenario) -> tuple[str, ...]:
+    """What a run draws from its seed (build): the output noise, the coefficient perturbation Delta (TP Sec. 6.2)
+    and the IT2 scheme's initial fuzzy weights theta(0) ~ U[-r, r] (TP Sec. 6.1), where there are any."""
+    setup = scn.setup
+    it2 = _ESTIMATOR.get(scn.scheme) == "it2" and scn.scheme_params.theta_init_range > 0
+    return tuple(name for name, drawn in (("sensor noise", setup.noise_std() is not None),
+                                          ("aerodynamic coefficient perturbation", setup.uncertainty > 0),
+                                          ("initial fuzzy weights", it2)) if drawn)
+
 VEHICLE = register_vehicle(Vehicle(
     name="fahv",
     build=build,
@@ -464,6 +473,8 @@ VEHICLE = register_vehicle(Vehicle(
     env=EnvSpec("mjtestbed/FAHV-v0", "fahv-nominal", ((0, 0, 100.0), (1, 2, 100.0)), None,
                 "V and h against V_d and h_d, scaled by 100 ft/s and 100 ft"),
     requirements=_requirements,
+    draws=_draws,
+    baseline='luenberger-cfb',
 ))
 
 

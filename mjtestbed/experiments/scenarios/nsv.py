@@ -493,6 +493,11 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
                       "the plant's deflection saturation (plant_params.delta_limit_deg), or the scenario's "
                       "actuators")
 
+def _draws(scn: Scenario) -> tuple[str, ...]:
+    """What a run draws from its seed: the angle and rate sensor noise, where there is any (build)."""
+    noise = scn.setup.noise_std
+    return ("sensor noise",) if noise is not None and any(noise[:2]) else ()
+
 VEHICLE = register_vehicle(Vehicle(
     name="nsv",
     build=build,
@@ -534,6 +539,8 @@ VEHICLE = register_vehicle(Vehicle(
                                                     (2, 2, math.radians(1.0))), None,
                 "alpha, beta, mu against alpha_c, beta_c, mu_c, scaled by 1 deg"),
     requirements=_requirements,
+    draws=_draws,
+    baseline='tsm',
 ))
 
 _SOURCE = ("Built from reference/nsv_parameters.md (the NSV paper has no simulation section): vehicle TM-102610 gross "

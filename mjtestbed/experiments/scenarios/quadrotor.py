@@ -242,6 +242,10 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
     return claims + practical
 
 
+def _draws(scn: Scenario) -> tuple[str, ...]:
+    """What a run draws from its seed: the sensor noise on positions and angles, where there is any."""
+    return ("sensor noise",) if any(scn.setup.noise_std) else ()
+
 VEHICLE = register_vehicle(Vehicle(
     name="quadrotor",
     build=build,
@@ -273,6 +277,8 @@ VEHICLE = register_vehicle(Vehicle(
                 _env_bounds, "x, y, z (m) and psi (rad) against r_x, r_y, r_z, r_psi"),
     twins=TWINS,
     requirements=_requirements,
+    draws=_draws,
+    baseline='se3-geometric',
 ))
 
 

@@ -460,6 +460,10 @@ def _requirements(scn: Scenario) -> tuple[Requirement, ...]:
     return out + within_limits(INPUTS, INPUT_UNITS, input_limits(scn),
                                "the scenario's actuators (the paper's torpedo has no limits)")
 
+def _draws(scn: Scenario) -> tuple[str, ...]:
+    """What a run draws from its seed: the output noise, where there is any."""
+    return ("sensor noise",) if any(scn.setup.noise_std) else ()
+
 VEHICLE = register_vehicle(Vehicle(
     name="uuv",
     build=build,
@@ -491,6 +495,8 @@ VEHICLE = register_vehicle(Vehicle(
                 "x, y, z (m, NED) against x_d, y_d, z_d"),
     twins=TWINS,
     requirements=_requirements,
+    draws=_draws,
+    baseline='los-pid',
 ))
 
 
