@@ -21,7 +21,7 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--duration", type=float, default=10.0, help="seconds (default 10)")
     p.add_argument("--plant", default="mujoco", help="mujoco (default) or analytic")
-    p.add_argument("--seeds", type=int, default=1)
+    p.add_argument("--seeds", type=int, help="seeds per scheme (default: 20 with random draws, else 1)")
     p.add_argument("--out", type=Path, default=Path("runs/example-adrc"))
     args = p.parse_args(argv)
 
@@ -35,8 +35,8 @@ def main(argv=None) -> int:
     report = mjtestbed.compare(scn, [ADRC, "actor-critic-nndo-etc", "cascaded-pid"], seeds=args.seeds,
                                out=args.out / "compare", force=True)
     for label, s in report["schemes"].items():
-        rmse = s["metrics"].get("tracking.rmse.z", {}).get("mean")
-        print(f"{label:<28} runs ok {s['ok']}/{len(s['runs'])}   RMSE z {rmse:.4f} m")
+        rmse = s["metrics"].get("tracking.rmse.z", {}).get("median")
+        print(f"{label:<28} runs ok {s['ok']}/{len(s['runs'])}   verdict {s['verdict']}   median RMSE z {rmse:.4f} m")
     print(f"comparison report: {args.out / 'compare' / 'compare.md'}")
     return 0 if run.status == "ok" and all(s["ok"] == len(s["runs"]) for s in report["schemes"].values()) else 1
 

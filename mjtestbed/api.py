@@ -255,12 +255,13 @@ def _with_overrides(scn: Scenario | str, overrides: Sequence[str]) -> Scenario:
     return apply_overrides(scn if isinstance(scn, Scenario) else scenario(scn), list(overrides))
 
 
-def compare(scenario: Scenario | str, schemes: list, *, plant=None, seeds: int = 1, out, force: bool = False,
+def compare(scenario: Scenario | str, schemes: list, *, plant=None, seeds: int | None = None, out, force: bool = False,
             progress: bool = False, envelope: str | None = None, overrides: Sequence[str] = (),
             workers: int | None = 1) -> dict:
     """Run several schemes on the same scenario and seeds and write compare.json/.md/.html (docs/api.md).
 
-    schemes: names, 'module:Factory' strings, factories or instances (as run takes). workers: local worker
+    schemes: names, 'module:Factory' strings, factories or instances (as run takes). seeds: None: 20 when the setup
+    has random draws (registry.draws), else 1. workers: local worker
     processes for the runs (1: all in this process; None: one per core; see docs/api.md). envelope: 'PATH=LO:HI:N' to
     also map every (named) scheme along that axis into OUT/envelope and add the maps to the reports; its samples
     are rebuilt from the scenario's name, plant, duration and seed with `overrides` ('PATH=VALUE', applied to the

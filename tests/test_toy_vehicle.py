@@ -159,7 +159,7 @@ def test_compare_puts_pd_ahead_of_p(tmp_path):
     assert main(["compare", SCENARIO, "--scheme", "pd", "--scheme", "p", "--duration", "2", "--out", str(out),
                  "--quiet"]) == 0
     rep = json.loads((out / "compare.json").read_text())
-    rmse = {s: v["metrics"]["tracking.rmse_after_transient.x"]["mean"] for s, v in rep["schemes"].items()}
+    rmse = {s: v["metrics"]["tracking.rmse_after_transient.x"]["median"] for s, v in rep["schemes"].items()}
     assert set(rmse) == {"pd", "p"} and rmse["pd"] < 0.5 * rmse["p"]
     assert (out / "compare.md").is_file() and (out / "compare_tracking.png").is_file()
 

@@ -1,8 +1,16 @@
 """`mjtestbed compare`: several schemes on the same plant, references, disturbances and seeds, side by side.
 
-Writes into DIR: runs/<scheme>/seed-<k>/ (one run directory each), compare.json (every metric as mean, std and n
-over the seeds that finished, input effort, event rates, run statuses), compare.md and compare.html (the same
-tables), compare_tracking.png and compare_errors.png (seed 0 of every scheme overlaid).
+Writes into DIR: runs/<scheme>/seed-<k>/ (one run directory each), compare.json (per scheme its verdict over the
+seeds: pass only if every seed passes its requirements, the counts of pass, fail, diverged and error, the pass rate
+with its 95 % Wilson interval; every metric and the input effort as median, quartiles and n over the seeds that
+finished: a diverged or errored run is counted, never averaged in; event rates, run statuses), compare.md and
+compare.html (the same tables, and the verdict: each scheme's pass rate, and the paper's scheme against the
+vehicle's strongest baseline when both are compared), compare_tracking.png and compare_errors.png (the first seed
+of every scheme overlaid).
+
+Seeds: a setup with random draws (sensor noise, random initial weights, a drawn model perturbation) runs on 20
+seeds unless --seeds says otherwise, one without any on one seed; a warning says when the seeds of a scheme gave
+identical runs.
 
 Input effort per input: RMS and peak |u| over the run, and, where the plant has actuator limits
 (experiments.limits), the peak as a fraction of the limit and the fraction of ticks at or beyond the limit.
@@ -18,7 +26,7 @@ from mjtestbed.errors import ConfigError
 from mjtestbed.cli.options import add_command, add_force, add_run_options, resolve_scenario
 
 EPILOG = """examples:
-  mjtestbed compare quadrotor-tuned --scheme actor-critic-nndo-etc --scheme cascaded-pid --duration 10 --out runs/cmp
+  mjtestbed compare quadrotor-tuned --scheme actor-critic-nndo-etc --scheme se3-geometric --duration 10 --out runs/cmp
   mjtestbed compare nsv-perturbed-tuned --scheme fuzzy-ado-tsm --scheme tsm --seeds 3 --out runs/cmp-nsv
   mjtestbed compare uuv-s1-actuated --scheme nn-observer-ppc-etc --scheme los-pid --envelope actuators.limit_scale=1,100,1000 --out runs/cmp-uuv
 """
@@ -31,7 +39,8 @@ def register(subparsers) -> None:
     p.add_argument("scenario", help="registered scenario name (mjtestbed list)")
     p.add_argument("--scheme", dest="schemes", action="append", required=True, metavar="SCHEME",
                    help="a scheme name (see `mjtestbed list`) or package.module:Factory (repeat for each scheme)")
-    p.add_argument("--seeds", type=int, default=1, help="seeds per scheme: seed, seed+1, ... (default 1)")
+    p.add_argument("--seeds", type=int, help="seeds per scheme: seed, seed+1, ... (default 20 when the setup has "
+                                             "random draws, else 1)")
     p.add_argument("--out", type=Path, required=True, help="comparison directory")
     add_force(p)
     p.add_argument("--envelope", metavar="PATH=LO:HI:N",

@@ -3,12 +3,17 @@
 A grid over any ``--set`` paths (sensor noise, plant-parameter scale as model error, actuator limit scale, control
 period, input delay, disturbance amplitude), each cell run with several seeds and one or more schemes through the
 sweep machinery (resumable, local pool or Dask). Each cell gets its survival fraction over seeds (no divergence) and
-the key metrics of its runs; a cell *meets the bound* when every seed survived and the worst seed's key metric is
-within the scenario's bound (``--bound``; by default its vehicle record's `bound`).
+the key metrics of its runs (medians over the seeds that survived); a cell *meets the bound* when every seed
+survived and the worst seed's key metric is within the scenario's bound (``--bound``; by default its vehicle
+record's `bound`); its pass rate is the share of seeds within the bound, with its 95 % Wilson interval, and its
+verdicts the counts of the runs' requirement verdicts (pass, fail, diverged, error). A cell whose setup has random
+draws (sensor noise, random initial weights, a drawn model perturbation) runs on 20 seeds unless --seeds says
+otherwise, one without any on one seed.
 
 Output directory DIR:
 
-    envelope.json     the definition and, per scheme, every cell: values, survival, metrics, meets_bound
+    envelope.json     the definition and, per scheme, every cell: values, runs, survival, pass_rate, ci95, verdicts,
+                      metrics, meets_bound
     envelope.csv      one row per (scheme, cell)
     survival-SCHEME.png, metric-SCHEME.png   heat maps (the bound's boundary drawn as a contour on 2-D grids)
     difference.png    with two schemes: first minus second (survival and key metric)
@@ -42,8 +47,8 @@ def register(subparsers) -> None:
     p.add_argument("--axis", action="append", default=[], metavar="PATH=LO:HI:N",
                    help="a grid axis over a --set path: N values from LO to HI (integers when LO and HI are), or "
                         "PATH=v1,v2,...; one or two axes draw heat maps (repeatable)")
-    p.add_argument("--seeds", type=int, default=3, help="seeds per cell (default 3); every scheme and cell gets "
-                                                        "the same seeds")
+    p.add_argument("--seeds", type=int, help="seeds per cell (default 20 for a cell whose setup has random draws, "
+                                             "1 for one without); every scheme and cell gets the same seeds")
     p.add_argument("--bound", default="", metavar="METRIC<=LIMIT",
                    help="what a cell must meet, e.g. tracking.rmse_after_transient.x<=0.05 (default: the "
                         "bound of the scenario's vehicle)")
@@ -80,6 +85,8 @@ def format_results(doc: dict) -> str:
             vals = ", ".join(f"{k}={v:g}" for k, v in r["values"].items())
             surv = "-" if r["survival"] is None else f"{r['survival']:.2f}"
             worst = "-" if r["bound_metric_worst"] is None else f"{r['bound_metric_worst']:.4g}"
-            lines.append(f"  {vals:<48} survival {surv:>5}  worst {worst:>10}  "
-                         f"{'meets bound' if r['meets_bound'] else 'misses bound'}")
+            rate = ("-" if r.get("pass_rate") is None else
+                    f"{100 * r['pass_rate']:.0f} % [{100 * r['ci95'][0]:.0f}, {100 * r['ci95'][1]:.0f}]")
+            lines.append(f"  {vals:<48} runs {r['runs']:>3}  survival {surv:>5}  within bound {rate:>15}  "
+                         f"worst {worst:>10}  {'meets bound' if r['meets_bound'] else 'misses bound'}")
     return "\n".join(lines)

@@ -1,5 +1,7 @@
-"""Comparisons: several schemes on the same plant, references, disturbances and seeds (compare), their metrics as
-mean, std and n over the seeds, input effort (RMS and peak |u| per input, and against the actuator limits of
+"""Comparisons: several schemes on the same plant, references, disturbances and seeds (compare): per scheme the
+verdict over the seeds (the counts of pass, fail, diverged and error, the pass rate with its 95 % Wilson interval;
+the scheme meets the requirements only if every seed does), its metrics as median and interquartile range over the
+finished runs (studies.draws), input effort (RMS and peak |u| per input, and against the actuator limits of
 experiments.limits where the plant has them), and compare.json, compare.md and compare.html with the overlaid
 figures. A comparison directory's files are listed in `mjtestbed compare --help` (mjtestbed/cli/compare.py)."""
 
@@ -8,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import html
 import re
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -18,6 +21,7 @@ from mjtestbed.errors import ConfigError
 from mjtestbed.experiments.metrics import input_stats
 from mjtestbed.experiments.results import check_output_dir, run_directory, write_json, write_text
 from mjtestbed.experiments.scenario import Scenario
+from mjtestbed.studies.draws import identical, pass_rate, rate_text, seed_count, spread, spread_text
 
 _METRIC_PARTS = (("tracking", "rmse"), ("tracking", "rmse_after_transient"), ("tracking", "max_abs_after_transient"),
                  ("estimation", "mse_after_transient"), ("events", "ratio"), ("events", "count"))
@@ -25,12 +29,6 @@ _METRIC_PARTS = (("tracking", "rmse"), ("tracking", "rmse_after_transient"), ("t
 
 def _slug(label: str) -> str:
     return re.sub(r"[^\w.-]+", "_", label).strip("_") or "scheme"
-
-
-def _stats(values: list) -> dict:
-    v = np.array([x for x in values if x is not None], dtype=float)
-    return {"mean": float(v.mean()) if v.size else None, "std": float(v.std()) if v.size else None,
-            "n": int(v.size)}
 
 
 def _effort(u: np.ndarray, names, limits) -> dict:
@@ -112,31 +110,35 @@ def _here_only(vehicle: str, schemes: list, plant) -> bool:
     return False
 
 
-def compare(scenario, schemes: list, *, plant=None, seeds: int = 1, out, force: bool = False,
-            progress: bool = False, workers: int | None = 1) -> dict:
+def compare(scenario, schemes: list, *, plant=None, seeds: int | None = None, out, force: bool = False,
+            progress: bool = False, workers: int | None = 1, warn=None) -> dict:
     """Run every scheme on `scenario` (name or Scenario) for seeds seed, seed+1, ..., and write the reports.
 
-    schemes: registered names, 'module:Factory' strings, factories or instances (as mjtestbed.run takes). The runs
-    go through the batch engine: on `workers` local worker processes (None: one per core), or all in this process
-    with workers=1 or a scheme or plant that a worker process would not know (an object; a name registered in this
-    process outside an entry point).
-    Returns the compare.json content.
+    schemes: registered names, 'module:Factory' strings, factories or instances (as mjtestbed.run takes). seeds:
+    how many (None: studies.draws.DRAW_SEEDS when a compared scheme's setup has random draws, registry.draws,
+    else 1). The runs go through the batch engine: on `workers` local worker processes (None: one per core), or
+    all in this process with workers=1 or a scheme or plant that a worker process would not know (an object; a
+    name registered in this process outside an entry point). warn(text) receives each warning (default: stderr),
+    e.g. seeds that gave identical runs. Returns the compare.json content.
     """
     from mjtestbed.experiments.limits import input_limits
-    from mjtestbed.experiments.registry import get_scenario, prepare
+    from mjtestbed.experiments.registry import draws, get_scenario, prepare
     from mjtestbed.experiments.results import load_timeseries, read_json
     from mjtestbed.studies.batch import default_workers, execute_tasks
 
     if not schemes:
         raise ConfigError("--scheme: give at least one scheme to compare")
-    if not isinstance(seeds, int) or isinstance(seeds, bool) or seeds < 1:
-        raise ConfigError(f"--seeds: must be a positive integer, got {seeds!r}")
+    seed_count((), seeds)
     if workers is not None and (not isinstance(workers, int) or isinstance(workers, bool) or workers < 1):
         raise ConfigError(f"--workers: must be a positive integer, got {workers!r}")
     base = get_scenario(scenario) if isinstance(scenario, str) else scenario
     out = check_output_dir(Path(out), force)
-    prepared = [prepare(dataclasses.replace(base, seed=base.seed + k), scheme=s, plant=plant)
-                for s in schemes for k in range(seeds)]      # every plug-in checked before the first run
+    firsts = [prepare(base, scheme=s, plant=plant) for s in schemes]     # every plug-in checked before the first run
+    drawn = list(dict.fromkeys(d for scn, _ in firsts for d in draws(scn)))
+    seeds = seed_count(drawn, seeds)
+    prepared = [p for s, first in zip(schemes, firsts)
+                for p in [first] + [prepare(dataclasses.replace(base, seed=base.seed + k), scheme=s, plant=plant)
+                                    for k in range(1, seeds)]]
     labels = []
     for s_scn, _ in prepared[::seeds]:
         label = s_scn.scheme
@@ -152,40 +154,85 @@ def compare(scenario, schemes: list, *, plant=None, seeds: int = 1, out, force: 
     execute_tasks(tasks, out / "runs", workers=workers or default_workers(), in_process=True if here else None,
                   progress=progress, desc=f"compare {base.name}")
     report = {"scenario": base.name, "vehicle": base.vehicle, "plant": prepared[0][0].plant,
-              "duration_s": base.duration, "seeds": [base.seed + k for k in range(seeds)], "schemes": {}}
+              "duration_s": base.duration, "seeds": [base.seed + k for k in range(seeds)], "drawn": drawn,
+              "schemes": {}, "warnings": []}
     first = {}
     for i, label in enumerate(labels):
-        runs, leaves, efforts = [], [], []
+        runs, leaves, efforts, series = [], [], [], []
         for k in range(seeds):
             scn, case = prepared[i * seeds + k]
             run_dir = out / "runs" / tasks[i * seeds + k].path
             metrics = read_json(run_dir / "metrics.json")
             ts = load_timeseries(run_dir / "timeseries.npz")[0]
-            limits = input_limits(scn, case.plant)
-            efforts.append(_effort(ts.get("u", np.zeros((0, 0))), case.plant.spec.input_names, limits))
-            leaves.append(_leaves(metrics))
+            series.append(ts)
             runs.append({"dir": str(run_dir.relative_to(out)), "seed": scn.seed, "status": metrics["status"],
-                         "reason": metrics["reason"], "skipped": metrics["skipped"]})
+                         "verdict": metrics.get("verdict", metrics["status"]), "reason": metrics["reason"],
+                         "skipped": metrics["skipped"]})
+            if metrics["status"] == "ok":                # figures over the finished runs only
+                limits = input_limits(scn, case.plant)
+                efforts.append(_effort(ts.get("u", np.zeros((0, 0))), case.plant.spec.input_names, limits))
+                leaves.append(_leaves(metrics))
             if k == 0:
                 first[label] = (case, ts)
+        if identical(series):
+            report["warnings"].append(
+                f"{label}: the {seeds} seeds gave identical runs"
+                + (f" although the setup declares random draws ({', '.join(drawn)})" if drawn else
+                   " (the setup draws nothing from its seed): one run judges it"))
         keys = list(dict.fromkeys(c for lv in leaves for c in lv))
         effort = {}
         for name in case.plant.spec.input_names:
-            effort[name] = {q: _stats([e[name].get(q) for e in efforts])
-                            for q in ("rms", "peak", "peak_fraction", "at_limit_fraction") if q in efforts[0][name]}
-            if "limit" in efforts[0][name]:
+            qs = [q for q in ("rms", "peak", "peak_fraction", "at_limit_fraction") if efforts and q in efforts[0][name]]
+            effort[name] = {q: spread(e[name].get(q) for e in efforts) for q in qs}
+            if efforts and "limit" in efforts[0][name]:
                 effort[name]["limit"] = efforts[0][name]["limit"]
         report["schemes"][label] = {
             "scheme": label, "provenance": case.plugins.get("scheme"),
+            "paper": registry_paper(base.vehicle, prepared[i * seeds][0].scheme),
             "runs": runs, "ok": sum(r["status"] == "ok" for r in runs),
-            "metrics": {c: _stats([lv.get(c) for lv in leaves]) for c in keys},
+            **pass_rate([r["verdict"] for r in runs]),
+            "metrics": {c: spread(lv.get(c) for lv in leaves) for c in keys},
             "effort": effort,
         }
+    report["verdict"] = verdict_text(report)
+    for w in report["warnings"]:
+        (warn or (lambda text: print(f"warning: {text}", file=sys.stderr)))(w)
     report["plots"] = _plots(first, base, out)
     write_json(out / "compare.json", report)
     write_text(out / "compare.md", to_markdown(report))
     write_text(out / "compare.html", to_html(report))
     return report
+
+
+def registry_paper(vehicle: str, scheme) -> str | None:
+    """The paper the compared scheme implements (registry.scheme_paper), None for a baseline or plug-in."""
+    from mjtestbed.experiments.registry import scheme_paper
+
+    return scheme_paper(vehicle, scheme)
+
+
+def verdict_text(report: dict) -> str:
+    """Each scheme's verdict over the seeds and pass rate, and how the paper's scheme fares against the vehicle's
+    strongest baseline (Vehicle.baseline) under the same requirements: both pass rates, or which scheme to add."""
+    from mjtestbed.experiments.registry import vehicle
+
+    sch = report["schemes"]
+    lines = [f"{lab}: {s['verdict']} ({rate_text(s)})" for lab, s in sch.items()]
+    baseline = vehicle(report["vehicle"]).baseline
+    for lab, s in sch.items():
+        if not s.get("paper") or baseline is None:
+            continue
+        if baseline in sch:
+            b = sch[baseline]
+            better = ("above" if s["pass_rate"] > b["pass_rate"] else "below" if s["pass_rate"] < b["pass_rate"]
+                      else "level with")
+            lines.append(f"the paper's {lab} passes in {100 * s['pass_rate']:.0f} % of the seeds, {better} the "
+                         f"strongest baseline {baseline} ({100 * b['pass_rate']:.0f} %), under the same "
+                         "requirements")
+        else:
+            lines.append(f"the strongest baseline {baseline} is not compared: add --scheme {baseline} to judge "
+                         f"{lab} against it")
+    return "\n".join(lines)
 
 
 def _plots(first: dict, scn, out: Path) -> list[str]:
@@ -227,27 +274,19 @@ def _plots(first: dict, scn, out: Path) -> list[str]:
     return written
 
 
-def _fmt(s: dict | None) -> str:
-    if not s or s.get("mean") is None:
-        return "-"
-    if s["n"] > 1:
-        return f"{s['mean']:.4g} ± {s['std']:.2g}"
-    return f"{s['mean']:.4g}"
-
-
 def _tables(report: dict) -> list[tuple[str, list[str], list[list[str]]]]:
     """(title, header, rows) of the report's tables."""
     labels = list(report["schemes"])
     sch = report["schemes"]
-    tables = [("Runs", ["scheme"] + ["finished ok", "statuses", "skipped (signals the scheme does not provide)"],
-               [[lab, f"{sch[lab]['ok']}/{len(sch[lab]['runs'])}",
-                 ", ".join(sorted({r['status'] for r in sch[lab]['runs']})),
+    tables = [("Runs", ["scheme", "verdict", "pass rate (95 % Wilson interval)", "finished ok",
+                        "skipped (signals the scheme does not provide)"],
+               [[lab, sch[lab]["verdict"], rate_text(sch[lab]), f"{sch[lab]['ok']}/{len(sch[lab]['runs'])}",
                  "; ".join(f"{k}: {', '.join(v)}" for k, v in sch[lab]["runs"][0]["skipped"].items()) or "-"]
                 for lab in labels])]
     keys = list(dict.fromkeys(c for lab in labels for c in sch[lab]["metrics"]))
     for part, key in _METRIC_PARTS:
         prefix = f"{part}.{key}."
-        rows = [[c[len(prefix):]] + [_fmt(sch[lab]["metrics"].get(c)) for lab in labels]
+        rows = [[c[len(prefix):]] + [spread_text(sch[lab]["metrics"].get(c)) for lab in labels]
                 for c in keys if c.startswith(prefix)]
         rows = [r for r in rows if any(x != "-" for x in r[1:])]   # e.g. no "after transient" in a short run
         if rows:
@@ -257,7 +296,7 @@ def _tables(report: dict) -> list[tuple[str, list[str], list[list[str]]]]:
     for n in inputs:
         for q in ("rms", "peak", "peak_fraction", "at_limit_fraction"):
             if any(q in sch[lab]["effort"].get(n, {}) for lab in labels):
-                rows.append([f"{n} {q.replace('_', ' ')}"] + [_fmt(sch[lab]["effort"].get(n, {}).get(q))
+                rows.append([f"{n} {q.replace('_', ' ')}"] + [spread_text(sch[lab]["effort"].get(n, {}).get(q))
                                                               for lab in labels])
     lim = next((sch[lab]["effort"][n].get("limit") for lab in labels for n in sch[lab]["effort"]
                 if "limit" in sch[lab]["effort"][n]), None)
@@ -269,11 +308,12 @@ def _tables(report: dict) -> list[tuple[str, list[str], list[list[str]]]]:
 def _title(report: dict) -> str:
     seeds = report["seeds"]
     return (f"{report['scenario']} on {report['plant']}: {len(report['schemes'])} schemes, "
-            f"{report['duration_s']:g} s, seeds {seeds[0]}..{seeds[-1]} (mean ± std over seeds)")
+            f"{report['duration_s']:g} s, seeds {seeds[0]}..{seeds[-1]} (median [IQR] over the finished runs)")
 
 
 def to_markdown(report: dict) -> str:
-    lines = [f"# {_title(report)}", ""]
+    lines = [f"# {_title(report)}", "", "## Verdict", ""] + [f"- {v}" for v in report["verdict"].split("\n")]
+    lines += [""] + [f"> warning: {w}" for w in report["warnings"]] + [""] * bool(report["warnings"])
     for title, head, rows in _tables(report):
         lines += [f"## {title}", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         lines += ["| " + " | ".join(r) + " |" for r in rows] + [""]
@@ -290,7 +330,9 @@ def to_html(report: dict) -> str:
     parts = ["<!doctype html><meta charset='utf-8'>", f"<title>{e(_title(report))}</title>",
              "<style>body{font-family:sans-serif}table{border-collapse:collapse}"
              "td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}</style>",
-             f"<h1>{e(_title(report))}</h1>"]
+             f"<h1>{e(_title(report))}</h1>", "<h2>Verdict</h2><ul>"]
+    parts += [f"<li>{e(v)}</li>" for v in report["verdict"].split("\n")] + ["</ul>"]
+    parts += [f"<p><b>warning:</b> {e(w)}</p>" for w in report["warnings"]]
     for title, head, rows in _tables(report):
         parts.append(f"<h2>{e(title)}</h2><table><tr>" + "".join(f"<th>{e(h)}</th>" for h in head) + "</tr>")
         parts += ["<tr>" + "".join(f"<td>{e(c)}</td>" for c in r) + "</tr>" for r in rows]

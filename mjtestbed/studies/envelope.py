@@ -19,9 +19,11 @@ import numpy as np
 
 from mjtestbed.errors import ConfigError
 from mjtestbed.experiments import registry
-from mjtestbed.experiments.scenario import Scenario, apply_overrides
+from mjtestbed.experiments.scenario import Scenario, apply_overrides, set_field
 from mjtestbed.experiments.vehicle import Bound
 from mjtestbed.studies.batch import SampleTask, recorded, run_command, run_tasks, sample_name
+from mjtestbed.studies.draws import counts as verdict_counts
+from mjtestbed.studies.draws import pass_rate, seed_count, spread
 from mjtestbed.studies.sweep_spec import sample_seed
 
 FORMAT_VERSION = 1
@@ -85,13 +87,14 @@ class Envelope:
     layout: dict                   # task index -> (scheme, cell index, seed index)
 
 
-def plan_envelope(base: Scenario, *, schemes: list[str], axes: list[str], seeds: int, base_overrides: list[str],
-                  bound: Bound) -> Envelope:
-    """Every (scheme, cell, seed) as a sample task, with the overrides checked on the base scenario up front."""
+def plan_envelope(base: Scenario, *, schemes: list[str], axes: list[str], seeds: int | None,
+                  base_overrides: list[str], bound: Bound) -> Envelope:
+    """Every (scheme, cell, seed) as a sample task, with the overrides checked on the base scenario up front.
+    seeds: per cell; None: studies.draws.DRAW_SEEDS for a cell whose scenario has random draws (registry.draws,
+    with that scheme), 1 for one without."""
     if not axes:
         raise ConfigError("--axis: at least one axis is needed, e.g. --axis setup.noise_std=0:0.02:3")
-    if not isinstance(seeds, int) or seeds < 1:
-        raise ConfigError(f"--seeds: must be a positive integer, got {seeds!r}")
+    seed_count((), seeds)
     schemes = schemes or [base.scheme]
     for s in schemes:
         if s not in base.schemes and ":" not in s:
@@ -102,14 +105,16 @@ def plan_envelope(base: Scenario, *, schemes: list[str], axes: list[str], seeds:
         raise ConfigError(f"--axis: each path once, got {paths}")
     grid = list(itertools.product(*(v for _, v in parsed)))
     cells = [{"index": i, "values": dict(zip(paths, combo))} for i, combo in enumerate(grid)]
-    for cell in cells:                                   # every cell must be a valid scenario: fail before running
-        apply_overrides(base, list(base_overrides) + _cell_overrides(cell))
-    seed_list = [sample_seed(base.seed, k) for k in range(seeds)]
+    # every cell must be a valid scenario: fail before running
+    scenarios = [apply_overrides(base, list(base_overrides) + _cell_overrides(cell)) for cell in cells]
+    counts = {(scheme, cell["index"]): seed_count(registry.draws(set_field(scn, "scheme", scheme)), seeds)
+              for scheme in schemes for cell, scn in zip(cells, scenarios)}
+    seed_list = [sample_seed(base.seed, k) for k in range(max(counts.values()))]
     tasks, layout = [], {}
     for si, scheme in enumerate(schemes):
         for cell in cells:
-            for k, seed in enumerate(seed_list):
-                index = (si * len(cells) + cell["index"]) * seeds + k
+            for k, seed in enumerate(seed_list[:counts[scheme, cell["index"]]]):
+                index = len(tasks)
                 overrides = tuple(base_overrides) + tuple(_cell_overrides(cell))
                 name = sample_name(index)
                 cmd = run_command(base.name, base.plant, scheme, base.duration, seed, overrides, f"rerun/{name}")
@@ -127,14 +132,20 @@ def _cell_overrides(cell: dict) -> list[str]:
     return [f"{p}={json.dumps(v)}" for p, v in cell["values"].items()]
 
 
-def _mean(vals: list) -> float | None:
-    vals = [v for v in vals if v is not None]
-    return float(np.mean(vals)) if vals else None
+def _median(vals) -> float | None:
+    return spread(vals)["median"]
+
+
+def _meets(bound: Bound, rec: dict, metrics: dict | None) -> bool:
+    """Whether one draw meets the bound: it finished, and its bound metric is there and within the limit."""
+    value = bound.value(metrics) if rec["status"] == "ok" and metrics is not None else None
+    return value is not None and value <= bound.limit
 
 
 def cell_results(env: Envelope, out_dir: Path) -> dict:
-    """{scheme: [cell dict]} from the finished sample directories: survival over seeds, the mean over survivors of
-    each key metric, the worst seed's bound metric, meets_bound."""
+    """{scheme: [cell dict]} from the finished sample directories: survival over seeds, the median over survivors
+    of each key metric, the worst seed's bound metric, meets_bound (only if every seed meets it), the share of
+    seeds that meet it (pass_rate, ci95: its 95 % Wilson interval) and the counts of the runs' verdicts."""
     bound = Bound(**{**env.definition["bound"], "channels": tuple(env.definition["bound"]["channels"])})
     runs: dict = {}
     for t, (rec, metrics) in zip(env.tasks, recorded(out_dir / "samples", env.tasks)):
@@ -148,10 +159,14 @@ def cell_results(env: Envelope, out_dir: Path) -> dict:
             finished = [(r, m) for r, m in entries if r is not None]
             ok = [m for r, m in finished if r["status"] == "ok" and m is not None]
             bound_vals = [bound.value(m) for m in ok]
+            met = ["pass" if _meets(bound, r, m) else "fail" for r, m in finished]
+            rate = pass_rate(met)
             rows.append({
                 "index": cell["index"], "values": cell["values"], "runs": len(finished),
                 "survival": len(ok) / len(finished) if finished else None,
                 "errors": sum(r["status"] == "error" for r, _ in finished),
+                "pass_rate": rate["pass_rate"], "ci95": rate["ci95"],
+                "verdicts": verdict_counts([_verdict(r, m) for r, m in finished]),
                 "bound_metric_worst": max(bound_vals) if bound_vals and None not in bound_vals else None,
                 "meets_bound": bool(finished and len(ok) == len(finished) and bound_vals
                                     and None not in bound_vals and max(bound_vals) <= bound.limit),
@@ -162,15 +177,22 @@ def cell_results(env: Envelope, out_dir: Path) -> dict:
     return out
 
 
+def _verdict(rec: dict, metrics: dict | None) -> str:
+    """A sample's verdict: its metrics.json's, 'error' for one that raised."""
+    if rec["status"] == "error" or metrics is None:
+        return "error"
+    return "diverged" if rec["status"] == "diverged" else metrics.get("verdict", "pass")
+
+
 def _cell_metrics(ok: list[dict]) -> dict:
-    """Means over the surviving seeds: tracking RMSE after the transient, event ratio, input RMS and peak."""
+    """Medians over the surviving seeds: tracking RMSE after the transient, event ratio, input RMS and peak."""
     if not ok:
         return {}
     out: dict = {}
     for group, key in (("tracking", "rmse_after_transient"), ("events", "ratio"), ("inputs", "rms"),
                        ("inputs", "peak")):
         names = ok[0].get(group, {}).get(key, {}) or {}
-        out[f"{group}.{key}"] = {n: _mean([m.get(group, {}).get(key, {}).get(n) for m in ok]) for n in names}
+        out[f"{group}.{key}"] = {n: _median(m.get(group, {}).get(key, {}).get(n) for m in ok) for n in names}
     return out
 
 
@@ -307,7 +329,8 @@ def run_envelope(env: Envelope, out_dir: Path, *, workers: int | None = None, sc
     return results
 
 
-def run_study(base: Scenario, *, axes: list[str], out_dir: Path, schemes: list[str] | None = None, seeds: int = 3,
+def run_study(base: Scenario, *, axes: list[str], out_dir: Path, schemes: list[str] | None = None,
+              seeds: int | None = None,
               bound: str = "", base_overrides: list[str] | None = None, workers: int | None = None,
               scheduler: str | None = None, connect_timeout_s: float = 5.0, progress: bool = True, log=print,
               warn=None) -> dict:
@@ -328,7 +351,8 @@ def run_study(base: Scenario, *, axes: list[str], out_dir: Path, schemes: list[s
 
 # ------------------------------------------------------------------------------------------------ in the reports
 
-def attach(scenario: Scenario, axis: str, out_dir: Path, *, schemes: list[str] | None = None, seeds: int = 2,
+def attach(scenario: Scenario, axis: str, out_dir: Path, *, schemes: list[str] | None = None,
+           seeds: int | None = None,
            base_overrides: list[str] | None = None, workers: int | None = None, progress: bool = False,
            what: str = "", log=print) -> dict:
     """Run a one-axis envelope into out_dir (resumable) and return its summary for a report: per scheme and
@@ -339,10 +363,16 @@ def attach(scenario: Scenario, axis: str, out_dir: Path, *, schemes: list[str] |
     path = env.definition["axes"][0]["path"]
     return {"scenario": scenario.name, "axis": axis, "what": what, "bound": env.definition["bound"],
             "dir": str(out_dir), "seeds": seeds,
-            "schemes": {s: [{"value": c["values"][path], "survival": c["survival"],
+            "schemes": {s: [{"value": c["values"][path], "survival": c["survival"], "runs": c["runs"],
+                             "pass_rate": c["pass_rate"], "ci95": c["ci95"],
                              "bound_metric_worst": c["bound_metric_worst"], "meets_bound": c["meets_bound"]}
                             for c in rows] for s, rows in results.items()},
             "figures": sorted(p.name for p in Path(out_dir).glob("*.png"))}
+
+
+def _seeds_text(seeds: int | None) -> str:
+    return (f"{seeds} seed(s) per value" if seeds is not None else
+            "20 seeds for a value with random draws, 1 for one without")
 
 
 def attachment_markdown(att: dict, link_dir: str | None = None) -> list[str]:
@@ -350,12 +380,15 @@ def attachment_markdown(att: dict, link_dir: str | None = None) -> list[str]:
     b = att["bound"]
     bound = f"{b['metric']}{' (' + ', '.join(b['channels']) + ')' if b['channels'] else ''} <= {b['limit']:g} {b['units']}"
     lines = [f"Envelope of `{att['scenario']}` along `{att['axis']}`" + (f": {att['what']}" if att["what"] else "")
-             + f"; {att['seeds']} seed(s) per value; bound {bound} ({b['source']}).", "",
-             "| scheme | value | survival | worst bound metric | bound |", "|---|---|---|---|---|"]
+             + f"; {_seeds_text(att['seeds'])}; bound {bound} ({b['source']}): met only if every seed meets it.",
+             "", "| scheme | value | runs | survival | seeds meeting the bound (95 % CI) | worst bound metric | bound |",
+             "|---|---|---|---|---|---|---|"]
     for s, cells in att["schemes"].items():
         for c in cells:
             worst = "-" if c["bound_metric_worst"] is None else f"{c['bound_metric_worst']:.4g}"
-            lines.append(f"| {s} | {c['value']:g} | {c['survival']:.2f} | {worst} | "
+            rate = "-" if c.get("pass_rate") is None else (f"{100 * c['pass_rate']:.0f} % ({100 * c['ci95'][0]:.0f}"
+                                                             f"-{100 * c['ci95'][1]:.0f} %)")
+            lines.append(f"| {s} | {c['value']:g} | {c.get('runs', '-')} | {c['survival']:.2f} | {rate} | {worst} | "
                          f"{'met' if c['meets_bound'] else 'missed'} |")
     if link_dir:
         lines += [""] + [f"![{f}]({link_dir}/{f})" for f in att["figures"]]

@@ -36,12 +36,14 @@ def test_compare_writes_both_schemes_over_the_seeds(comparison):
     for s in report["schemes"].values():
         assert s["ok"] == 2
         rmse = s["metrics"]["tracking.rmse.x"]
-        assert rmse["n"] == 2 and rmse["std"] > 0          # the seeds' sensor noise differs
-        assert s["effort"]["u_l"]["peak"]["mean"] >= s["effort"]["u_l"]["rms"]["mean"] > 0
-    assert report["schemes"]["actor-critic-nndo-etc"]["metrics"]["events.ratio.x"]["mean"] > 0
+        assert rmse["n"] == 2 and rmse["q3"] > rmse["q1"]          # the seeds' sensor noise differs
+        assert rmse["median"] == pytest.approx((rmse["q1"] + rmse["q3"]) / 2)      # two values: the mid-point
+        assert s["effort"]["u_l"]["peak"]["median"] >= s["effort"]["u_l"]["rms"]["median"] > 0
+    assert report["schemes"]["actor-critic-nndo-etc"]["metrics"]["events.ratio.x"]["median"] > 0
     assert "events.ratio.x" not in report["schemes"]["cascaded-pid"]["metrics"]
     md = (comparison / "compare.md").read_text()
-    assert "| x |" in md and "±" in md and "compare_tracking.png" in md
+    assert "| x |" in md and "±" not in md and re.search(r"\| [0-9.e-]+ \[[0-9.e-]+, [0-9.e-]+\] \|", md)
+    assert "compare_tracking.png" in md and report["warnings"] == []
     assert "<table>" in (comparison / "compare.html").read_text()
     assert (comparison / "compare_errors.png").stat().st_size > 1000
 
@@ -56,8 +58,8 @@ def test_effort_is_measured_against_actuator_limits(tmp_path):
     report = mjtestbed.compare(scn, ["cascaded-pid"], out=tmp_path / "c")
     e = report["schemes"]["cascaded-pid"]["effort"]["u_l"]
     # u is the scheme's command: the climb asks for more lift than 4 x 6 N, which the plant saturates
-    assert e["limit"] == [0.0, 24.0] and e["peak_fraction"]["mean"] > 1.0
-    assert 0 < e["at_limit_fraction"]["mean"] < 1
+    assert e["limit"] == [0.0, 24.0] and e["peak_fraction"]["median"] > 1.0
+    assert 0 < e["at_limit_fraction"]["median"] < 1
 
 
 def test_export_csv_has_a_unit_in_every_column(comparison):
@@ -105,4 +107,4 @@ def test_compare_the_paper_scheme_with_the_pid_baseline_for_10_s(tmp_path):
                  "--duration", "10", "--out", str(out), "--quiet"]) == 0
     report = json.loads((out / "compare.json").read_text())
     for s in report["schemes"].values():
-        assert s["ok"] == 1 and s["metrics"]["tracking.rmse.z"]["mean"] < 0.2
+        assert s["ok"] == 1 and s["metrics"]["tracking.rmse.z"]["median"] < 0.2
