@@ -9,10 +9,16 @@ import mjtestbed
 from mjtestbed.cli import main
 from mjtestbed.experiments import runner
 from mjtestbed.experiments.registry import build_case
-from tests import faulty
+from tests import faulty, toyplugin
 
-QUAD = ["quadrotor-tuned", "--plant", "analytic", "--duration", "0.6"]
-TICKS = faulty.TICK                 # ticks recorded before the exception (dt = 1 ms: t = 0.5 s)
+CART = [toyplugin.SCENARIO, "--plant", "analytic", "--duration", "6"]      # the toy cart: dt = 10 ms, few figures
+TICKS = faulty.TICK                 # ticks recorded before the exception, at t = 5 s
+
+
+@pytest.fixture
+def cart():
+    with toyplugin.installed():
+        yield mjtestbed.scenario(toyplugin.SCENARIO, plant="analytic", duration=6.0)
 
 
 def _complete(run_dir, kind: str) -> dict:
@@ -23,21 +29,21 @@ def _complete(run_dir, kind: str) -> dict:
     m = run.metrics
     assert run.status == m["status"] == "error" and m["verdict"] == "error"
     where = f"{faulty.__file__}:{faulty.raising_line(kind)}"
-    assert m["reason"].startswith(f"error at t=0.5000 s: {kind}: ") and m["reason"].endswith(f"({where})")
+    assert m["reason"].startswith(f"error at t=5.0000 s: {kind}: ") and m["reason"].endswith(f"({where})")
     assert "\n" not in m["reason"]
     trace = (run_dir / "traceback.txt").read_text()
-    assert trace.startswith("Traceback") and f'line {faulty.raising_line(kind)}, in fail' in trace
-    assert len(run.timeseries.t) == TICKS and np.isfinite(run.timeseries["x/z"]).all()
-    assert m["duration_s"] == pytest.approx(TICKS * 1e-3)
+    assert trace.startswith("Traceback") and f"line {faulty.raising_line(kind)}, in fail" in trace
+    assert len(run.timeseries.t) == TICKS and np.isfinite(run.timeseries["x/x"]).all()
+    assert m["duration_s"] == pytest.approx(TICKS * 0.01)
     plots = run.manifest["plots"]
     assert "tracking.png" in plots and all((run_dir / p).is_file() for p in plots)
     return m
 
 
 @pytest.mark.parametrize("kind", ["ValueError", "IndexError"])
-def test_run_exits_3_with_one_line_and_a_complete_run_directory(kind, tmp_path, capsys):
+def test_run_exits_3_with_one_line_and_a_complete_run_directory(kind, cart, tmp_path, capsys):
     out = tmp_path / "run"
-    assert main(["run", *QUAD, "--scheme", f"tests.faulty:{kind.replace('Error', '')}At500", "--out", str(out),
+    assert main(["run", *CART, "--scheme", f"tests.faulty:{kind.replace('Error', '')}At500", "--out", str(out),
                  "--quiet"]) == 3
     printed = capsys.readouterr()
     lines = [ln for ln in (printed.out + printed.err).splitlines() if kind in ln]
@@ -47,24 +53,24 @@ def test_run_exits_3_with_one_line_and_a_complete_run_directory(kind, tmp_path, 
     assert f"verdict: error (the traceback: {out / 'traceback.txt'})" in printed.out
 
 
-def test_a_factory_that_raises_exits_3_with_one_line(tmp_path, capsys):
-    assert main(["run", *QUAD, "--scheme", "tests.faulty:factory_raises", "--out", str(tmp_path / "f")]) == 3
+def test_a_factory_that_raises_exits_3_with_one_line(cart, tmp_path, capsys):
+    assert main(["run", *CART, "--scheme", "tests.faulty:factory_raises", "--out", str(tmp_path / "f")]) == 3
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"error: --scheme tests.faulty:factory_raises: the factory raised KeyError: 'gain schedule' "
                    f"({faulty.__file__}:{faulty.raising_line('KeyError')})"]
     with pytest.raises(mjtestbed.UserCodeError, match="KeyError"):
-        mjtestbed.run(QUAD[0], scheme=faulty.factory_raises, out=tmp_path / "g")
+        mjtestbed.run(cart, scheme=faulty.factory_raises, out=tmp_path / "g")
 
 
-def test_compare_counts_the_error_apart_from_divergence(tmp_path):
-    scn = mjtestbed.scenario(QUAD[0], plant="analytic", duration=0.6)
-    report = mjtestbed.compare(scn, ["tests.faulty:IndexAt500"], out=tmp_path / "cmp")
+def test_compare_counts_the_error_apart_from_divergence(cart, tmp_path):
+    report = mjtestbed.compare(cart, ["tests.faulty:IndexAt500"], seeds=1, out=tmp_path / "cmp")
     (row,) = report["schemes"].values()
-    assert (row["errors"], row["ok"], [r["status"] for r in row["runs"]]) == (1, 0, ["error"])
-    assert row["metrics"] == {} and row["effort"] == {}          # an errored run enters no metric
+    assert [r["status"] for r in row["runs"]] == [r["verdict"] for r in row["runs"]] == ["error"]
+    assert row["counts"] == {"pass": 0, "fail": 0, "diverged": 0, "error": 1} and row["ok"] == 0
+    assert all(v["n"] == 0 for v in row["metrics"].values())         # an errored run enters no metric
     _complete(tmp_path / "cmp" / row["runs"][0]["dir"], "IndexError")
     runs_table = (tmp_path / "cmp" / "compare.md").read_text().split("## ")[1]
-    assert "| tests.faulty:IndexAt500 | 0/1 | 1 | error |" in runs_table
+    assert "1 error" in runs_table and "diverged" not in runs_table
 
 
 def test_sweep_and_envelope_count_errors_apart(monkeypatch, tmp_path):
@@ -77,7 +83,7 @@ def test_sweep_and_envelope_count_errors_apart(monkeypatch, tmp_path):
     assert stats["counts"] == {"ok": 2, "diverged": 1, "error": 1} and stats["success_rate"] == pytest.approx(2 / 3)
     assert stats["metrics"]["tracking.rmse.z"]["n"] == 2
 
-    base = mjtestbed.scenario(QUAD[0], plant="analytic", duration=0.6)
+    base = mjtestbed.scenario("quadrotor-tuned", plant="analytic", duration=0.6)
     env = envelope.plan_envelope(base, schemes=[], axes=["setup.noise_std=0,0.001"], seeds=3, base_overrides=[],
                                  bound=envelope.parse_bound("tracking.rmse.z<=2", "quadrotor"))
     statuses = ["ok", "error", "diverged", "ok", "error", "ok"]          # cell 0, then cell 1, three seeds each
