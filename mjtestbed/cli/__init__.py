@@ -25,14 +25,14 @@ from mjtestbed.cli import (
     run,
     sweep,
 )
-from mjtestbed.errors import ConfigError, Interrupted
+from mjtestbed.errors import ConfigError, Interrupted, UserCodeError
 
 DESCRIPTION = """Run observer-based robust and adaptive controllers from four papers in closed loop
 against MuJoCo and analytic plants (quadrotor, torpedo UUV, flexible hypersonic vehicle,
 near-space vehicle) and write run directories with metrics, timeseries, plots and videos.
 
 exit codes: 0 ok (run: every requirement passes), 1 a run diverged or a requirement (or a check)
-failed, 2 bad input, 130 interrupted."""
+failed, 2 bad input, 3 (run) an exception in a scheme or plant, 130 interrupted."""
 
 TOP_EPILOG = """examples:
   mjtestbed list
@@ -65,8 +65,8 @@ def _terminate(signum, frame):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Exit codes: 0 ok, 1 diverged or a failed requirement or check, 2 bad input, 130 interrupted (SIGINT or
-    SIGTERM)."""
+    """Exit codes: 0 ok, 1 diverged or a failed requirement or check, 2 bad input, 3 (run) an exception in a scheme
+    or plant, 130 interrupted (SIGINT or SIGTERM)."""
     args = build_parser().parse_args(argv)
     previous = signal.signal(signal.SIGTERM, _terminate)
     try:
@@ -74,6 +74,9 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    except UserCodeError as e:      # a scheme's or plant's factory raised: one line, no traceback
+        print(f"error: {e}", file=sys.stderr)
+        return 3
     except Interrupted as e:
         print(str(e), file=sys.stderr)
         return 130

@@ -157,6 +157,16 @@ def requirements(scenario: Scenario, extra: Sequence = ()) -> tuple:
     return reqs
 
 
+def draws(scenario: Scenario) -> tuple[str, ...]:
+    """What a run of the scenario draws from its seed (its vehicle's Vehicle.draws; () : nothing). ConfigError for a
+    vehicle's function returning anything but strings."""
+    make = vehicle(scenario.vehicle).draws
+    out = tuple(make(scenario)) if make is not None else ()
+    if not all(isinstance(d, str) and d for d in out):
+        raise ConfigError(f"draws of {scenario.name}: expected non-empty strings, got {out!r}")
+    return out
+
+
 def build_case(scenario: Scenario) -> Case:
     """The case of a scenario: its vehicle's own, with registered or `module:Factory` schemes and plants swapped in
     where the scenario names one (experiments.plugins.build), and its actuators before the plant."""
@@ -170,10 +180,11 @@ def _is_object(x) -> bool:
     return x is not None and not isinstance(x, str)
 
 
-def _instance(x, scn: Scenario):
-    """An instance from an object (used as is) or a factory (class or function of the scenario)."""
+def _instance(x, scn: Scenario, what: str):
+    """An instance from an object (used as is) or a factory (class or function of the scenario; UserCodeError
+    naming `what` when it raises)."""
     if isinstance(x, type) or (callable(x) and not hasattr(x, "step")):
-        return x(scn)
+        return plugins.call_factory(x, scn, what)
     return x
 
 
@@ -202,7 +213,8 @@ def prepare(scn: Scenario, *, scheme=None, plant=None) -> tuple[Scenario, Case]:
     case = build_case(scn)
     for kind in ("plant", "scheme"):      # the plant first: the scheme is checked against its input size
         if kind in objects:
-            made = _instance(objects[kind], plugins.scheme_view(scn) if kind == "scheme" else scn)
+            made = _instance(objects[kind], plugins.scheme_view(scn) if kind == "scheme" else scn,
+                             f"{kind} {provenance[kind]['name']}")
             plugins.install(case, kind, made, provenance[kind])
     if provenance:
         scn = dataclasses.replace(scn, **{k: p["name"] for k, p in provenance.items()})

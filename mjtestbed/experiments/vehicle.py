@@ -377,6 +377,12 @@ class Vehicle:
         sig/<name> in a documented layout and units, each component scored against a true disturbance channel or
         state (metrics.json: estimation.standard; registry.standard_signals). (): none.
     claim: its paper's main claim and the space its proof assumes (Claim), for `falsify`; None: none declared.
+    draws(scenario) -> tuple of str: what a run of that scenario draws from its seed ('sensor noise', 'initial
+        fuzzy weights', ...; () : nothing, so every seed gives the same run). Read from the scenario only, like
+        requirements; compare, envelope and reproduce judge a scenario with draws over many seeds
+        (studies.draws). None: its runs draw nothing.
+    baseline: its strongest standard baseline scheme (a name among its scenarios' schemes), against which
+        reproduce and compare judge its paper's scheme under the same requirements; None: none.
     """
 
     name: str
@@ -397,6 +403,8 @@ class Vehicle:
     requirements: Callable[[Scenario], tuple[Requirement, ...]] | None = None
     signals: tuple[StandardSignal, ...] = ()
     claim: Claim | None = None
+    draws: Callable[[Scenario], tuple[str, ...]] | None = None
+    baseline: str | None = None
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name or self.name != self.name.strip():
@@ -412,6 +420,9 @@ class Vehicle:
         if not isinstance(self.signals, tuple) or not all(isinstance(s, StandardSignal) for s in self.signals) or \
                 len({s.name for s in self.signals}) != len(self.signals):
             raise ConfigError(f"vehicle {self.name}: signals must be a tuple of StandardSignal of distinct names")
+        if self.draws is not None and not callable(self.draws):
+            raise ConfigError(f"vehicle {self.name}: draws must be a function scenario -> tuple of str, got "
+                              f"{type(self.draws).__name__}")
         if isinstance(self.papers, str):
             raise ConfigError(f"vehicle {self.name}: papers must be a tuple of paper ids, got {self.papers!r}")
 

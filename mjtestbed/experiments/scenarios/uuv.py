@@ -492,6 +492,9 @@ INTERFACE = Interface(
     disturbances=Channels(DISTURBANCE_NAMES, DISTURBANCE_UNITS, "body frame: forces (N) and moments (N m)",
                           "none in the paper's scenarios"))
 
+def _draws(scn: Scenario) -> tuple[str, ...]:
+    """What a run draws from its seed: the output noise, where there is any."""
+    return ("sensor noise",) if any(scn.setup.noise_std) else ()
 
 VEHICLE = register_vehicle(Vehicle(
     name="uuv",
@@ -528,6 +531,8 @@ VEHICLE = register_vehicle(Vehicle(
     requirements=_requirements,
     signals=SIGNALS,
     claim=CLAIM,
+    draws=_draws,
+    baseline="los-pid",
 ))
 
 
