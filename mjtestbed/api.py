@@ -156,6 +156,9 @@ def run(scn: Scenario | str, *, scheme=None, plant=None, out=None, force: bool =
     requirements: more requirements to judge the run by, besides its vehicle's: Requirement objects or
     'NAME=FORMULA' / 'NAME[UNIT]=FORMULA' text (`--require`; ConfigError naming the column of a bad formula).
     The Run's metrics then hold "requirements" and "verdict" (docs/api.md).
+    An exception in the scheme's or plant's code during the run does not raise here: the Run has status "error",
+    its reason names the exception and file:line, and RUN_DIR/traceback.txt holds the traceback (a factory that
+    raises before the run: UserCodeError).
     """
     from mjtestbed.experiments.results import check_output_dir
     from mjtestbed.studies.execute import run_to_directory
@@ -275,12 +278,13 @@ def _with_overrides(scn: Scenario | str, overrides: Sequence[str]) -> Scenario:
     return apply_overrides(scn if isinstance(scn, Scenario) else scenario(scn), list(overrides))
 
 
-def compare(scenario: Scenario | str, schemes: list, *, plant=None, seeds: int = 1, out, force: bool = False,
+def compare(scenario: Scenario | str, schemes: list, *, plant=None, seeds: int | None = None, out, force: bool = False,
             progress: bool = False, envelope: str | None = None, overrides: Sequence[str] = (),
             workers: int | None = 1) -> dict:
     """Run several schemes on the same scenario and seeds and write compare.json/.md/.html (docs/api.md).
 
-    schemes: names, 'module:Factory' strings, factories or instances (as run takes). workers: local worker
+    schemes: names, 'module:Factory' strings, factories or instances (as run takes). seeds: None: 20 when the setup
+    has random draws (registry.draws), else 1. workers: local worker
     processes for the runs (1: all in this process; None: one per core; see docs/api.md). envelope: 'PATH=LO:HI:N' to
     also map every (named) scheme along that axis into OUT/envelope and add the maps to the reports; its samples
     are rebuilt from the scenario's name, plant, duration and seed with `overrides` ('PATH=VALUE', applied to the
@@ -367,16 +371,18 @@ def readings(paper: str | None = None) -> str:
 
 def reproduce(paper: str, out, *, workers: int | None = None, duration: float | None = None, force: bool = False,
               envelope: bool = False, falsify: bool = False, report_dir=None, progress: bool = False,
-              log=print) -> dict:
+              seeds: int | None = None, log=print) -> dict:
     """Each paper's setups (`paper` a vehicle name, or "all") under each reading on every plant, beside the
-    paper's figures: runs the rows not yet recorded in out (every row with force), writes reproduce.json, report.md
-    and report.html there (copied into report_dir when given) and returns reproduce.json's content. envelope: also
-    map each paper's scheme along its most telling axis into OUT/envelopes/PAPER. falsify: also search for a
-    counterexample to each paper's main claim within its assumptions into OUT/falsify/PAPER, as a finding."""
+    paper's figures: runs the rows not yet recorded in out (every row with force), a row with random draws on
+    `seeds` seeds (None: 20), and the vehicle's strongest baseline beside each row of the paper's scheme; writes
+    reproduce.json, report.md and report.html there (copied into report_dir when given) and returns
+    reproduce.json's content. envelope: also map each paper's scheme along its most telling axis into
+    OUT/envelopes/PAPER. falsify: also search for a counterexample to each paper's main claim within its
+    assumptions into OUT/falsify/PAPER, as a finding."""
     from mjtestbed.studies.reproduce import reproduce as _reproduce
 
     return _reproduce(paper, Path(out), workers=workers, duration=duration, force=force, envelope=envelope,
-                      falsify=falsify, report_dir=report_dir, progress=progress, log=log)
+                      falsify=falsify, report_dir=report_dir, progress=progress, seeds=seeds, log=log)
 
 
 def falsify(scn: Scenario | str, *, out, require: str | None = None, space: Sequence[str] = (), budget: int = 200,

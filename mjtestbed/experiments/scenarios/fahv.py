@@ -482,6 +482,14 @@ INTERFACE = Interface(
     references=Channels(REFERENCE_NAMES, REFERENCE_UNITS, "filtered steps of speed and altitude and their "
                         "derivatives (ft, s)"))
 
+def _draws(scn: Scenario) -> tuple[str, ...]:
+    """What a run draws from its seed (build): the output noise, the coefficient perturbation Delta (TP Sec. 6.2)
+    and the IT2 scheme's initial fuzzy weights theta(0) ~ U[-r, r] (TP Sec. 6.1), where there are any."""
+    setup = scn.setup
+    it2 = _ESTIMATOR.get(scn.scheme) == "it2" and scn.scheme_params.theta_init_range > 0
+    return tuple(name for name, drawn in (("sensor noise", setup.noise_std() is not None),
+                                          ("aerodynamic coefficient perturbation", setup.uncertainty > 0),
+                                          ("initial fuzzy weights", it2)) if drawn)
 
 VEHICLE = register_vehicle(Vehicle(
     name="fahv",
@@ -523,6 +531,8 @@ VEHICLE = register_vehicle(Vehicle(
     requirements=_requirements,
     signals=SIGNALS,
     claim=CLAIM,
+    draws=_draws,
+    baseline="luenberger-cfb",
 ))
 
 

@@ -542,6 +542,10 @@ INTERFACE = Interface(
                         "commands"),
     disturbances=Channels(DISTURBANCE_NAMES, DISTURBANCE_UNITS, "external moments about the c.g., body axes"))
 
+def _draws(scn: Scenario) -> tuple[str, ...]:
+    """What a run draws from its seed: the angle and rate sensor noise, where there is any (build)."""
+    noise = scn.setup.noise_std
+    return ("sensor noise",) if noise is not None and any(noise[:2]) else ()
 
 VEHICLE = register_vehicle(Vehicle(
     name="nsv",
@@ -588,6 +592,8 @@ VEHICLE = register_vehicle(Vehicle(
     requirements=_requirements,
     signals=SIGNALS,
     claim=CLAIM,
+    draws=_draws,
+    baseline="tsm",
 ))
 
 _SOURCE = ("Built from reference/nsv_parameters.md (the NSV paper has no simulation section): vehicle TM-102610 gross "

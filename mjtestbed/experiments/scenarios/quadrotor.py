@@ -300,6 +300,9 @@ INTERFACE = Interface(
     disturbances=Channels(DISTURBANCE_NAMES, DISTURBANCE_UNITS, "added to the accelerations of eq. (1): world "
                           "frame (m/s^2), Euler-angle accelerations (rad/s^2)"))
 
+def _draws(scn: Scenario) -> tuple[str, ...]:
+    """What a run draws from its seed: the sensor noise on positions and angles, where there is any."""
+    return ("sensor noise",) if any(scn.setup.noise_std) else ()
 
 VEHICLE = register_vehicle(Vehicle(
     name="quadrotor",
@@ -336,6 +339,8 @@ VEHICLE = register_vehicle(Vehicle(
     requirements=_requirements,
     signals=SIGNALS,
     claim=CLAIM,
+    draws=_draws,
+    baseline="se3-geometric",
 ))
 
 
