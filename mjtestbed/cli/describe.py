@@ -43,7 +43,12 @@ def cmd_describe(args) -> int:
             print(f"  {i:>2}  {c['name']:<{width}}  {c['unit']}")
     print("\nstandard signals:" + ("" if info["signals"] else " none declared"))
     for s in info["signals"]:
-        print(f"  {s}")
+        print(f"  {s['name']} ({len(s['components'])}): {s['what']}")
+        print(_wrap(f"frame: {s['frame']}", "    "))
+        width = max(len(c) for c in s["components"])
+        for c, truth, unit in zip(s["components"], s["truth"], s["units"] * len(s["truth"])
+                                  if len(s["units"]) == 1 else s["units"]):
+            print(f"    {c:<{width}}  {unit:<8} against {truth}")
     nominal = info["nominal"]
     if nominal is None:
         print("\nnominal model: none (its schemes are given no model)")

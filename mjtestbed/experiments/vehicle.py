@@ -487,7 +487,7 @@ def describe(vehicle: Vehicle) -> dict:
                                "default": _plain(_default(f)), "note": notes.get(f.name, "")}
                               for f in dataclasses.fields(cls)]}
     return {"vehicle": vehicle.name, "papers": list(vehicle.papers), "interface": groups,
-            "signals": [_plain(s) for s in vehicle.signals], "nominal": nominal}
+            "signals": [s.to_dict() for s in vehicle.signals], "nominal": nominal}
 
 
 # Filled by register_vehicle / register_scenario; read through experiments.registry, which imports the vehicle

@@ -86,7 +86,7 @@ def test_plant_params_never_reach_a_scheme(vehicle, scenario, scheme):
     truth = dataclasses.replace(scn, plant_params=_scaled(scn.plant_params))
     assert truth.plant_params != scn.plant_params
     np.testing.assert_array_equal(_outputs(truth, scheme, y0)[0], base)
-    if registry.vehicle(vehicle).nominal is not None:
+    if registry.vehicle(vehicle).nominal is not None and vehicle != "toycart":     # the toy's PD uses no model
         belief = dataclasses.replace(scn, nominal=_scaled(scn.nominal))
         assert not np.array_equal(_outputs(belief, scheme, y0)[0], base)
 
@@ -199,15 +199,15 @@ def test_a_params_attribute_that_is_no_dataclass_is_refused():
 def test_describe_shows_the_interface_signals_and_nominal_model():
     for v in registry.vehicles():
         info = api.describe(v.name)
-        assert info["signals"] == [s for s in v.signals] or v.signals
-        if v.name == "toycart":
-            assert info["nominal"] is None
+        assert info["signals"] == [s.to_dict() for s in v.signals]
+        fields = {f["name"]: f for f in info["nominal"]["fields"]}
+        assert fields and all(set(f) == {"name", "type", "default", "note"} for f in fields.values())
+        if v.name == "toycart":                       # a plug-in that declares no interface
+            assert all(g is None for g in info["interface"].values()) and "stiffness" in fields
             continue
         for group in ("states", "outputs", "inputs", "references"):
             chans = info["interface"][group]["channels"]
             assert chans and all(c["unit"] for c in chans) and info["interface"][group]["frame"]
-        fields = {f["name"]: f for f in info["nominal"]["fields"]}
-        assert fields and all(set(f) == {"name", "type", "default", "note"} for f in fields.values())
     quad = api.describe("quadrotor")
     assert quad["nominal"]["class"] == "mjtestbed.models.quadrotor.QuadrotorParams"
     mass = next(f for f in quad["nominal"]["fields"] if f["name"] == "mass")

@@ -47,7 +47,7 @@ class OffsetObserver:
     offset = np.array([0.01, -0.02, 0.03, -0.04, 0.05, -0.06])
 
     def __init__(self, scenario):
-        self.m, self.g = scenario.scheme_params.mass, scenario.scheme_params.gravity
+        self.m, self.g = scenario.plant_params.mass, scenario.plant_params.gravity     # the nominal model
         setup = scenario.setup
         self.amp, self.freq = np.array(setup.disturbance_amplitude), np.array(setup.disturbance_frequency)
         self.d_hat = np.zeros(6)
@@ -122,7 +122,7 @@ def test_the_paper_scheme_d_hat_is_the_disturbance_in_its_layout_and_units():
     err = np.array([rmse[n] for n in names])
     assert err[2] <= 0.1 * rms[2] and err[5] <= 0.1 * rms[5], (err, rms)
     in_channel_order = ts["sig/d_hat"][:, [3, 4, 5, 2, 0, 1]]
-    for wrong in (in_channel_order, scn.scheme_params.mass * ts["sig/d_hat"]):
+    for wrong in (in_channel_order, scn.nominal.mass * ts["sig/d_hat"]):
         miss = np.sqrt(np.mean((wrong - ts["d"])[after] ** 2, axis=0))
         assert miss[2] > 0.5 * rms[2] or miss[5] > 0.5 * rms[5]
     np.testing.assert_allclose(ts["d"][:, 2], AMPLITUDE[2] * np.cos(FREQUENCY[2] * ts["t"]), rtol=1e-12)   # d_z

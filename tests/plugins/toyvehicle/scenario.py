@@ -85,7 +85,7 @@ def cart_step() -> Scenario:
         source="toyvehicle test plug-in: mass, stiffness and damping of cart.xml; gains by pole placement",
         plants=tuple(PLANTS), schemes=("pd", "p"), plant="mujoco", scheme="pd",
         duration=4.0, dt=0.01, transient=1.5, seed=0,
-        plant_params=CartParams(), scheme_params=PDGains(), setup=CartSetup())
+        plant_params=CartParams(), nominal=CartParams(), scheme_params=PDGains(), setup=CartSetup())
 
 
 def _compare(metrics: dict, scenario) -> tuple[dict, dict]:
@@ -107,6 +107,7 @@ RECORD = Vehicle(
                      cameras=(("side", (0.3, -1.6, 0.45), (0.0, 0.0, 0.0)),),
                      reference=_view_reference, caption=position_error_caption),
     papers=(VEHICLE,),
+    nominal=CartParams,
     abbreviations={"PD": "proportional-derivative (control)"},
     input_limits=lambda scn: [(-scn.plant_params.force_limit, scn.plant_params.force_limit)],
     bound=Bound("tracking.rmse_after_transient", ("x",), 0.1, "m",
