@@ -234,3 +234,16 @@ def rng(seed: int, purpose: str):
     import numpy as np
 
     return np.random.default_rng([seed, zlib.crc32(purpose.encode())])
+
+
+def world_draws(scenario: Scenario) -> tuple[str, ...]:
+    """What the world models draw from the seed, for a vehicle's `draws` (experiments.vehicle.Vehicle): Dryden
+    turbulence (setup.wind, models.turbulence), a Gauss-Markov current (setup.current, models.current) and a
+    sensor set (sensors: noise, bias walk, dropout; experiments.sensors), where the scenario has them on."""
+    wind = getattr(scenario.setup, "wind", None)
+    current = getattr(scenario.setup, "current", None)
+    sensors = getattr(scenario, "sensors", None)
+    drawn = (("turbulence", wind is not None and wind.turbulent),
+             ("current", current is not None and (current.speed_std > 0 or current.direction_std > 0)),
+             ("sensor models", sensors is not None and bool(sensors.set)))
+    return tuple(name for name, on in drawn if on)

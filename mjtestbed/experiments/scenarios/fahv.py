@@ -29,7 +29,7 @@ from mjtestbed.experiments.readings import (
     register_hole,
     register_reproduction,
 )
-from mjtestbed.experiments.scenario import Scenario, apply_overrides, rng
+from mjtestbed.experiments.scenario import Scenario, apply_overrides, rng, world_draws
 from mjtestbed.experiments.sensors import Channel, SensorSet, SensorSettings, gyro, register_sensor_set
 from mjtestbed.experiments.standard import StandardSignal
 from mjtestbed.experiments.requirements import Requirement, within_limits
@@ -489,7 +489,7 @@ def _draws(scn: Scenario) -> tuple[str, ...]:
     it2 = _ESTIMATOR.get(scn.scheme) == "it2" and scn.scheme_params.theta_init_range > 0
     return tuple(name for name, drawn in (("sensor noise", setup.noise_std() is not None),
                                           ("aerodynamic coefficient perturbation", setup.uncertainty > 0),
-                                          ("initial fuzzy weights", it2)) if drawn)
+                                          ("initial fuzzy weights", it2)) if drawn) + world_draws(scn)
 
 VEHICLE = register_vehicle(Vehicle(
     name="fahv",

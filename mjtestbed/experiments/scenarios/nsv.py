@@ -23,7 +23,7 @@ from mjtestbed.experiments import lean
 from mjtestbed.experiments.scenarios import nsv_kernels as K
 from mjtestbed.experiments.readings import (Finding, Hole, Reading, Reproduction, ReproRow, register_hole,
                                             register_reproduction)
-from mjtestbed.experiments.scenario import Scenario, rng
+from mjtestbed.experiments.scenario import Scenario, rng, world_draws
 from mjtestbed.experiments.sensors import GYRO, Channel, SensorSet, SensorSettings, gyro, register_sensor_set
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.standard import StandardSignal
@@ -543,9 +543,10 @@ INTERFACE = Interface(
     disturbances=Channels(DISTURBANCE_NAMES, DISTURBANCE_UNITS, "external moments about the c.g., body axes"))
 
 def _draws(scn: Scenario) -> tuple[str, ...]:
-    """What a run draws from its seed: the angle and rate sensor noise, where there is any (build)."""
+    """What a run draws from its seed: the angle and rate sensor noise (build) and the world's draws
+    (scenario.world_draws), where there are any."""
     noise = scn.setup.noise_std
-    return ("sensor noise",) if noise is not None and any(noise[:2]) else ()
+    return (("sensor noise",) if noise is not None and any(noise[:2]) else ()) + world_draws(scn)
 
 VEHICLE = register_vehicle(Vehicle(
     name="nsv",

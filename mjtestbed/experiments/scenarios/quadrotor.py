@@ -18,7 +18,7 @@ from mjtestbed.experiments.plugins import register_scheme
 from mjtestbed.experiments.readings import (Finding, Hole, Reading, ReproRow, Reproduction, register_hole,
                                             register_reproduction)
 from mjtestbed.experiments.requirements import Requirement, within_limits
-from mjtestbed.experiments.scenario import Scenario, rng
+from mjtestbed.experiments.scenario import Scenario, rng, world_draws
 from mjtestbed.experiments.sensors import GYRO, Channel, SensorSet, SensorSettings, gyro, register_sensor_set
 from mjtestbed.experiments.scenarios import quadrotor_kernels as K
 from mjtestbed.experiments.standard import StandardSignal
@@ -301,8 +301,9 @@ INTERFACE = Interface(
                           "frame (m/s^2), Euler-angle accelerations (rad/s^2)"))
 
 def _draws(scn: Scenario) -> tuple[str, ...]:
-    """What a run draws from its seed: the sensor noise on positions and angles, where there is any."""
-    return ("sensor noise",) if any(scn.setup.noise_std) else ()
+    """What a run draws from its seed: the sensor noise on positions and angles, and the world's draws
+    (scenario.world_draws), where there are any."""
+    return (("sensor noise",) if any(scn.setup.noise_std) else ()) + world_draws(scn)
 
 VEHICLE = register_vehicle(Vehicle(
     name="quadrotor",

@@ -17,7 +17,7 @@ from mjtestbed.experiments import lean
 from mjtestbed.experiments.plugins import register_scheme
 from mjtestbed.experiments.readings import Finding, Hole, Reading, ReproRow, Reproduction, register_hole, \
     register_reproduction
-from mjtestbed.experiments.scenario import Scenario, rng
+from mjtestbed.experiments.scenario import Scenario, rng, world_draws
 from mjtestbed.experiments.sensors import Channel, SensorSet, SensorSettings, gyro, register_sensor_set
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import uuv_kernels as K
@@ -502,8 +502,9 @@ INTERFACE = Interface(
                           "none in the paper's scenarios"))
 
 def _draws(scn: Scenario) -> tuple[str, ...]:
-    """What a run draws from its seed: the output noise, where there is any."""
-    return ("sensor noise",) if any(scn.setup.noise_std) else ()
+    """What a run draws from its seed: the output noise and the world's draws (scenario.world_draws), where there
+    are any."""
+    return (("sensor noise",) if any(scn.setup.noise_std) else ()) + world_draws(scn)
 
 VEHICLE = register_vehicle(Vehicle(
     name="uuv",
