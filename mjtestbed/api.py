@@ -299,7 +299,7 @@ def sweep(scn: Scenario | str, *, samples: int, out, vary: Sequence[str] = (), o
                      progress=progress, log=log, connect_timeout_s=connect_timeout_s)
 
 
-def envelope(scn: Scenario | str, *, axes: Sequence[str], out, schemes: Sequence[str] = (), seeds: int = 3,
+def envelope(scn: Scenario | str, *, axes: Sequence[str], out, schemes: Sequence[str] = (), seeds: int | None = None,
              bound: str = "", overrides: Sequence[str] = (), workers: int | None = None, scheduler: str | None = None,
              connect_timeout_s: float = 5.0, progress: bool = False, log=print, warn=None) -> dict:
     """Map survival and the bound metric over a grid of 'PATH=LO:HI:N' (or 'PATH=v1,v2,...') axes for each scheme

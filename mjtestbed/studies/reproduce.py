@@ -80,8 +80,9 @@ def row_task(paper: str, index: int, setup: str, plant: str, options: dict, *, r
 
 def draw_tasks(task: RowTask, seeds: int | None = None) -> list[RowTask]:
     """The runs that judge a row: its setup's seed and the next ones, DRAW_SEEDS (or `seeds`) of them when its
-    scenario has random draws (registry.draws), else the one run (studies.draws.seed_count)."""
-    n = seed_count(registry.draws(task.build_scenario()), seeds)
+    scenario has random draws (registry.draws), else the one run whatever `seeds` says."""
+    drawn = registry.draws(task.build_scenario())
+    n = seed_count(drawn, seeds) if drawn else 1
     prefix = "baseline-" if task.name.startswith("baseline-") else ""
     return [task] + [row_task(task.paper, task.index, task.scenario, task.plant, task.values, row=task.row,
                               reading=task.reading, draw=k, prefix=prefix) for k in range(1, n)]

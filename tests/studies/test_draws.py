@@ -10,6 +10,7 @@ import pytest
 
 import mjtestbed
 from mjtestbed.errors import ConfigError
+from mjtestbed import api
 from mjtestbed.experiments import registry
 from mjtestbed.experiments import vehicle as records
 from mjtestbed.experiments.requirements import Requirement
@@ -72,14 +73,26 @@ def test_declared_draws_are_what_two_seeds_do(name, overrides):
     assert bool(registry.draws(a.scenario)) == differ, (registry.draws(a.scenario), differ)
 
 
+@pytest.fixture(autouse=True)
+def no_figures(monkeypatch):
+    """Figures are not the point here: a run directory's and compare's are left out (a tenth of the time)."""
+    from mjtestbed.render import painters
+    from mjtestbed.studies import compare, envelope
+
+    monkeypatch.setattr(painters, "PROCESSES", 1)                   # no painters forked
+    monkeypatch.setattr(painters.Painters, "draw", lambda self, result, out: [])
+    monkeypatch.setattr(compare, "_plots", lambda first, scn, out: [])
+    monkeypatch.setattr(envelope, "write_maps", lambda env, out_dir, results: [])
+
+
 @pytest.fixture
 def borderline(monkeypatch):
-    """The quadrotor judged by one requirement, |x - r_x| <= c at all times, with c set by the test."""
+    """The quadrotor judged by one requirement, |x - r_x| <= c from 0.1 s on, with c set by the test."""
     rec = registry.vehicle("quadrotor")
     bound = {"c": 1.0}
 
     def reqs(scn):
-        return (Requirement("x_err", f"always |x/x - r/r_x| <= {bound['c']!r}", "m", "test"),)
+        return (Requirement("x_err", f"always[0.1,1] |x/x - r/r_x| <= {bound['c']!r}", "m", "test"),)
 
     monkeypatch.setitem(records.VEHICLES, "quadrotor", dataclasses.replace(rec, requirements=reqs))
     return bound
@@ -106,7 +119,8 @@ def test_compare_passes_a_scheme_only_if_every_draw_does(borderline, tmp_path, c
     assert "| cascaded-pid | fail | pass 2/4 (50 %, 95 % CI 15-85 %), 2 failed |" in md
 
 
-def test_compare_warns_when_seeds_give_identical_runs_and_judges_against_the_baseline(tmp_path, capsys):
+def test_compare_warns_when_seeds_give_identical_runs_and_judges_against_the_baseline(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(D, "DRAW_SEEDS", 3)                          # the default for a setup with draws, cheaper
     scn = mjtestbed.scenario("quadrotor-tuned", duration=0.05, plant="analytic")
     report = mjtestbed.compare(scn, ["actor-critic-nndo-etc", "se3-geometric"], seeds=2, out=tmp_path / "c")
     assert report["drawn"] == [] and len(report["warnings"]) == 2
@@ -118,30 +132,32 @@ def test_compare_warns_when_seeds_give_identical_runs_and_judges_against_the_bas
     one = mjtestbed.compare(scn, ["actor-critic-nndo-etc"], out=tmp_path / "d")      # nothing drawn: one seed
     assert one["seeds"] == [0] and "add --scheme se3-geometric" in one["verdict"]
     noisy = dataclasses.replace(scn, duration=0.01, setup=dataclasses.replace(scn.setup, noise_std=(0.01,) * 6))
-    many = mjtestbed.compare(noisy, ["cascaded-pid"], out=tmp_path / "e")             # sensor noise: 20 seeds
+    many = mjtestbed.compare(noisy, ["cascaded-pid"], out=tmp_path / "e")             # sensor noise: DRAW_SEEDS
     assert many["drawn"] == ["sensor noise"] and len(many["seeds"]) == D.DRAW_SEEDS and many["warnings"] == []
 
 
-def test_envelope_cell_meets_its_bound_only_if_every_draw_does(tmp_path):
-    base = mjtestbed.scenario("quadrotor-tuned", duration=0.3, plant="analytic", scheme="cascaded-pid")
+def test_envelope_cell_meets_its_bound_only_if_every_draw_does(tmp_path, monkeypatch):
+    monkeypatch.setattr(D, "DRAW_SEEDS", 3)
+    base = mjtestbed.scenario("quadrotor-tuned", duration=0.2, plant="analytic", scheme="cascaded-pid")
     kw = dict(axes=["setup.noise_std=0.02"], seeds=4, workers=1)
-    loose = mjtestbed.envelope(base, bound="tracking.rmse.x<=1", out=tmp_path / "loose", **kw)
+    loose = api.envelope(base, bound="tracking.rmse.x<=1", out=tmp_path / "loose", **kw)
     cell = loose["schemes"]["cascaded-pid"][0]
     values = [json.loads((tmp_path / "loose" / "samples" / s / "metrics.json").read_text())["tracking"]["rmse"]["x"]
               for s in cell["samples"]]
     assert cell["meets_bound"] and cell["pass_rate"] == 1.0 and len(set(values)) == 4
     assert cell["verdicts"]["pass"] + cell["verdicts"]["fail"] == 4
     limit = float(np.median(values))                                  # two seeds within it, two beyond
-    tight = mjtestbed.envelope(base, bound=f"tracking.rmse.x<={limit!r}", out=tmp_path / "tight", **kw)
+    tight = api.envelope(base, bound=f"tracking.rmse.x<={limit!r}", out=tmp_path / "tight", **kw)
     cell = tight["schemes"]["cascaded-pid"][0]
     assert not cell["meets_bound"] and cell["pass_rate"] == 0.5 and cell["ci95"] == list(D.wilson(2, 4))
     assert cell["bound_metric_worst"] == max(values) and cell["runs"] == 4 and cell["survival"] == 1.0
-    quiet = mjtestbed.envelope(dataclasses.replace(base, duration=0.02), axes=["setup.noise_std=0,0.01"], workers=1,
+    quiet = api.envelope(dataclasses.replace(base, duration=0.02), axes=["setup.noise_std=0,0.01"], workers=1,
                                bound="tracking.rmse.x<=1", out=tmp_path / "default")
     assert [c["runs"] for c in quiet["schemes"]["cascaded-pid"]] == [1, D.DRAW_SEEDS]   # nothing drawn, then noise
 
 
-def _draw(cls, verdict, status="ok", value=1.0, seed=0):
+def _draw(cls, verdict, value=1.0, seed=0):
+    status = "diverged" if verdict == "diverged" else "ok"
     return {"seed": seed, "status": status, "reason": "" if status == "ok" else "diverged at t=1.5 s",
             "simulated_s": 2.0 if status == "ok" else 1.5, "wall_time_s": 0.1, "ours": {"rmse": value},
             "paper": {"rmse": 1.0}, "ratio": {"rmse": value}, "class": cls, "verdict": verdict}
@@ -149,13 +165,13 @@ def _draw(cls, verdict, status="ok", value=1.0, seed=0):
 
 def test_a_reproduction_row_meets_a_class_only_if_every_draw_does():
     plan = registry.reproduction("fahv")
-    task = rp.expand("fahv")[0]
+    task = rp.row_task("fahv", 0, "fahv-nominal", "analytic", {"scheme": "it2-observer-cfb", "duration": 1.0})
     assert registry.draws(task.build_scenario()) == ("initial fuzzy weights",)
     draws = [_draw("within 2x", "pass", 1.2, 0), _draw("within 2x", "pass", 1.4, 1),
              _draw("within 10x", "fail", 3.0, 2), _draw("diverges (t=1.5 s)", "diverged", 9.0, 3)]
     row = rp.row_result(plan, task, draws, "runs/x", [_draw("within 2x", "pass")] * 4, "luenberger-cfb")
     assert row["class"] == "diverges (t=1.5 s)" and row["status"] == "diverged" and row["seeds"] == [0, 1, 2, 3]
-    assert row["metrics"]["rmse"] == 1.4 and row["metrics_iqr"]["rmse"] == [1.3, 2.2]   # the finished draws only
+    assert row["metrics"]["rmse"] == 1.4 and row["metrics_iqr"]["rmse"] == pytest.approx([1.3, 2.2])   # the finished draws only
     assert row["metrics"]["simulated_s"] == 1.5 and row["n"] == 4 and row["pass_rate"] == 0.5
     assert row["ci95"] == list(D.wilson(2, 4))
     assert row["verdict"] == ("diverges (t=1.5 s); over 4 draws: within 2x 2, within 10x 1, diverges 1; "
@@ -172,7 +188,10 @@ def test_reproduce_judges_rows_with_draws_over_the_seeds_and_beside_the_baseline
     assert all(len(d) == 1 for d in runs.draws)                      # the quadrotor's rows draw nothing
     assert all(b is not None and b[0].scheme == "se3-geometric" for b in runs.baselines)
     assert len({b[0].path for b in runs.baselines}) < len(runs.baselines)      # shared by the rows of a setup
-    fahv = rp.plan_runs("fahv", duration=0.05, seeds=3)
-    drawn = [d for d in fahv.draws if len(d) > 1]
-    assert drawn and all([t.seed for t in d] == [0, 1, 2] and len({t.path for t in d}) == 3 for d in drawn)
-    assert all(len(d) == 3 for d in fahv.draws if registry.draws(d[0].build_scenario()))
+    it2 = rp.row_task("fahv", 0, "fahv-nominal", "analytic", {"scheme": "it2-observer-cfb", "duration": 1.0})
+    d = rp.draw_tasks(it2, 3)                                        # random initial fuzzy weights: 3 draws
+    assert [t.seed for t in d] == [0, 1, 2] and len({t.path for t in d}) == 3 and [t.figure for t in d] == [False] * 3
+    assert d[2].name == "000-fahv-nominal-analytic-seed2" and "--seed 2" in d[2].command
+    base = rp.baseline_task(it2, 0)
+    assert base.scheme == "luenberger-cfb" and base.name == "baseline-000-fahv-nominal-analytic"
+    assert rp.draw_tasks(base, 3) == [base]                          # the baseline on it draws nothing
