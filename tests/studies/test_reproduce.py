@@ -154,7 +154,8 @@ def test_ratio_is_none_where_missing_or_zero():
 
 
 def _reproduce(out, *extra):
-    return main(["reproduce", "fahv", "--out", str(out), "--quiet", *extra])
+    """The test plan's rows (their IT2 scheme draws its initial fuzzy weights) on two seeds each."""
+    return main(["reproduce", "fahv", "--out", str(out), "--quiet", "--seeds", "2", *extra])
 
 
 @pytest.mark.slow
@@ -168,16 +169,24 @@ def test_reproduce_end_to_end_and_resume(plans, tmp_path, monkeypatch, capsys):
     entry = doc["papers"]["fahv"]
     assert set(entry) == {"citation", "rows", "findings"}
     rows = entry["rows"]
-    assert [set(r) for r in rows] == [{"setup", "reading", "options", "plant", "status", "reason", "metrics",
-                                       "paper_values", "ratio", "verdict", "run_dir"}] * 2
+    keys = {"setup", "reading", "options", "plant", "status", "reason", "metrics", "paper_values", "ratio", "class",
+            "verdict", "run_dir", "drawn", "seeds", "n", "counts", "pass_rate", "ci95", "baseline"}
+    assert [set(r) - {"metrics_iqr"} for r in rows] == [keys] * 2
     printed, relaxed = rows
     assert printed["status"] == "diverged" and printed["verdict"].startswith("diverges (t=1.")
+    assert printed["drawn"] == ["initial fuzzy weights"] and printed["seeds"] == [0, 1] and printed["n"] == 2
+    assert printed["counts"]["diverged"] == 2 and printed["pass_rate"] == 0.0 and "metrics_iqr" not in printed
+    assert printed["verdict"].endswith("; over 2 draws: diverges 2; requirements pass 0/2 (0 %, 95 % CI 0-66 %), "
+                                       "2 diverged")
+    assert printed["baseline"]["scheme"] == "luenberger-cfb" and printed["baseline"]["n"] == 1
     assert "alpha" in printed["reason"] and printed["metrics"]["simulated_s"] < 1.5
     assert relaxed["status"] == "ok" and relaxed["reading"] == "kgamma=relaxed, start=trim"
     assert relaxed["options"]["scheme_params.k_gamma"] == 1.0 and relaxed["options"]["duration"] == 1.5
     ours = relaxed["metrics"]["rmse h"]
     assert math.isclose(relaxed["ratio"]["rmse h"], ours / PAPER_RMSE_H)
-    assert relaxed["verdict"] == rp.judge("ok", 1.5, {"rmse h": ours}, {"rmse h": PAPER_RMSE_H})[1]
+    assert relaxed["class"] in {rp.judge("ok", 1.5, {"rmse h": v}, {"rmse h": PAPER_RMSE_H})[1]
+                                for v in relaxed["metrics_iqr"]["rmse h"]}        # the worst of the two draws
+    assert relaxed["verdict"].startswith(relaxed["class"] + "; over 2 draws: ") and relaxed["n"] == 2
     assert entry["findings"][1] == {"claim": f"the relaxed gain flies: rmse h {ours:.3g} ft", "evidence": [1]}
     assert (out / printed["run_dir"] / "tracking.png").is_file()        # the figure of setup fahv-nominal
     config = json.loads((out / relaxed["run_dir"] / "config.json").read_text())
@@ -189,18 +198,19 @@ def test_reproduce_end_to_end_and_resume(plans, tmp_path, monkeypatch, capsys):
     assert html.count("data:image/png;base64,") == 2 and len(html) < 3e6    # one figure per setup
 
     # resume: the same command runs nothing and leaves the run directories as they were
-    stamps = {p: p.stat().st_mtime_ns for p in out.glob("runs/fahv/*/sample.json")}
-    assert len(stamps) == 2 and [r["run_dir"] for r in rows] == [f"runs/fahv/{p.parent.name}" for p in sorted(stamps)]
+    stamps = {p: p.stat().st_mtime_ns for p in out.glob("runs/fahv/*/sample.json")}      # 2 rows x 2 draws, 2 baselines
+    firsts = sorted(p for p in stamps if "seed" not in p.parent.name and not p.parent.name.startswith("baseline-"))
+    assert len(stamps) == 6 and [r["run_dir"] for r in rows] == [f"runs/fahv/{p.parent.name}" for p in firsts]
     ran = []
     real = batch.SampleTask.execute
     monkeypatch.setattr(batch.SampleTask, "execute", lambda task: ran.append(task.name) or real(task))
     capsys.readouterr()
     assert _reproduce(out, "--workers", "1") == 0
-    assert ran == [] and "2 already recorded" in capsys.readouterr().out
+    assert ran == [] and "6 already recorded" in capsys.readouterr().out
     assert {p: p.stat().st_mtime_ns for p in out.glob("runs/fahv/*/sample.json")} == stamps
     # a changed duration changes the rows' commands: they are run again; --force reruns everything
-    assert _reproduce(out, "--workers", "1", "--duration", "0.1") == 0 and len(ran) == 2
-    assert _reproduce(out, "--workers", "1", "--duration", "0.1", "--force") == 0 and len(ran) == 4
+    assert _reproduce(out, "--workers", "1", "--duration", "0.1") == 0 and len(ran) == 6
+    assert _reproduce(out, "--workers", "1", "--duration", "0.1", "--force") == 0 and len(ran) == 12
     assert not [p for p in out.rglob(".*") if p.name != ".sweep.lock"]      # nothing half-written
 
 
