@@ -10,7 +10,8 @@ its readings (holes not named take their default) + the row's own overrides. Lay
     report.md            per paper: holes and readings, one table row per (setup, reading, plant), findings
     report.html          the same, self-contained, with each setup's tracking figure (default reading) inline
     plan.json            the command's PAPER|all, its papers and every row's `mjtestbed run` command
-    runs/PAPER/NNN-SETUP-PLANT/   one run directory per row (sample.json, config.json, metrics.json, manifest.json)
+    runs/PAPER/NNN-SETUP-PLANT/   one run directory per row (sample.json, config.json, metrics.json, manifest.json);
+                         NNN-SETUP-PLANT-seedS/ its further draws, baseline-NNN-SETUP-PLANT[-seedS]/ the baseline's
 
 Resuming: rerunning the command on the same DIR skips every row already recorded with the same command (plant,
 scheme, duration, seed, overrides); a row whose command changed (a new plan, another --duration) is run again, and
