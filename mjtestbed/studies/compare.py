@@ -217,7 +217,8 @@ def verdict_text(report: dict) -> str:
     from mjtestbed.experiments.registry import vehicle
 
     sch = report["schemes"]
-    lines = [f"{lab}: {s['verdict']} ({rate_text(s)})" for lab, s in sch.items()]
+    lines = [f"{lab}: {rate_text(s)}" if s["n"] == 1 else f"{lab}: {s['verdict']} ({rate_text(s)})"
+             for lab, s in sch.items()]
     baseline = vehicle(report["vehicle"]).baseline
     for lab, s in sch.items():
         if not s.get("paper") or baseline is None:

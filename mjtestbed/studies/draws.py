@@ -69,10 +69,13 @@ def pass_rate(verdicts: Sequence[str]) -> dict:
 
 
 def rate_text(summary: dict) -> str:
-    """'pass 12/20 (60 %, 95 % CI 39-78 %)', with ', 3 diverged, 1 error' where there are any."""
+    """'pass 12/20 (60 %, 95 % CI 39-78 %)', with ', 3 diverged, 1 error' where there are any; the verdict and
+    '(1 run)' for a single run."""
     n, c = summary["n"], summary["counts"]
     if not n:
         return "no runs"
+    if n == 1:
+        return f"{next(v for v in VERDICTS if c[v])} (1 run)"
     lo, hi = summary["ci95"]
     text = f"pass {c['pass']}/{n} ({100 * summary['pass_rate']:.0f} %, 95 % CI {100 * lo:.0f}-{100 * hi:.0f} %)"
     rest = [f"{c[v]} {'failed' if v == 'fail' else v}" for v in VERDICTS[1:] if c[v]]

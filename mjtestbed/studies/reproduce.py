@@ -283,8 +283,8 @@ def row_result(plan: readings.Reproduction, task: RowTask, draws: list[dict], ru
     if baseline:
         b = pass_rate([d["verdict"] for d in baseline])
         out["baseline"] = {"scheme": baseline_scheme, "n": b["n"], "counts": b["counts"], "pass_rate": b["pass_rate"],
-                           "ci95": b["ci95"], "text": f"strongest baseline {baseline_scheme}: requirements "
-                                                      f"{rate_text(b)}"}
+                           "ci95": b["ci95"], "text": f"requirements: {task.scheme} {rate_text(rates)}, strongest "
+                                                      f"baseline {baseline_scheme} {rate_text(b)}"}
     return out
 
 

@@ -48,7 +48,8 @@ def test_spread_counts_and_pass_rate():
     r = D.pass_rate(["pass", "fail", "pass", "diverged", "error"])
     assert r["counts"] == {"pass": 2, "fail": 1, "diverged": 1, "error": 1} and r["n"] == 5
     assert r["pass_rate"] == 0.4 and r["ci95"] == list(D.wilson(2, 5)) and r["verdict"] == "fail"
-    assert D.pass_rate(["pass"] * 3)["verdict"] == "pass"
+    assert D.pass_rate(["pass"] * 3)["verdict"] == "pass" and D.rate_text(D.pass_rate(["diverged"])) == \
+        "diverged (1 run)"
     assert D.rate_text(r) == "pass 2/5 (40 %, 95 % CI 12-77 %), 1 failed, 1 diverged, 1 error"
     with pytest.raises(ConfigError, match="'ok' is not one of"):
         D.counts(["ok"])
@@ -177,7 +178,8 @@ def test_a_reproduction_row_meets_a_class_only_if_every_draw_does():
     assert row["verdict"] == ("diverges (t=1.5 s); over 4 draws: within 2x 2, within 10x 1, diverges 1; "
                               "requirements pass 2/4 (50 %, 95 % CI 15-85 %), 1 failed, 1 diverged")
     assert row["baseline"]["pass_rate"] == 1.0 and row["baseline"]["text"] == (
-        "strongest baseline luenberger-cfb: requirements pass 4/4 (100 %, 95 % CI 51-100 %)")
+        "requirements: it2-observer-cfb pass 2/4 (50 %, 95 % CI 15-85 %), 1 failed, 1 diverged, strongest baseline "
+        "luenberger-cfb pass 4/4 (100 %, 95 % CI 51-100 %)")
     finished = rp.row_result(plan, task, draws[:3], "runs/x")
     assert finished["class"] == "within 10x" and finished["status"] == "ok" and "baseline" not in finished
     assert rp.row_result(plan, task, draws[:2], "runs/x")["class"] == "within 2x"
