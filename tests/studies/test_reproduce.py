@@ -184,8 +184,11 @@ def test_reproduce_end_to_end_and_resume(plans, tmp_path, monkeypatch, capsys):
     assert relaxed["options"]["scheme_params.k_gamma"] == 1.0 and relaxed["options"]["duration"] == 1.5
     ours = relaxed["metrics"]["rmse h"]
     assert math.isclose(relaxed["ratio"]["rmse h"], ours / PAPER_RMSE_H)
-    assert relaxed["class"] in {rp.judge("ok", 1.5, {"rmse h": v}, {"rmse h": PAPER_RMSE_H})[1]
-                                for v in relaxed["metrics_iqr"]["rmse h"]}        # the worst of the two draws
+    each = [json.loads((out / relaxed["run_dir"] / ".." / name / "metrics.json").read_text())["tracking"]["rmse"]["h"]
+            for name in (Path(relaxed["run_dir"]).name, Path(relaxed["run_dir"]).name + "-seed1")]
+    assert math.isclose(ours, sum(each) / 2)                            # the median of the two draws
+    classes = [rp.judge("ok", 1.5, {"rmse h": v}, {"rmse h": PAPER_RMSE_H})[1] for v in each]
+    assert relaxed["class"] == min(classes, key=rp._CLASSES.index)      # the worst of them
     assert relaxed["verdict"].startswith(relaxed["class"] + "; over 2 draws: ") and relaxed["n"] == 2
     assert entry["findings"][1] == {"claim": f"the relaxed gain flies: rmse h {ours:.3g} ft", "evidence": [1]}
     assert (out / printed["run_dir"] / "tracking.png").is_file()        # the figure of setup fahv-nominal
