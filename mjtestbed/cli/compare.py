@@ -6,7 +6,8 @@ with its 95 % Wilson interval; every metric and the input effort as median, quar
 finished: a diverged or errored run is counted, never averaged in; event rates, run statuses), compare.md and
 compare.html (the same tables, and the verdict: each scheme's pass rate, and the paper's scheme against the
 vehicle's strongest baseline when both are compared), compare_tracking.png and compare_errors.png (the first seed
-of every scheme overlaid).
+of every scheme overlaid). A run whose scheme or plant raised an exception (status and verdict "error", its
+traceback in its run directory) is counted as an error, never as a divergence, and enters no metric.
 
 Seeds: a setup with random draws (sensor noise, random initial weights, a drawn model perturbation) runs on 20
 seeds unless --seeds says otherwise, one without any on one seed; a warning says when the seeds of a scheme gave

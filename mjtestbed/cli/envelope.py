@@ -8,12 +8,14 @@ survived and the worst seed's key metric is within the scenario's bound (``--bou
 record's `bound`); its pass rate is the share of seeds within the bound, with its 95 % Wilson interval, and its
 verdicts the counts of the runs' requirement verdicts (pass, fail, diverged, error). A cell whose setup has random
 draws (sensor noise, random initial weights, a drawn model perturbation) runs on 20 seeds unless --seeds says
-otherwise, one without any on one seed.
+otherwise, one without any on one seed. A seed whose scheme or plant raised an exception is counted as an error
+(`errors`; verdict error), apart: in no survival fraction and no metric, and its cell does not meet the bound; the
+command then exits 1.
 
 Output directory DIR:
 
-    envelope.json     the definition and, per scheme, every cell: values, runs, survival, pass_rate, ci95, verdicts,
-                      metrics, meets_bound
+    envelope.json     the definition and, per scheme, every cell: values, runs, survival, errors, pass_rate, ci95,
+                      verdicts, metrics, meets_bound
     envelope.csv      one row per (scheme, cell)
     survival-SCHEME.png, metric-SCHEME.png   heat maps (the bound's boundary drawn as a contour on 2-D grids)
     difference.png    with two schemes: first minus second (survival and key metric)
@@ -88,5 +90,6 @@ def format_results(doc: dict) -> str:
             rate = ("-" if r.get("pass_rate") is None else
                     f"{100 * r['pass_rate']:.0f} % [{100 * r['ci95'][0]:.0f}, {100 * r['ci95'][1]:.0f}]")
             lines.append(f"  {vals:<48} runs {r['runs']:>3}  survival {surv:>5}  within bound {rate:>15}  "
-                         f"worst {worst:>10}  {'meets bound' if r['meets_bound'] else 'misses bound'}")
+                         f"worst {worst:>10}  {'meets bound' if r['meets_bound'] else 'misses bound'}"
+                         + (f"  errors {r['errors']}" if r["errors"] else ""))
     return "\n".join(lines)

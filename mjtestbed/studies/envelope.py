@@ -143,9 +143,11 @@ def _meets(bound: Bound, rec: dict, metrics: dict | None) -> bool:
 
 
 def cell_results(env: Envelope, out_dir: Path) -> dict:
-    """{scheme: [cell dict]} from the finished sample directories: survival over seeds, the median over survivors
-    of each key metric, the worst seed's bound metric, meets_bound (only if every seed meets it), the share of
-    seeds that meet it (pass_rate, ci95: its 95 % Wilson interval) and the counts of the runs' verdicts."""
+    """{scheme: [cell dict]} from the finished sample directories: survival over the seeds that finished or diverged,
+    errors (seeds whose scheme or plant raised: counted apart, in no survival or metric; a cell with one does not
+    meet its bound), the median over survivors of each key metric, the worst seed's bound metric, meets_bound (only
+    if every seed meets it), the share of seeds that meet it (pass_rate, ci95: its 95 % Wilson interval) and the
+    counts of the runs' verdicts."""
     bound = Bound(**{**env.definition["bound"], "channels": tuple(env.definition["bound"]["channels"])})
     runs: dict = {}
     for t, (rec, metrics) in zip(env.tasks, recorded(out_dir / "samples", env.tasks)):
@@ -158,13 +160,15 @@ def cell_results(env: Envelope, out_dir: Path) -> dict:
             entries = runs.get(scheme, {}).get(cell["index"], [])
             finished = [(r, m) for r, m in entries if r is not None]
             ok = [m for r, m in finished if r["status"] == "ok" and m is not None]
+            errors = sum(r["status"] == "error" for r, _ in finished)
             bound_vals = [bound.value(m) for m in ok]
             met = ["pass" if _meets(bound, r, m) else "fail" for r, m in finished]
             rate = pass_rate(met)
             rows.append({
                 "index": cell["index"], "values": cell["values"], "runs": len(finished),
-                "survival": len(ok) / len(finished) if finished else None,
-                "errors": sum(r["status"] == "error" for r, _ in finished),
+                # over the runs that ended in the loop (ok or diverged): an error is the code's, not instability
+                "survival": len(ok) / (len(finished) - errors) if len(finished) > errors else None,
+                "errors": errors,
                 "pass_rate": rate["pass_rate"], "ci95": rate["ci95"],
                 "verdicts": verdict_counts([_verdict(r, m) for r, m in finished]),
                 "bound_metric_worst": max(bound_vals) if bound_vals and None not in bound_vals else None,
@@ -214,7 +218,8 @@ def _write_csv(env: Envelope, out_dir: Path, results: dict) -> Path:
 
     axes = [a["path"] for a in env.definition["axes"]]
     units = env.definition["bound"]["units"]
-    cols = ["scheme", "cell"] + axes + ["runs", "survival [-]", f"bound_metric_worst [{units}]", "meets_bound"]
+    cols = ["scheme", "cell"] + axes + ["runs", "errors", "survival [-]", f"bound_metric_worst [{units}]",
+                                        "meets_bound"]
     metric_cols: list[str] = []
     for rows in results.values():
         for row in rows:
@@ -230,7 +235,7 @@ def _write_csv(env: Envelope, out_dir: Path, results: dict) -> Path:
         for row in rows:
             flat = {f"{g}.{n}": v for g, vals in row["metrics"].items() for n, v in vals.items()}
             w.writerow([scheme, row["index"]] + [row["values"][a] for a in axes]
-                       + [row["runs"], row["survival"], row["bound_metric_worst"], row["meets_bound"]]
+                       + [row["runs"], row["errors"], row["survival"], row["bound_metric_worst"], row["meets_bound"]]
                        + [flat.get(c) for c in metric_cols])
     path = out_dir / "envelope.csv"
     write_text(path, buf.getvalue())
@@ -356,15 +361,16 @@ def attach(scenario: Scenario, axis: str, out_dir: Path, *, schemes: list[str] |
            base_overrides: list[str] | None = None, workers: int | None = None, progress: bool = False,
            what: str = "", log=print) -> dict:
     """Run a one-axis envelope into out_dir (resumable) and return its summary for a report: per scheme and
-    value the survival, the worst seed's bound metric and whether the bound is met, and the maps' file names."""
+    value the survival, the errors, the worst seed's bound metric and whether the bound is met, and the maps' file
+    names."""
     env = plan_envelope(scenario, schemes=list(schemes or []), axes=[axis], seeds=seeds,
                         base_overrides=list(base_overrides or []), bound=parse_bound("", scenario.vehicle))
     results = run_envelope(env, out_dir, workers=workers, progress=progress, log=log)
     path = env.definition["axes"][0]["path"]
     return {"scenario": scenario.name, "axis": axis, "what": what, "bound": env.definition["bound"],
             "dir": str(out_dir), "seeds": seeds,
-            "schemes": {s: [{"value": c["values"][path], "survival": c["survival"], "runs": c["runs"],
-                             "pass_rate": c["pass_rate"], "ci95": c["ci95"],
+            "schemes": {s: [{"value": c["values"][path], "survival": c["survival"], "errors": c["errors"],
+                             "runs": c["runs"], "pass_rate": c["pass_rate"], "ci95": c["ci95"],
                              "bound_metric_worst": c["bound_metric_worst"], "meets_bound": c["meets_bound"]}
                             for c in rows] for s, rows in results.items()},
             "figures": sorted(p.name for p in Path(out_dir).glob("*.png"))}
@@ -388,7 +394,9 @@ def attachment_markdown(att: dict, link_dir: str | None = None) -> list[str]:
             worst = "-" if c["bound_metric_worst"] is None else f"{c['bound_metric_worst']:.4g}"
             rate = "-" if c.get("pass_rate") is None else (f"{100 * c['pass_rate']:.0f} % ({100 * c['ci95'][0]:.0f}"
                                                              f"-{100 * c['ci95'][1]:.0f} %)")
-            lines.append(f"| {s} | {c['value']:g} | {c.get('runs', '-')} | {c['survival']:.2f} | {rate} | {worst} | "
+            surv = "-" if c["survival"] is None else f"{c['survival']:.2f}"
+            surv += f" ({c['errors']} errors)" if c.get("errors") else ""
+            lines.append(f"| {s} | {c['value']:g} | {c.get('runs', '-')} | {surv} | {rate} | {worst} | "
                          f"{'met' if c['meets_bound'] else 'missed'} |")
     if link_dir:
         lines += [""] + [f"![{f}]({link_dir}/{f})" for f in att["figures"]]
