@@ -59,13 +59,14 @@ def counts(verdicts: Sequence[str]) -> dict[str, int]:
 
 def pass_rate(verdicts: Sequence[str]) -> dict:
     """{'n', 'counts', 'pass_rate', 'ci95': [lo, hi], 'verdict'} over the runs of one setup. verdict: 'pass' only
-    when every run passes, else 'fail' (the setup meets its requirements only if every counted draw does)."""
+    when every run passes (the setup meets its requirements only if every counted draw does); the runs' common
+    verdict when they share one ('diverged', 'error'); else 'fail'."""
     c = counts(verdicts)
     n = len(verdicts)
     if n == 0:
         return {"n": 0, "counts": c, "pass_rate": None, "ci95": None, "verdict": "fail"}
     return {"n": n, "counts": c, "pass_rate": c["pass"] / n, "ci95": list(wilson(c["pass"], n)),
-            "verdict": "pass" if c["pass"] == n else "fail"}
+            "verdict": next((v for v in VERDICTS if c[v] == n), "fail")}
 
 
 def rate_text(summary: dict) -> str:

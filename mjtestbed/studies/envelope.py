@@ -387,8 +387,8 @@ def attachment_markdown(att: dict, link_dir: str | None = None) -> list[str]:
     bound = f"{b['metric']}{' (' + ', '.join(b['channels']) + ')' if b['channels'] else ''} <= {b['limit']:g} {b['units']}"
     lines = [f"Envelope of `{att['scenario']}` along `{att['axis']}`" + (f": {att['what']}" if att["what"] else "")
              + f"; {_seeds_text(att['seeds'])}; bound {bound} ({b['source']}): met only if every seed meets it.",
-             "", "| scheme | value | runs | survival | seeds meeting the bound (95 % CI) | worst bound metric | bound |",
-             "|---|---|---|---|---|---|---|"]
+             "", "| scheme | value | runs | survival | seeds meeting the bound (95 % CI) | worst bound metric "
+             "| bound |", "|---|---|---|---|---|---|---|"]
     for s, cells in att["schemes"].items():
         for c in cells:
             worst = "-" if c["bound_metric_worst"] is None else f"{c['bound_metric_worst']:.4g}"

@@ -69,8 +69,9 @@ def test_compare_counts_the_error_apart_from_divergence(cart, tmp_path):
     assert row["counts"] == {"pass": 0, "fail": 0, "diverged": 0, "error": 1} and row["ok"] == 0
     assert all(v["n"] == 0 for v in row["metrics"].values())         # an errored run enters no metric
     _complete(tmp_path / "cmp" / row["runs"][0]["dir"], "IndexError")
-    runs_table = (tmp_path / "cmp" / "compare.md").read_text().split("## ")[1]
-    assert "1 error" in runs_table and "diverged" not in runs_table
+    assert row["verdict"] == "error"
+    runs_table = (tmp_path / "cmp" / "compare.md").read_text().split("## Runs")[1].split("## ")[0]
+    assert "| error | error (1 run) |" in runs_table and "diverged" not in runs_table
 
 
 def test_sweep_and_envelope_count_errors_apart(monkeypatch, tmp_path):

@@ -48,6 +48,8 @@ def test_spread_counts_and_pass_rate():
     r = D.pass_rate(["pass", "fail", "pass", "diverged", "error"])
     assert r["counts"] == {"pass": 2, "fail": 1, "diverged": 1, "error": 1} and r["n"] == 5
     assert r["pass_rate"] == 0.4 and r["ci95"] == list(D.wilson(2, 5)) and r["verdict"] == "fail"
+    assert D.pass_rate(["diverged"] * 2)["verdict"] == "diverged"                    # the runs' common verdict
+    assert D.pass_rate(["pass", "error"])["verdict"] == "fail"
     assert D.pass_rate(["pass"] * 3)["verdict"] == "pass" and D.rate_text(D.pass_rate(["diverged"])) == \
         "diverged (1 run)"
     assert D.rate_text(r) == "pass 2/5 (40 %, 95 % CI 12-77 %), 1 failed, 1 diverged, 1 error"
@@ -172,7 +174,8 @@ def test_a_reproduction_row_meets_a_class_only_if_every_draw_does():
              _draw("within 10x", "fail", 3.0, 2), _draw("diverges (t=1.5 s)", "diverged", 9.0, 3)]
     row = rp.row_result(plan, task, draws, "runs/x", [_draw("within 2x", "pass")] * 4, "luenberger-cfb")
     assert row["class"] == "diverges (t=1.5 s)" and row["status"] == "diverged" and row["seeds"] == [0, 1, 2, 3]
-    assert row["metrics"]["rmse"] == 1.4 and row["metrics_iqr"]["rmse"] == pytest.approx([1.3, 2.2])   # the finished draws only
+    assert row["metrics"]["rmse"] == 1.4                                        # over the finished draws only
+    assert row["metrics_iqr"]["rmse"] == pytest.approx([1.3, 2.2])
     assert row["metrics"]["simulated_s"] == 1.5 and row["n"] == 4 and row["pass_rate"] == 0.5
     assert row["ci95"] == list(D.wilson(2, 4))
     assert row["verdict"] == ("diverges (t=1.5 s); over 4 draws: within 2x 2, within 10x 1, diverges 1; "
