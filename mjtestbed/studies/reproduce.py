@@ -261,7 +261,7 @@ def row_result(plan: readings.Reproduction, task: RowTask, draws: list[dict], ru
     simulated_s and class are the worst draw's (a row meets a class only if every draw does); metrics, the
     medians over the finished draws (metrics_iqr: their quartiles) and ratio the medians over the paper's
     figures; n, counts, pass_rate and ci95 (95 % Wilson) of the draws' requirements verdicts, which the verdict
-    text states for a row with random draws. baseline: the judged draws of the vehicle's strongest baseline
+    text states (with the count of each class for a row with random draws). baseline: the judged draws of the vehicle's strongest baseline
     (baseline_scheme) on the row's setup, if any."""
     worst = _worst(draws)
     medians, iqr = _medians(draws, worst)
@@ -271,7 +271,8 @@ def row_result(plan: readings.Reproduction, task: RowTask, draws: list[dict], ru
     drawn = list(registry.draws(task.build_scenario()))
     verdict = worst["class"]
     if drawn or len(draws) > 1:
-        verdict += f"; over {len(draws)} draws: {_classes_text(draws)}; requirements {rate_text(rates)}"
+        verdict += f"; over {len(draws)} draw{'s' * (len(draws) > 1)}: {_classes_text(draws)}"
+    verdict += f"; requirements {rate_text(rates)}"
     out = {"setup": task.scenario, "reading": task.reading, "options": dict(task.values), "plant": task.plant,
            "status": worst["status"], "reason": worst["reason"],
            "metrics": {**medians, "simulated_s": worst["simulated_s"], "wall_time_s": draws[0]["wall_time_s"]},
@@ -283,8 +284,8 @@ def row_result(plan: readings.Reproduction, task: RowTask, draws: list[dict], ru
     if baseline:
         b = pass_rate([d["verdict"] for d in baseline])
         out["baseline"] = {"scheme": baseline_scheme, "n": b["n"], "counts": b["counts"], "pass_rate": b["pass_rate"],
-                           "ci95": b["ci95"], "text": f"requirements: {task.scheme} {rate_text(rates)}, strongest "
-                                                      f"baseline {baseline_scheme} {rate_text(b)}"}
+                           "ci95": b["ci95"], "text": f"strongest baseline {baseline_scheme}: requirements "
+                                                      f"{rate_text(b)}"}
     return out
 
 
@@ -398,7 +399,7 @@ def reproduce(which: str, out: Path, *, workers: int | None = None, duration: fl
     longest_first = sorted((t for p in papers for t in tasks[p]), key=lambda t: -t.duration)   # a shorter tail
     run_tasks(longest_first, out, plan, store="runs", definition_file="plan.json", workers=workers, in_process=None,
               retry_failed=True, rerun_changed=True, rerun_all=force, progress=progress,
-              desc=f"reproduce {', '.join(papers)}", unit="row", noun="rows", what="reproduce", log=log)
+              desc=f"reproduce {', '.join(papers)}", unit="run", noun="runs", what="reproduce", log=log)
     doc = {"papers": {p: _collect(p, runs[p], out) for p in papers}}
     write_reports(doc, out)
     if envelope:

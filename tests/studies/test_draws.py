@@ -181,11 +181,12 @@ def test_a_reproduction_row_meets_a_class_only_if_every_draw_does():
     assert row["verdict"] == ("diverges (t=1.5 s); over 4 draws: within 2x 2, within 10x 1, diverges 1; "
                               "requirements pass 2/4 (50 %, 95 % CI 15-85 %), 1 failed, 1 diverged")
     assert row["baseline"]["pass_rate"] == 1.0 and row["baseline"]["text"] == (
-        "requirements: it2-observer-cfb pass 2/4 (50 %, 95 % CI 15-85 %), 1 failed, 1 diverged, strongest baseline "
-        "luenberger-cfb pass 4/4 (100 %, 95 % CI 51-100 %)")
+        "strongest baseline luenberger-cfb: requirements pass 4/4 (100 %, 95 % CI 51-100 %)")
     finished = rp.row_result(plan, task, draws[:3], "runs/x")
     assert finished["class"] == "within 10x" and finished["status"] == "ok" and "baseline" not in finished
     assert rp.row_result(plan, task, draws[:2], "runs/x")["class"] == "within 2x"
+    assert rp.row_result(plan, task, draws[:1], "runs/x")["verdict"] == ("within 2x; over 1 draw: within 2x 1; "
+                                                                         "requirements pass (1 run)")
 
 
 def test_reproduce_judges_rows_with_draws_over_the_seeds_and_beside_the_baseline():
