@@ -246,8 +246,9 @@ def test_reproduce_runs_the_plan_with_no_paper_figure_and_maps_the_telling_axis(
     assert rc == 0, log
     entry = json.loads((out / "reproduce.json").read_text())["papers"][VEHICLE]
     rows = entry["rows"]
-    assert [(r["plant"], r["status"], r["verdict"]) for r in rows] == [("mujoco", "ok", "no paper figure"),
-                                                                        ("analytic", "ok", "no paper figure")]
+    assert [(r["plant"], r["status"], r["class"]) for r in rows] == [("mujoco", "ok", "no paper figure"),
+                                                                      ("analytic", "ok", "no paper figure")]
+    assert {r["verdict"] for r in rows} == {"no paper figure; requirements pass (1 run)"}    # it declares none
     assert rows[0]["metrics"]["x RMSE (m)"] == pytest.approx(rows[1]["metrics"]["x RMSE (m)"], abs=1e-9)
     env = entry["envelope"]
     assert env["axis"] == "setup.disturbance=0:4:3" and [c["value"] for c in env["schemes"]["pd"]] == [0, 2, 4]
