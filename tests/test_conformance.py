@@ -184,10 +184,18 @@ def test_the_record_fields_are_valid(vehicle):
     assert all(isinstance(k, str) and k and isinstance(m, str) and m.strip() for k, m in rec.abbreviations.items())
     assert rec.requirements is None or callable(rec.requirements)
     assert isinstance(rec.signals, tuple)
+    if rec.claim is not None:                           # its paper's main claim and the space its proof assumes
+        from mjtestbed.studies.falsify import plan
+
+        assert rec.claim.scenario in own and rec.claim.assumptions and rec.claim.budget >= 1
+        assert all(a.equation.strip() for a in rec.claim.assumptions)
+        plan(registry.get_scenario(rec.claim.scenario), require=rec.claim.requirement, space=[], overrides=[],
+             within_assumptions=True)                   # the requirement exists, every bound's corners are valid
     if rec.build.__module__.startswith("mjtestbed."):    # a built-in vehicle: its paper's claims, sourced bounds
         reqs = registry.requirements(registry.get_scenario(own[0]))
         assert any(r.source.startswith("Theorem") for r in reqs), vehicle
         assert all(r.source.strip() and r.unit.strip() for r in reqs), vehicle
+        assert rec.claim is not None, vehicle
 
 
 @pytest.mark.parametrize("vehicle", sorted(VEHICLES))
@@ -206,6 +214,10 @@ def test_every_requirement_of_the_vehicle_is_judged_on_a_short_run_of_its_first_
     assert list(metrics["requirements"]) == [r.name for r in reqs]
     assert not [n for n, e in metrics["requirements"].items() if e.get("skipped")]
     assert metrics["verdict"] in ("pass", "fail", "diverged")
+    # the vehicle's own scheme emits its standard signals: every component scored against the truth
+    scored = metrics["estimation"]["standard"]["rmse_after_transient"]
+    assert set(scored) == {c for s in registry.standard_signals(scn.vehicle) for c in s.components}, vehicle
+    assert all(v is not None for v in scored.values()), scored
 
 
 def test_the_mujoco_vehicles_declare_twins():

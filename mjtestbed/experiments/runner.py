@@ -22,6 +22,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from mjtestbed.errors import ConfigError, in_one_line
+from mjtestbed.experiments.lean import kernel_of
 from mjtestbed.experiments.registry import build_case
 from mjtestbed.experiments.vehicle import Case
 from mjtestbed.experiments.scenario import Scenario, rng
@@ -52,6 +53,7 @@ class Recorder:
                            else np.zeros((n,) + np.shape(v)))
                     for name, v in signals.items()}
         self._sig_items = list(self.sig.items())
+        self.world = {name: v for name, (v, _) in case.world.items()}
 
     def record(self, k, t, x, y, u, r, d, signals, pose) -> None:
         self.t[k] = t
@@ -67,11 +69,13 @@ class Recorder:
         self.k = k + 1
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """{'t', 'x', 'y', 'u', 'r', 'd', 'pose', 'sig/<name>'...}, each trimmed to the recorded ticks."""
+        """{'t', 'x', 'y', 'u', 'r', 'd', 'pose', 'sig/<name>'...} (the scheme's signals and the case's world
+        signals), each trimmed to the recorded ticks."""
         k = self.k
         out = {"t": self.t[:k], "x": self.x[:k], "y": self.y[:k], "u": self.u[:k], "r": self.r[:k], "d": self.d[:k],
                "pose": self.pose[:k]}
         out.update({f"sig/{name}": buf[:k] for name, buf in self.sig.items()})
+        out.update({f"sig/{name}": v[:k] for name, v in self.world.items()})
         return out
 
 
@@ -96,7 +100,7 @@ def _error(e: Exception, t: float) -> tuple[str, str, str]:
     return "error", f"error at t={t:.4f} s: {in_one_line(e)}", "".join(traceback.format_exception(e))
 
 
-def _divergence(x, u, envelope, spec) -> str:
+def divergence(x, u, envelope, spec) -> str:
     """'' if x and u are finite and x lies inside the envelope, else the offending signal."""
     if not np.all(np.isfinite(u)):
         i = int(np.argmin(np.isfinite(u)))
@@ -140,8 +144,8 @@ def simulate(
             y = y + noise * noise_buf
         return y
 
-    if case.compiled is not None and frame_callback is None:
-        return _simulate_compiled(scenario, case, sensor_rng, progress)
+    if case.compiled is not None and frame_callback is None and kernel_of(scheme) is not None:
+        return _simulate_compiled(scenario, case, sensor_rng, progress)     # (a scheme without kernels: no offer)
     rec = None
     next_frame = 0.0
     bar = None
@@ -175,13 +179,13 @@ def simulate(
                 callback_s += time.perf_counter() - c0
                 next_frame, rendering = next_frame + frame_dt, False
             if not (np.isfinite(u).all() and (k > 0 or (np.abs(x) <= envelope).all())):
-                status, reason = "diverged", f"diverged at t={t:.4f} s: {_divergence(x, u, envelope, spec)}"
+                status, reason = "diverged", f"diverged at t={t:.4f} s: {divergence(x, u, envelope, spec)}"
                 break
             plant.step(u, dt, d)
             x = plant.state()
             if not (np.abs(x) <= envelope).all():
                 status = "diverged"
-                reason = f"diverged at t={t + dt:.4f} s: {_divergence(x, u, envelope, spec)}"
+                reason = f"diverged at t={t + dt:.4f} s: {divergence(x, u, envelope, spec)}"
                 break
             y = measure()
             if bar is not None and k % 1000 == 0:
@@ -258,5 +262,5 @@ def _simulate_compiled(scenario: Scenario, case: Case, sensor_rng, progress: boo
         if kind == "limit":
             plant.step(u, dt, rec.d[j])                # the plant's own error (ConfigError) for the input
         t_fail = j * dt if kind in ("input", "initial") else (j + 1) * dt
-        status, reason = "diverged", f"diverged at t={t_fail:.4f} s: {_divergence(x, u, np.asarray(spec.envelope, dtype=float), spec)}"
+        status, reason = "diverged", f"diverged at t={t_fail:.4f} s: {divergence(x, u, np.asarray(spec.envelope, dtype=float), spec)}"
     return RunResult(scenario, case, rec.arrays(), status, reason, wall, rec.k * dt, 0.0, traceback=trace)

@@ -24,7 +24,8 @@ from mjtestbed.experiments.scenario import Scenario
 from mjtestbed.studies.draws import identical, pass_rate, rate_text, seed_count, spread, spread_text
 
 _METRIC_PARTS = (("tracking", "rmse"), ("tracking", "rmse_after_transient"), ("tracking", "max_abs_after_transient"),
-                 ("estimation", "mse_after_transient"), ("events", "ratio"), ("events", "count"))
+                 ("estimation", "mse_after_transient"), ("estimation", "standard.rmse_after_transient"),
+                 ("events", "ratio"), ("events", "count"))
 
 
 def _slug(label: str) -> str:
@@ -52,7 +53,10 @@ def _leaves(metrics: dict) -> dict[str, float | None]:
     """{'tracking.rmse.x': value, ...} for the compared parts of one metrics.json."""
     out = {}
     for part, key in _METRIC_PARTS:
-        for name, v in (metrics.get(part, {}).get(key) or {}).items():
+        node = metrics.get(part, {})
+        for step in key.split("."):          # standard.rmse_after_transient: the standard signals' scores
+            node = (node or {}).get(step)
+        for name, v in (node or {}).items():
             out[f"{part}.{key}.{name}"] = v
     return out
 

@@ -45,13 +45,14 @@ def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, plant, pt, scheme, re
 
     y (ny,): the measurement of the tick (in/out; ny = 4 with the hdot sensor); std (ny,) and noise (n + 1, ny):
     sensor noise (noise has 0 rows when noise-free); refp (NREF,); plant = FahvPlant.kernel_args = (x (12,), P,
-    work, [h0, scale]); pt (1,): the plant time; scheme = FahvCfbScheme.kernel_args; rec = (t, x, y, u, r, pose,
+    work, [h0, scale], wind, wk); pt (1,): the plant time; scheme = FahvCfbScheme.kernel_args; rec = (t, x, y, u, r, pose,
     signals): the recorder's arrays (runner.Recorder)."""
-    x, P, work, pp = plant
+    x, P, work, pp, wind, wk = plant
     u, sig = scheme[4], scheme[3]
     rr, rpose, rsig = rec[4], rec[5], rec[6]
     ny = y.shape[0]
     hdot = ny == 4
+    windy = wind.shape[0] > 0
     r = rr[0].copy()
     for k in range(k0, k1):
         prog[0] = k
@@ -64,7 +65,10 @@ def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, plant, pt, scheme, re
         code = lk.recorded(k, u, x, env, prog)
         if code != OK:
             return code
-        mk.rk4_tick(P, x, u, dt, n_sub, work)
+        if windy:
+            mk.rk4_tick_wind(P, x, u, dt, n_sub, work, wind, wk)
+        else:
+            mk.rk4_tick(P, x, u, dt, n_sub, work)
         pt[0] += dt
         code = lk.inside(x, env)
         if code != OK:
