@@ -68,7 +68,9 @@ def _short(name, *overrides, seed=0):
 @pytest.mark.parametrize("name, overrides", [(n, ()) for n in registry.scenario_names()] + [
     ("quadrotor-tuned", (NOISY,)), ("uuv-s1", ("setup.noise_std=0.01,0,0,0,0,0",)),
     ("nsv-nominal", ("setup.noise_std=0.001,0.001,0",)), ("fahv-nominal", ("scheme=luenberger-cfb",)),
-    ("fahv-nominal", ("scheme_params.theta_init_range=0",))])
+    ("fahv-nominal", ("scheme_params.theta_init_range=0",)),
+    ("fahv-nominal", ("scheme=luenberger-cfb", "setup.wind.sigma=1")), ("quadrotor-tuned", ("setup.wind.w20=4",)),
+    ("nsv-nominal", ("setup.wind.gust.amplitude=0,10,0", "setup.wind.gust.start=0"))])    # a gust draws nothing
 def test_declared_draws_are_what_two_seeds_do(name, overrides):
     """A scenario declares random draws (registry.draws) exactly when two seeds give different runs."""
     a, b = (simulate(_short(name, *overrides, seed=s)) for s in (0, 1))

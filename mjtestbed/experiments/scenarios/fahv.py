@@ -488,7 +488,8 @@ def _draws(scn: Scenario) -> tuple[str, ...]:
     it2 = _ESTIMATOR.get(scn.scheme) == "it2" and scn.scheme_params.theta_init_range > 0
     return tuple(name for name, drawn in (("sensor noise", setup.noise_std() is not None),
                                           ("aerodynamic coefficient perturbation", setup.uncertainty > 0),
-                                          ("initial fuzzy weights", it2)) if drawn)
+                                          ("initial fuzzy weights", it2),
+                                          ("Dryden turbulence", setup.wind.turbulent)) if drawn)
 
 VEHICLE = register_vehicle(Vehicle(
     name="fahv",

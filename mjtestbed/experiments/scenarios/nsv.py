@@ -542,9 +542,12 @@ INTERFACE = Interface(
     disturbances=Channels(DISTURBANCE_NAMES, DISTURBANCE_UNITS, "external moments about the c.g., body axes"))
 
 def _draws(scn: Scenario) -> tuple[str, ...]:
-    """What a run draws from its seed: the angle and rate sensor noise, where there is any (build)."""
+    """What a run draws from its seed: the angle and rate sensor noise and the Dryden turbulence, where there are
+    any (build)."""
     noise = scn.setup.noise_std
-    return ("sensor noise",) if noise is not None and any(noise[:2]) else ()
+    return tuple(name for name, drawn in (("sensor noise", noise is not None and any(noise[:2])),
+                                          ("Dryden turbulence", scn.setup.wind.turbulent)) if drawn)
+
 
 VEHICLE = register_vehicle(Vehicle(
     name="nsv",

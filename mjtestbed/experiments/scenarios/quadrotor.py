@@ -300,8 +300,11 @@ INTERFACE = Interface(
                           "frame (m/s^2), Euler-angle accelerations (rad/s^2)"))
 
 def _draws(scn: Scenario) -> tuple[str, ...]:
-    """What a run draws from its seed: the sensor noise on positions and angles, where there is any."""
-    return ("sensor noise",) if any(scn.setup.noise_std) else ()
+    """What a run draws from its seed: the sensor noise on positions and angles and the Dryden turbulence, where
+    there are any."""
+    return tuple(name for name, drawn in (("sensor noise", any(scn.setup.noise_std)),
+                                          ("Dryden turbulence", scn.setup.wind.turbulent)) if drawn)
+
 
 VEHICLE = register_vehicle(Vehicle(
     name="quadrotor",
