@@ -243,7 +243,7 @@ def world_draws(scenario: Scenario) -> tuple[str, ...]:
     wind = getattr(scenario.setup, "wind", None)
     current = getattr(scenario.setup, "current", None)
     sensors = getattr(scenario, "sensors", None)
-    drawn = (("turbulence", wind is not None and wind.turbulent),
+    drawn = (("Dryden turbulence", wind is not None and wind.turbulent),
              ("current", current is not None and (current.speed_std > 0 or current.direction_std > 0)),
              ("sensor models", sensors is not None and bool(sensors.set)))
     return tuple(name for name, on in drawn if on)

@@ -59,20 +59,24 @@ def counts(verdicts: Sequence[str]) -> dict[str, int]:
 
 def pass_rate(verdicts: Sequence[str]) -> dict:
     """{'n', 'counts', 'pass_rate', 'ci95': [lo, hi], 'verdict'} over the runs of one setup. verdict: 'pass' only
-    when every run passes, else 'fail' (the setup meets its requirements only if every counted draw does)."""
+    when every run passes (the setup meets its requirements only if every counted draw does); the runs' common
+    verdict when they share one ('diverged', 'error'); else 'fail'."""
     c = counts(verdicts)
     n = len(verdicts)
     if n == 0:
         return {"n": 0, "counts": c, "pass_rate": None, "ci95": None, "verdict": "fail"}
     return {"n": n, "counts": c, "pass_rate": c["pass"] / n, "ci95": list(wilson(c["pass"], n)),
-            "verdict": "pass" if c["pass"] == n else "fail"}
+            "verdict": next((v for v in VERDICTS if c[v] == n), "fail")}
 
 
 def rate_text(summary: dict) -> str:
-    """'pass 12/20 (60 %, 95 % CI 39-78 %)', with ', 3 diverged, 1 error' where there are any."""
+    """'pass 12/20 (60 %, 95 % CI 39-78 %)', with ', 3 diverged, 1 error' where there are any; the verdict and
+    '(1 run)' for a single run."""
     n, c = summary["n"], summary["counts"]
     if not n:
         return "no runs"
+    if n == 1:
+        return f"{next(v for v in VERDICTS if c[v])} (1 run)"
     lo, hi = summary["ci95"]
     text = f"pass {c['pass']}/{n} ({100 * summary['pass_rate']:.0f} %, 95 % CI {100 * lo:.0f}-{100 * hi:.0f} %)"
     rest = [f"{c[v]} {'failed' if v == 'fail' else v}" for v in VERDICTS[1:] if c[v]]

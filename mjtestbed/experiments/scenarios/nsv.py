@@ -548,6 +548,7 @@ def _draws(scn: Scenario) -> tuple[str, ...]:
     noise = scn.setup.noise_std
     return (("sensor noise",) if noise is not None and any(noise[:2]) else ()) + world_draws(scn)
 
+
 VEHICLE = register_vehicle(Vehicle(
     name="nsv",
     build=build,

@@ -305,6 +305,7 @@ def _draws(scn: Scenario) -> tuple[str, ...]:
     (scenario.world_draws), where there are any."""
     return (("sensor noise",) if any(scn.setup.noise_std) else ()) + world_draws(scn)
 
+
 VEHICLE = register_vehicle(Vehicle(
     name="quadrotor",
     build=build,
