@@ -184,7 +184,8 @@ def _requirements(items: Sequence) -> tuple:
 
 def requirements(name: str | None = None) -> dict[str, dict]:
     """The requirements runs are judged by, without running or building anything: {vehicle: {"scenario": the
-    scenario they are made from, "requirements": [Requirement, ...]}}. name: a scenario (its vehicle's
+    scenario they are made from, "requirements": [Requirement, ...], "claim": the vehicle's main claim for
+    falsify (experiments.vehicle.Claim) or None}}. name: a scenario (its vehicle's
     requirements for it), a vehicle or paper (made from its first scenario), or None: every vehicle's.
     ConfigError naming the known names."""
     from mjtestbed.experiments.registry import first_scenario, get_scenario, scenario_names, vehicles
@@ -202,7 +203,8 @@ def requirements(name: str | None = None) -> dict[str, dict]:
     for vname in known if name is None else [name if name in known else get_scenario(name).vehicle]:
         chosen = name if name in names else first_scenario(vname)
         if chosen is not None:
-            out[vname] = {"scenario": chosen, "requirements": list(made(get_scenario(chosen)))}
+            out[vname] = {"scenario": chosen, "requirements": list(made(get_scenario(chosen))),
+                          "claim": known[vname].claim}
     return out
 
 

@@ -259,6 +259,8 @@ def test_requirements_lists_each_papers_claims_and_practical_bounds_without_buil
         text = blocks[vehicle]
         assert "formula: " in text and "source: Theorem" in text, vehicle
         assert "source: assumed:" in text, vehicle
+        assert "main claim (falsify): theorem" in text and "within the space its proof assumes" in text, vehicle
+    assert "setup.initial_position[0] in [5, 55]" in blocks["uuv"]
     assert "theorem1_funnel_x" in blocks["uuv"] and "exp(-0.35 * t)" in blocks["uuv"]
     assert main(["requirements", "quadrotor-actuated"]) == 0
     out = capsys.readouterr().out

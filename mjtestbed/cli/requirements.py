@@ -24,5 +24,12 @@ def cmd_requirements(args) -> int:
             print(f"  {req.name} [{req.unit}]\n    formula: {req.formula}\n    source: {req.source}")
         if not entry["requirements"]:
             print("  (none)")
+        claim = entry["claim"]
+        if claim is not None:
+            print(f"  main claim (falsify): {claim.requirement} on {claim.scenario}" +
+                  (f" - {claim.source}" if claim.source else ""))
+            print("    within the space its proof assumes:")
+            for a in claim.assumptions:
+                print(f"      {a.path} in [{a.lo:g}, {a.hi:g}]: {a.equation}")
         print()
     return 0
