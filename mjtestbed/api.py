@@ -326,19 +326,19 @@ def sweep(scn: Scenario | str, *, samples: int, out, vary: Sequence[str] = (), o
 
 def envelope(scn: Scenario | str, *, axes: Sequence[str], out, schemes: Sequence[str] = (), seeds: int | None = None,
              bound: str = "", overrides: Sequence[str] = (), workers: int | None = None, scheduler: str | None = None,
-             connect_timeout_s: float = 5.0, progress: bool = False, log=print, warn=None) -> dict:
+             connect_timeout_s: float = 5.0, progress: bool = False, log=print) -> dict:
     """Map survival and the bound metric over a grid of 'PATH=LO:HI:N' (or 'PATH=v1,v2,...') axes for each scheme
     (default: the scenario's) into out, resumably; returns envelope.json's content {"definition", "schemes"}.
 
-    bound: 'METRIC<=LIMIT' (default: the vehicle's). Samples are rebuilt as in sweep (from `overrides`). warn(text)
-    is told when the bound cannot be met (a bound after the transient on a run that ends before it).
+    bound: 'METRIC<=LIMIT' (default: the vehicle's). Samples are rebuilt as in sweep (from `overrides`). A bound
+    after the transient on runs that end before it is refused (ConfigError) before anything runs.
     """
     from mjtestbed.studies.envelope import run_study
 
     base = check_choices(_with_overrides(scn, overrides))
     return run_study(base, axes=list(axes), out_dir=Path(out), schemes=list(schemes), seeds=seeds, bound=bound,
                      base_overrides=list(overrides), workers=workers, scheduler=scheduler,
-                     connect_timeout_s=connect_timeout_s, progress=progress, log=log, warn=warn)
+                     connect_timeout_s=connect_timeout_s, progress=progress, log=log)
 
 
 def crosscheck_vehicles() -> list[str]:

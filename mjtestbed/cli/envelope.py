@@ -28,14 +28,13 @@ the same noise and initial draws. Rerunning the same command skips the finished 
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 from mjtestbed import api
 from mjtestbed.cli.options import add_command, add_run_options, resolve_scenario
 
 EPILOG = """examples:
-  mjtestbed envelope quadrotor-tuned --axis setup.noise_std=0:0.02:3 --seeds 2 --duration 10 --out runs/env-noise
+  mjtestbed envelope quadrotor-tuned --axis setup.noise_std=0:0.02:3 --seeds 2 --duration 15 --out runs/env-noise
   mjtestbed envelope nsv-perturbed-tuned --scheme fuzzy-ado-tsm --scheme tsm --axis plant_params.mass_scale=0.7:1.3:3 --axis actuators.delay_ticks=0:4:3 --out runs/env-nsv
   mjtestbed envelope uuv-s1-actuated --axis actuators.limit_scale=1,10,100,1000 --seeds 1 --out runs/env-uuv
 """
@@ -68,8 +67,7 @@ def cmd_envelope(args) -> int:
     base = resolve_scenario(args)
     doc = api.envelope(base, axes=args.axis, out=args.out, schemes=args.scheme or [], seeds=args.seeds,
                        bound=args.bound, overrides=args.overrides, workers=args.workers, scheduler=args.scheduler,
-                       connect_timeout_s=args.connect_timeout, progress=not args.quiet,
-                       warn=lambda text: print(text, file=sys.stderr))
+                       connect_timeout_s=args.connect_timeout, progress=not args.quiet)
     print(format_results(doc))
     print(f"\nenvelope: {args.out / 'envelope.json'}   table: {args.out / 'envelope.csv'}   maps: {args.out}/*.png")
     errors = sum(r["errors"] for rows in doc["schemes"].values() for r in rows)

@@ -339,18 +339,18 @@ def run_envelope(env: Envelope, out_dir: Path, *, workers: int | None = None, sc
 def run_study(base: Scenario, *, axes: list[str], out_dir: Path, schemes: list[str] | None = None,
               seeds: int | None = None,
               bound: str = "", base_overrides: list[str] | None = None, workers: int | None = None,
-              scheduler: str | None = None, connect_timeout_s: float = 5.0, progress: bool = True, log=print,
-              warn=None) -> dict:
-    """Plan the envelope of `base` (its bound parsed from 'METRIC<=LIMIT', '' for the vehicle's), tell warn(text)
-    when the bound is after a transient the runs never reach, run it into out_dir; returns envelope.json's content
-    {"definition", "schemes"}."""
+              scheduler: str | None = None, connect_timeout_s: float = 5.0, progress: bool = True,
+              log=print) -> dict:
+    """Plan the envelope of `base` (its bound parsed from 'METRIC<=LIMIT', '' for the vehicle's) and run it into
+    out_dir; returns envelope.json's content {"definition", "schemes"}. ConfigError before any run when the bound
+    is taken after a transient that the runs end before (no cell could meet it)."""
     parsed = parse_bound(bound, base.vehicle)
+    if "after_transient" in parsed.metric and base.duration <= base.transient:
+        raise ConfigError(f"--duration {base.duration:g} s ends before the transient ({base.transient:g} s), after "
+                          f"which the bound metric {parsed.metric} is taken: no cell could meet the bound; lengthen "
+                          f"the run or --set transient=...")
     env = plan_envelope(base, schemes=list(schemes or []), axes=axes, seeds=seeds,
                         base_overrides=list(base_overrides or []), bound=parsed)
-    if warn is not None and "after_transient" in parsed.metric and base.duration <= base.transient:
-        warn(f"warning: --duration {base.duration:g} s ends before the transient ({base.transient:g} s): the bound "
-             f"metric {parsed.metric} is empty and no cell can meet the bound; lengthen the run or "
-             f"--set transient=...")
     results = run_envelope(env, out_dir, workers=workers, scheduler=scheduler, connect_timeout_s=connect_timeout_s,
                            progress=progress, log=log)
     return {"definition": env.definition, "schemes": results}

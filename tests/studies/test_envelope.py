@@ -84,6 +84,9 @@ def test_bad_paths_and_values_fail_before_anything_runs(tmp_path, capsys):
     assert "unknown field 'nope'" in capsys.readouterr().err
     assert main(["envelope", *NSV, "--axis", "plant_params.mass_scale=-1:1:2", "--out", str(out)]) == 2
     assert not out.exists()
+    short = ["nsv-perturbed-tuned", "--duration", "2"]                   # ends before the 5 s transient
+    assert main(["envelope", *short, "--axis", "plant_params.mass_scale=0.9:1.1:2", "--out", str(out)]) == 2
+    assert "ends before the transient (5 s)" in capsys.readouterr().err and not out.exists()
 
 
 def test_compare_and_reproduce_attach_an_envelope(tmp_path, monkeypatch, capsys):
