@@ -40,6 +40,46 @@ def scenario(name: str, *, plant: str | None = None, scheme: str | None = None, 
                                  values={key.replace("__", "."): value for key, value in values.items()})
 
 
+def is_scenario_file(name) -> bool:
+    """Whether a scenario argument names a scenario file (FILE.toml) rather than a registered scenario."""
+    from mjtestbed.experiments.scenario_file import is_scenario_file as _is
+
+    return _is(name)
+
+
+def read_scenario_file(path):
+    """A scenario file read and checked (experiments.scenario_file.ScenarioFile: base, plant, scheme, duration,
+    seed, overrides, requirements); ConfigError 'FILE:LINE: FIELD: ...'. The schema is in docs/api.md."""
+    from mjtestbed.experiments.scenario_file import read
+
+    return read(path)
+
+
+def scenario_from_file(path, *, overrides: Sequence[str] = ()) -> Scenario:
+    """The scenario a scenario file describes, with `overrides` ('PATH=VALUE') applied after the file's."""
+    f = read_scenario_file(path)
+    return scenario(f.base, plant=f.plant, scheme=f.scheme, duration=f.duration, seed=f.seed,
+                    overrides=[*f.overrides, *overrides])
+
+
+def save_scenario(config, path, *, requirements: Sequence[str] = (), force: bool = False) -> Path:
+    """Write a run's scenario as a scenario file that rebuilds it exactly. config: a run directory, a Run or its
+    config.json dict; requirements: 'NAME[UNIT]=FORMULA' text for [require]. An existing file is refused
+    (ConfigError) unless force."""
+    from mjtestbed.experiments.results import read_json, write_text
+    from mjtestbed.experiments.scenario_file import dumps
+
+    if isinstance(config, Run):
+        config = config.config
+    elif not isinstance(config, dict):
+        config = read_json(Path(config) / "config.json")
+    path = Path(path)
+    if path.exists() and not force:
+        raise ConfigError(f"{path}: exists; pass --force (force=True) to replace it")
+    write_text(path, dumps(config, requirements))
+    return path
+
+
 def scenario_names() -> list[str]:
     """Every registered scenario's name, sorted (built-in and plug-in ones)."""
     from mjtestbed.experiments.registry import scenario_names as _names

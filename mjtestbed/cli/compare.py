@@ -24,7 +24,7 @@ from pathlib import Path
 
 from mjtestbed import api
 from mjtestbed.errors import ConfigError
-from mjtestbed.cli.options import add_command, add_force, add_run_options, resolve_scenario
+from mjtestbed.cli.options import SCENARIO_HELP, add_command, add_force, add_run_options, resolve_scenario
 
 EPILOG = """examples:
   mjtestbed compare quadrotor-tuned --scheme actor-critic-nndo-etc --scheme se3-geometric --duration 10 --out runs/cmp
@@ -37,7 +37,7 @@ def register(subparsers) -> None:
     p = add_command(subparsers, "compare", help="run several schemes on the same scenario and seeds; write "
                                                 "compare.md, compare.html, compare.json", description=__doc__,
                     epilog=EPILOG)
-    p.add_argument("scenario", help="registered scenario name (mjtestbed list)")
+    p.add_argument("scenario", help=SCENARIO_HELP)
     p.add_argument("--scheme", dest="schemes", action="append", required=True, metavar="SCHEME",
                    help="a scheme name (see `mjtestbed list`) or package.module:Factory (repeat for each scheme)")
     p.add_argument("--seeds", type=int, help="seeds per scheme: seed, seed+1, ... (default 20 when the setup has "

@@ -31,7 +31,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from mjtestbed import api
-from mjtestbed.cli.options import add_command, add_run_options, resolve_scenario
+from mjtestbed.cli.options import SCENARIO_HELP, add_command, add_run_options, resolve_scenario
 
 EPILOG = """examples:
   mjtestbed envelope quadrotor-tuned --axis setup.noise_std=0:0.02:3 --seeds 2 --duration 15 --out runs/env-noise
@@ -44,7 +44,7 @@ def register(subparsers) -> None:
     p = add_command(subparsers, "envelope", help="map survival and tracking over a grid of --set paths (noise, model "
                                                  "error, actuators, delay) for one or more schemes; resumable",
                     description=__doc__, epilog=EPILOG)
-    p.add_argument("scenario", help="registered scenario name (mjtestbed list)")
+    p.add_argument("scenario", help=SCENARIO_HELP)
     p.add_argument("--axis", action="append", default=[], metavar="PATH=LO:HI:N",
                    help="a grid axis over a --set path: N values from LO to HI (integers when LO and HI are), or "
                         "PATH=v1,v2,...; one or two axes draw heat maps (repeatable)")

@@ -30,7 +30,7 @@ import sys
 from pathlib import Path
 
 from mjtestbed import api
-from mjtestbed.cli.options import add_command, add_run_options, resolve_scenario
+from mjtestbed.cli.options import SCENARIO_HELP, add_command, add_run_options, resolve_scenario
 
 EPILOG = """examples:
   mjtestbed falsify nsv-perturbed-tuned --require theorem2_slow_surfaces_converge --budget 200 --workers 2 --out runs/fals-nsv
@@ -43,7 +43,7 @@ def register(subparsers) -> None:
     p = add_command(subparsers, "falsify", help="search the --set paths for a counterexample to a requirement "
                                                 "(CMA-ES, TPE, random); resumable", description=__doc__,
                     epilog=EPILOG)
-    p.add_argument("scenario", help="registered scenario name (mjtestbed list)")
+    p.add_argument("scenario", help=SCENARIO_HELP)
     p.add_argument("--require", metavar="NAME", help="the requirement to break: a name of the run's requirements "
                                                      "(mjtestbed requirements SCENARIO) or NAME[UNIT]=FORMULA; "
                                                      "default: the vehicle's main claim")

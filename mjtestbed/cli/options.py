@@ -3,8 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from mjtestbed import api
+from mjtestbed.errors import ConfigError
+
+
+SCENARIO_HELP = "registered scenario name (mjtestbed list) or a scenario file FILE.toml (docs/api.md)"
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -46,7 +51,35 @@ def add_run_options(parser: argparse.ArgumentParser, *, scheme: str = "one") -> 
 
 
 def resolve_scenario(args, *, scheme: str | None = None):
-    """The scenario args.scenario names with --plant, `scheme`, --duration, --seed and --set applied, its plug-ins
-    checked (ConfigError on bad input)."""
+    """The scenario args.scenario names (a registered name or a scenario file, FILE.toml) with --plant, `scheme`,
+    --duration, --seed and --set applied, its plug-ins checked (ConfigError on bad input). For a file, args is
+    updated in place: args.scenario becomes its base, args.overrides its settings followed by the command line's
+    --set, and a list args.require (run) gets its requirements first; a falsify without --require takes the file's
+    one requirement."""
+    if api.is_scenario_file(args.scenario):
+        f = api.read_scenario_file(args.scenario)
+        args.scenario = f.base
+        args.overrides = [*f.overrides, *args.overrides]
+        for k in ("plant", "duration", "seed"):
+            if getattr(args, k) is None:
+                setattr(args, k, getattr(f, k))
+        scheme = scheme if scheme is not None else f.scheme
+        _take_requirements(args, f)
     return api.check_choices(api.scenario(args.scenario, plant=args.plant, scheme=scheme, duration=args.duration,
                                           seed=args.seed, overrides=args.overrides))
+
+
+def _take_requirements(args, f) -> None:
+    """The file's requirements into args.require (run: a list; falsify: one NAME or None)."""
+    if not f.requirements:
+        return
+    current = getattr(args, "require", ())
+    if isinstance(current, list):
+        args.require = [*f.requirements, *current]
+    elif hasattr(args, "require") and current is None:
+        if len(f.requirements) > 1:
+            raise ConfigError(f"{f.path}: [require] holds {len(f.requirements)} requirements; falsify breaks one: "
+                              "name it with --require")
+        args.require = f.requirements[0]
+    elif not hasattr(args, "require"):
+        print(f"warning: {f.path}: [require] is judged by run and falsify only; ignored here", file=sys.stderr)

@@ -7,11 +7,13 @@ import sys
 from pathlib import Path
 
 from mjtestbed import api
-from mjtestbed.cli.options import add_command, add_force, add_run_options, parse_size, resolve_scenario
+from mjtestbed.errors import ConfigError
+from mjtestbed.cli.options import SCENARIO_HELP, add_command, add_force, add_run_options, parse_size, resolve_scenario
 
 EPILOG = """examples:
   mjtestbed run quadrotor-tuned --plant analytic --duration 5 --out runs/quad
   mjtestbed run uuv-s1 --plant mujoco --video --camera chase --out runs/uuv
+  mjtestbed run my-scenario.toml --set seed=4 --save-scenario runs/seed4.toml
   mjtestbed run quadrotor-tuned --require 'x_err[m]=always[10,40] |x/x - r/r_x| <= 0.05'"""
 
 DESCRIPTION = """run a scenario and write a run directory
@@ -27,7 +29,7 @@ a scheme or plant, 130 interrupted."""
 def register(subparsers) -> None:
     r = add_command(subparsers, "run", help="run a scenario and write a run directory", epilog=EPILOG,
                     description=DESCRIPTION)
-    r.add_argument("scenario", metavar="SCENARIO", help="scenario name (see `mjtestbed list`)")
+    r.add_argument("scenario", metavar="SCENARIO", help=SCENARIO_HELP)
     r.add_argument("--out", type=Path, help="run directory (default runs/SCENARIO-PLANT-TIMESTAMP); must be missing or "
                                             "empty unless --force")
     add_force(r)
@@ -44,12 +46,17 @@ def register(subparsers) -> None:
     r.add_argument("--require", action="append", default=[], metavar="NAME[UNIT]=FORMULA",
                    help="judge the run also by this requirement (repeatable), e.g. "
                         "x_err[m]='always[10,40] |x/x - r/r_x| <= 0.05'; the grammar is in docs/api.md")
+    r.add_argument("--save-scenario", type=Path, metavar="FILE.toml",
+                   help="write the run's scenario and requirements as a scenario file that reruns it exactly "
+                        "(refused if it exists, unless --force)")
     add_run_options(r)
     r.set_defaults(func=cmd_run)
 
 
 def cmd_run(args) -> int:
     scn = resolve_scenario(args, scheme=args.scheme)
+    if args.save_scenario is not None and args.save_scenario.exists() and not args.force:
+        raise ConfigError(f"--save-scenario {args.save_scenario}: exists; pass --force to replace it")
     run = api.run(scn, out=args.out, force=args.force, video=args.video, fps=args.fps, size=args.size,
                   camera=args.camera, progress=not args.quiet, compress=args.compress, requirements=args.require)
     print(f"{scn.name} on {scn.plant} with {scn.scheme}")
@@ -58,6 +65,8 @@ def cmd_run(args) -> int:
     video = run.manifest.get("video") or {}
     print(summary(run.metrics, video.get("wall_time_s", 0.0)))
     print(f"\nrun directory: {run.dir}")
+    if args.save_scenario is not None:
+        print(f"scenario file: {api.save_scenario(run, args.save_scenario, requirements=args.require, force=True)}")
     if run.metrics["verdict"] == "error":
         print(f"verdict: error (the traceback: {run.dir / 'traceback.txt'})")
         return 3

@@ -31,7 +31,7 @@ import sys
 from pathlib import Path
 
 from mjtestbed import api
-from mjtestbed.cli.options import add_command, add_run_options, resolve_scenario
+from mjtestbed.cli.options import SCENARIO_HELP, add_command, add_run_options, resolve_scenario
 from mjtestbed.errors import ConfigError
 
 
@@ -42,7 +42,7 @@ def register(subparsers) -> None:
                            "  mjtestbed sweep quadrotor-tuned --plant analytic --samples 50 --duration 10 --out sweeps/q\n"
                            "  mjtestbed sweep uuv-s1 --samples 20 --vary 'plant_params.weight=pct(5)' --out sweeps/uuv\n"
                            "  mjtestbed sweep nsv-nominal --samples 100 --scheduler tcp://host:8786 --out sweeps/nsv")
-    p.add_argument("scenario", metavar="SCENARIO", help="scenario name (see `mjtestbed list`)")
+    p.add_argument("scenario", metavar="SCENARIO", help=SCENARIO_HELP)
     p.add_argument("--samples", type=int, required=True, help="number of samples (>= 1)")
     p.add_argument("--vary", action="append", default=[], metavar="PATH=DIST",
                    help="what varies, e.g. plant_params.mass=pct(10), setup.initial_position[0]=shift(-1,1), "
