@@ -19,8 +19,8 @@
     x_err = { unit = "m", formula = "always[10,40] |x/x - r/r_x| <= 0.05" }
     settled = "eventually[0,5] |x/x - r/r_x| <= 0.1"
 
-Numbers, booleans and arrays are taken as they are; a string is read as `--set` text is (so "null" is null and
-"1,2,0" a vector). The file becomes --set text (`overrides`), so every sweep, envelope, compare or falsify sample
+Numbers, booleans and arrays are taken as they are; a string is read as `--set` text is (so "null" is null,
+"1,2,0" a vector and '{"phi": {"walk": 0.001}}' the JSON object a field such as sensors.channels holds). The file becomes --set text (`overrides`), so every sweep, envelope, compare or falsify sample
 rebuilds from it; a --set on the command line applies after the file's. Errors (ConfigError) name the file, the
 line and the field. Nothing in the file is evaluated.
 """
@@ -216,7 +216,8 @@ def _toml_key(key: str) -> str:
 
 
 def _toml_value(v) -> str:
-    """A JSON value as TOML (null as the --set text "null"; floats exact; non-finite as nan/inf)."""
+    """A JSON value as TOML (null as the --set text "null", an object as its JSON text; floats exact; non-finite
+    as nan/inf)."""
     if v is None:
         return '"null"'
     if isinstance(v, bool):
@@ -233,6 +234,8 @@ def _toml_value(v) -> str:
         return json.dumps(v)
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):                 # a field that holds a JSON object (sensors.channels): its --set text
+        return json.dumps(json.dumps(v))
     raise ConfigError(f"cannot write {v!r} to a scenario file")
 
 
