@@ -171,3 +171,12 @@ def texts_outside_canvas(fig) -> list[str]:
         if b.x0 < -1 or b.y0 < -1 or b.x1 > w + 1 or b.y1 > h + 1:
             out.append(f"{t.get_text()!r} at ({b.x0:.0f}..{b.x1:.0f}, {b.y0:.0f}..{b.y1:.0f}) of {w} x {h} px")
     return out
+
+
+def titles(fig) -> str:
+    """The figure's title and its visible axes' titles, one per line."""
+    parts = [fig._suptitle.get_text()] if fig._suptitle is not None else []
+    for ax in fig.axes:
+        if ax.get_visible():
+            parts += [ax.get_title(loc) for loc in ("left", "center", "right")]
+    return "\n".join(p for p in parts if p)

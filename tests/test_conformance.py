@@ -12,7 +12,8 @@ plants of its base; an environment whose tracked pairs index its state and refer
 each of its scenarios (a reading of a plant the scenario does not offer is refused, naming its plants) and whose
 reproduction plan expands; abbreviations its texts use, each explained by `mjtestbed list`; twins, where it has them,
 whose two plants build in every configuration and take every input case. And a short run of its first scenario
-writes a run directory whose every figure passed the figure check, with no text past the canvas.
+writes a run directory whose every figure passed the figure check, with no text past the canvas and a title
+that names the scenario, scheme and plant.
 """
 
 import dataclasses
@@ -109,11 +110,12 @@ def test_a_short_run_draws_every_figure_checked_and_with_its_text_inside(vehicle
     wide or more, and no label or tick label cut off by the edge (fixed-margin layouts included)."""
     from mjtestbed.render import painters
 
-    outside, original = {}, matplotlib.figure.Figure.savefig
+    outside, titles, original = {}, {}, matplotlib.figure.Figure.savefig
 
     def savefig(self, fname, *args, **kwargs):
         self.canvas.draw()
         outside[Path(fname).name] = figures.texts_outside_canvas(self)
+        titles[Path(fname).name] = figures.titles(self)
         return original(self, fname, *args, **kwargs)
 
     monkeypatch.setattr(matplotlib.figure.Figure, "savefig", savefig)
@@ -130,6 +132,7 @@ def test_a_short_run_draws_every_figure_checked_and_with_its_text_inside(vehicle
             assert im.info.get(CHECK_KEY) == "passed", p.name
             assert im.size[0] >= 640, p.name
     assert not {k: v for k, v in outside.items() if v}
+    assert not {k: v for k, v in titles.items() if scn.scheme not in v or scn.plant not in v or scn.name not in v}
     bound = registry.vehicle(vehicle).bound
     value = bound.value(metrics)
     assert value is not None and math.isfinite(value), f"{bound.metric} {bound.channels} not in the run's metrics"

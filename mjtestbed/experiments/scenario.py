@@ -88,6 +88,11 @@ class Scenario:
         """Number of control ticks: round(duration / dt)."""
         return int(round(self.duration / self.dt))
 
+    @property
+    def label(self) -> str:
+        """What every figure's title names: 'scenario / scheme on plant'."""
+        return f"{self.name} / {self.scheme} on {self.plant}"
+
     def to_dict(self) -> dict:
         """JSON-ready fully resolved scenario (tuples become lists)."""
         return dataclasses.asdict(self)

@@ -451,30 +451,29 @@ def plot_jobs(result, out: Path) -> list[tuple]:
     tracking = analysis.tracking(ts)
     if tracking:
         jobs.append((len(tracking), plot_pairs, (t, tracking, units, out / "tracking.png",
-                                                 f"{scn.name}: tracking ({scn.plant})")))
+                                                 f"{scn.label}: tracking")))
         jobs.append((len(tracking), plot_pairs, (t, tracking, units, out / "errors.png",
-                                                 f"{scn.name}: tracking errors", ("actual", "reference"), True)))
+                                                 f"{scn.label}: tracking errors", ("actual", "reference"), True)))
     estimation = analysis.estimation(ts)
     if estimation:
         jobs.append((2 * len(estimation), plot_estimation, (t, estimation, units, scn.transient,
-                                                            out / "estimation.png", f"{scn.name}: estimates vs truth")))
+                                                            out / "estimation.png", f"{scn.label}: estimates vs truth")))
     signals = registry.standard_signals(scn.vehicle)
     scored, scored_units, _ = standard.pairs(ts, signal_meta(result), signals)
     if scored:
         jobs.append((2 * len(scored), plot_estimation, (
             t, scored, scored_units, scn.transient, out / "standard_estimation.png",
-            f"{scn.name}: {', '.join(f'sig/{s.name}' for s in signals if f'sig/{s.name}' in ts)} against the truth "
-            f"({scn.scheme})")))
+            f"{scn.label}: {', '.join(f'sig/{s.name}' for s in signals if f'sig/{s.name}' in ts)} against the truth")))
     jobs.append((len(spec.input_names) + 1, plot_events, (t, ts["u"], spec.input_names, spec.input_units,
                                                           analysis.events(ts), out / "inputs.png",
-                                                          f"{scn.name}: inputs and event instants")))
+                                                          f"{scn.label}: inputs and event instants")))
     p3 = analysis.path3d(ts)
     if p3 is not None:
-        jobs.append((2, plot_path3d, (p3[0], p3[1], out / "path3d.png", f"{scn.name}: 3-D path ({scn.plant})")))
+        jobs.append((2, plot_path3d, (p3[0], p3[1], out / "path3d.png", f"{scn.label}: 3-D path")))
     if _norm_signals(ts):
         jobs.append((len(_norm_signals(ts)), plot_norms, (t, ts, list(analysis.events(ts)) or list(tracking),
                                                           out / "adaptive.png",
-                                                          f"{scn.name}: adaptive parameter norms")))
+                                                          f"{scn.label}: adaptive parameter norms")))
     jobs = [(FIGURE_COST + panels, fn, args) for panels, fn, args in jobs]
     for fn in analysis.figures():       # a tight layout draws a figure twice; unknown figures: a guess
         panels = getattr(fn, "panels", None)

@@ -201,7 +201,7 @@ def _fig_tracking(ts: dict, scn: Scenario, plt):
     ax[1, 1].set_ylabel("h - h_d [ft]")
     for a in ax[1]:
         a.set_xlabel("t [s]")
-    fig.suptitle(f"{scn.name} / {scn.scheme}: tracking (cf. TP Fig. 2/6/8)")
+    fig.suptitle(f"{scn.label}: tracking (cf. TP Fig. 2/6/8)")
     return fig
 
 
@@ -234,7 +234,7 @@ def _fig_states(ts: dict, scn: Scenario, plt):
     ax[2, 1].set_ylabel("phi [-]")
     ax[2, 0].set_xlabel("t [s]")
     ax[2, 1].set_xlabel("t [s]")
-    fig.suptitle("other states and inputs (cf. TP Fig. 3)")
+    fig.suptitle(f"{scn.label}: other states and inputs (cf. TP Fig. 3)")
     return fig
 
 
@@ -253,7 +253,7 @@ def _fig_errors_adaptive(ts: dict, scn: Scenario, plt):
     ax[1, 1].set_ylabel("||theta|| [-]")
     for a in ax[1]:
         a.set_xlabel("t [s]")
-    fig.suptitle("backstepping errors and adaptive parameters (cf. TP Fig. 4)")
+    fig.suptitle(f"{scn.label}: backstepping errors and adaptive parameters (cf. TP Fig. 4)")
     return fig
 
 
@@ -270,7 +270,7 @@ def _fig_observer(ts: dict, scn: Scenario, plt):
         ax[1, j].plot(t, x[:, i] - xh[:, j])
         ax[1, j].set_ylabel(f"{lab} - {lab}_hat [rad]")
         ax[1, j].set_xlabel("t [s]")
-    fig.suptitle("observer (cf. TP Fig. 5/7)")
+    fig.suptitle(f"{scn.label}: observer (cf. TP Fig. 5/7)")
     return fig
 
 

@@ -302,7 +302,7 @@ def _analysis(scn: Scenario) -> Analysis:
 
 
 def _tag(scn: Scenario) -> str:
-    return f"{scn.name} / {scn.scheme}"
+    return scn.label
 
 
 def _fig_attitude(ts: dict, scn: Scenario, plt):

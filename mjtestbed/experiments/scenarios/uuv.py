@@ -244,7 +244,7 @@ def _analysis(gains: UUVPPCGains) -> Analysis:
 
 
 def _label(scn: Scenario) -> str:
-    return f"{scn.name} / {scn.plant} / {scn.scheme}"
+    return scn.label
 
 
 def _fig_path3d(ts, scn: Scenario, plt):
