@@ -145,7 +145,7 @@ def prepare(scn: Scenario | str, *, scheme=None, plant=None):
 
 def run(scn: Scenario | str, *, scheme=None, plant=None, out=None, force: bool = True, video: bool = False,
         fps: float = 30.0, size: tuple[int, int] = (640, 480), camera: str | None = None, progress: bool = False,
-        compress: bool = False, requirements: Sequence = ()) -> Run:
+        compress: bool = False, requirements: Sequence = (), figure_format: str = "png", dpi: float | None = None) -> Run:
     """Run a scenario in closed loop and write its run directory; returns the Run read back from it.
 
     scheme / plant: None (the scenario's), a registered name ("cascaded-pid"), "package.module:Factory", a
@@ -159,6 +159,7 @@ def run(scn: Scenario | str, *, scheme=None, plant=None, out=None, force: bool =
     An exception in the scheme's or plant's code during the run does not raise here: the Run has status "error",
     its reason names the exception and file:line, and RUN_DIR/traceback.txt holds the traceback (a factory that
     raises before the run: UserCodeError).
+    figure_format, dpi: how its figures are written ("png", "pdf" or "svg"; dots per inch, None: 640 px wide).
     """
     from mjtestbed.experiments.results import check_output_dir
     from mjtestbed.studies.execute import run_to_directory
@@ -168,8 +169,9 @@ def run(scn: Scenario | str, *, scheme=None, plant=None, out=None, force: bool =
         out = check_output_dir(Path(out), force)
     scn, case = prepare(scn, scheme=scheme, plant=plant)
     out = out or Path("runs") / f"{scn.name}-{scn.plant}-{time.strftime('%Y%m%d-%H%M%S')}"
-    run_to_directory(scn, out, video=video, fps=fps, size=size, camera=camera, progress=progress, case=case,
-                     compress=compress, requirements=extra)
+    with _figures(figure_format, dpi):
+        run_to_directory(scn, out, video=video, fps=fps, size=size, camera=camera, progress=progress, case=case,
+                         compress=compress, requirements=extra)
     return load(out)
 
 
@@ -272,6 +274,14 @@ def render_still(run_dir, t: float, out=None, *, camera: str | None = None, size
     return _still(run_dir, t, out, camera=camera, size=size, fps=fps, colors=colors, force=force)
 
 
+def _figures(figure_format: str, dpi: float | None):
+    """The block in which figures are written as figure_format at dpi (render.plots.figure_output; ConfigError for
+    a format or dpi it does not allow, before any work)."""
+    from mjtestbed.render.plots import figure_output
+
+    return figure_output(figure_format, dpi)
+
+
 def _with_overrides(scn: Scenario | str, overrides: Sequence[str]) -> Scenario:
     """A scenario (or the registered one of that name) with 'PATH=VALUE' overrides applied (again: applying them
     twice changes nothing)."""
@@ -282,7 +292,7 @@ def _with_overrides(scn: Scenario | str, overrides: Sequence[str]) -> Scenario:
 
 def compare(scenario: Scenario | str, schemes: list, *, plant=None, seeds: int | None = None, out, force: bool = False,
             progress: bool = False, envelope: str | None = None, overrides: Sequence[str] = (),
-            workers: int | None = 1) -> dict:
+            workers: int | None = 1, figure_format: str = "png", dpi: float | None = None) -> dict:
     """Run several schemes on the same scenario and seeds and write compare.json/.md/.html (docs/api.md).
 
     schemes: names, 'module:Factory' strings, factories or instances (as run takes). seeds: None: 20 when the setup
@@ -291,15 +301,17 @@ def compare(scenario: Scenario | str, schemes: list, *, plant=None, seeds: int |
     also map every (named) scheme along that axis into OUT/envelope and add the maps to the reports; its samples
     are rebuilt from the scenario's name, plant, duration and seed with `overrides` ('PATH=VALUE', applied to the
     scenario here). Returns the compare.json content.
+    figure_format, dpi: how its figures are written ("png", "pdf" or "svg"; dots per inch, None: 640 px wide).
     """
     from mjtestbed.studies import compare as study
 
     base = _with_overrides(scenario, overrides)
-    report = study.compare(base, schemes, plant=plant, seeds=seeds, out=out, force=force, progress=progress,
-                           workers=workers)
-    if envelope:
-        report = study.attach_envelope(report, base, envelope, Path(out), schemes=schemes, seeds=seeds,
-                                       base_overrides=overrides, progress=progress)
+    with _figures(figure_format, dpi):
+        report = study.compare(base, schemes, plant=plant, seeds=seeds, out=out, force=force, progress=progress,
+                               workers=workers)
+        if envelope:
+            report = study.attach_envelope(report, base, envelope, Path(out), schemes=schemes, seeds=seeds,
+                                           base_overrides=overrides, progress=progress)
     return report
 
 
@@ -326,19 +338,21 @@ def sweep(scn: Scenario | str, *, samples: int, out, vary: Sequence[str] = (), o
 
 def envelope(scn: Scenario | str, *, axes: Sequence[str], out, schemes: Sequence[str] = (), seeds: int | None = None,
              bound: str = "", overrides: Sequence[str] = (), workers: int | None = None, scheduler: str | None = None,
-             connect_timeout_s: float = 5.0, progress: bool = False, log=print) -> dict:
+             connect_timeout_s: float = 5.0, progress: bool = False, log=print, figure_format: str = "png", dpi: float | None = None) -> dict:
     """Map survival and the bound metric over a grid of 'PATH=LO:HI:N' (or 'PATH=v1,v2,...') axes for each scheme
     (default: the scenario's) into out, resumably; returns envelope.json's content {"definition", "schemes"}.
 
     bound: 'METRIC<=LIMIT' (default: the vehicle's). Samples are rebuilt as in sweep (from `overrides`). A bound
     after the transient on runs that end before it is refused (ConfigError) before anything runs.
+    figure_format, dpi: how its figures are written ("png", "pdf" or "svg"; dots per inch, None: 640 px wide).
     """
     from mjtestbed.studies.envelope import run_study
 
     base = check_choices(_with_overrides(scn, overrides))
-    return run_study(base, axes=list(axes), out_dir=Path(out), schemes=list(schemes), seeds=seeds, bound=bound,
-                     base_overrides=list(overrides), workers=workers, scheduler=scheduler,
-                     connect_timeout_s=connect_timeout_s, progress=progress, log=log)
+    with _figures(figure_format, dpi):
+        return run_study(base, axes=list(axes), out_dir=Path(out), schemes=list(schemes), seeds=seeds, bound=bound,
+                         base_overrides=list(overrides), workers=workers, scheduler=scheduler,
+                         connect_timeout_s=connect_timeout_s, progress=progress, log=log)
 
 
 def crosscheck_vehicles() -> list[str]:
@@ -373,24 +387,28 @@ def readings(paper: str | None = None) -> str:
 
 def reproduce(paper: str, out, *, workers: int | None = None, duration: float | None = None, force: bool = False,
               envelope: bool = False, falsify: bool = False, report_dir=None, progress: bool = False,
-              seeds: int | None = None, log=print) -> dict:
+              seeds: int | None = None, log=print, figure_format: str = "png", dpi: float | None = None) -> dict:
     """Each paper's setups (`paper` a vehicle name, or "all") under each reading on every plant, beside the
     paper's figures: runs the rows not yet recorded in out (every row with force), a row with random draws on
     `seeds` seeds (None: 20), and the vehicle's strongest baseline beside each row of the paper's scheme; writes
     reproduce.json, report.md and report.html there (copied into report_dir when given) and returns
     reproduce.json's content. envelope: also map each paper's scheme along its most telling axis into
     OUT/envelopes/PAPER. falsify: also search for a counterexample to each paper's main claim within its
-    assumptions into OUT/falsify/PAPER, as a finding."""
+    assumptions into OUT/falsify/PAPER, as a finding.
+    figure_format, dpi: how its figures are written ("png", "pdf" or "svg"; dots per inch, None: 640 px wide).
+    """
     from mjtestbed.studies.reproduce import reproduce as _reproduce
 
-    return _reproduce(paper, Path(out), workers=workers, duration=duration, force=force, envelope=envelope,
-                      falsify=falsify, report_dir=report_dir, progress=progress, seeds=seeds, log=log)
+    with _figures(figure_format, dpi):
+        return _reproduce(paper, Path(out), workers=workers, duration=duration, force=force, envelope=envelope,
+                          falsify=falsify, report_dir=report_dir, progress=progress, seeds=seeds, log=log)
 
 
 def falsify(scn: Scenario | str, *, out, require: str | None = None, space: Sequence[str] = (), budget: int = 200,
             methods: Sequence[str] = ("cma",), seeds: int = 1, seed: int = 0, overrides: Sequence[str] = (),
             within_assumptions: bool = False, workers: int | None = None, scheduler: str | None = None,
-            connect_timeout_s: float = 5.0, progress: bool = False, reports: bool = True, log=print) -> dict:
+            connect_timeout_s: float = 5.0, progress: bool = False, reports: bool = True, log=print,
+            figure_format: str = "png", dpi: float | None = None) -> dict:
     """Search the box of 'PATH=LO:HI' `space` for a sample that breaks the requirement `require` (a requirement
     name, 'NAME[UNIT]=FORMULA', or None: the vehicle's main claim; no space: the space its paper's proof assumes)
     into out, resumably; returns falsify.json's content (docs/api.md).
@@ -399,12 +417,14 @@ def falsify(scn: Scenario | str, *, out, require: str | None = None, space: Sequ
     counterexample or after `budget` simulations. within_assumptions: cut the space to the paper's assumed bounds.
     Samples are rebuilt from the scenario's name, plant, scheme, duration and seed with `overrides` ('PATH=VALUE',
     applied to the scenario here). reports: write the counterexample's run directory, figures, falsify.md/.html.
+    figure_format, dpi: how its figures are written ("png", "pdf" or "svg"; dots per inch, None: 640 px wide).
     """
     from mjtestbed.studies.falsify import plan, run_study
 
     base = check_choices(_with_overrides(scn, overrides))
     problem = plan(base, require=require, space=list(space), overrides=list(overrides),
                    within_assumptions=within_assumptions)
-    return run_study(problem, Path(out), budget=budget, methods=list(methods), seeds=seeds, seed=seed,
-                     workers=workers, scheduler=scheduler, connect_timeout_s=connect_timeout_s, progress=progress,
-                     reports=reports, log=log)
+    with _figures(figure_format, dpi):
+        return run_study(problem, Path(out), budget=budget, methods=list(methods), seeds=seeds, seed=seed,
+                         workers=workers, scheduler=scheduler, connect_timeout_s=connect_timeout_s,
+                         progress=progress, reports=reports, log=log)

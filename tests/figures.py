@@ -77,7 +77,7 @@ def _summary(fig, dpi, tight: bool) -> Figure:
 
 def _key(fname) -> str:
     name = Path(str(fname)).name
-    return re.sub(r"\.tmp-\d+(\.png)$", r"\1", name.lstrip("."))
+    return re.sub(r"\.tmp-\d+(\.\w+)$", r"\1", name.lstrip("."))
 
 
 @contextlib.contextmanager

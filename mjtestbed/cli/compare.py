@@ -24,7 +24,8 @@ from pathlib import Path
 
 from mjtestbed import api
 from mjtestbed.errors import ConfigError
-from mjtestbed.cli.options import add_command, add_force, add_run_options, resolve_scenario
+from mjtestbed.cli.options import (add_command, add_figure_options, add_force, add_run_options, figure_options,
+                                   resolve_scenario)
 
 EPILOG = """examples:
   mjtestbed compare quadrotor-tuned --scheme actor-critic-nndo-etc --scheme se3-geometric --duration 10 --out runs/cmp
@@ -44,6 +45,7 @@ def register(subparsers) -> None:
                                              "random draws, else 1)")
     p.add_argument("--out", type=Path, required=True, help="comparison directory")
     add_force(p)
+    add_figure_options(p)
     p.add_argument("--envelope", metavar="PATH=LO:HI:N",
                    help="also map every scheme along this axis (mjtestbed envelope) into DIR/envelope and add the "
                         "maps to the report, e.g. setup.noise_std=0:0.02:5")
@@ -61,7 +63,7 @@ def cmd_compare(args) -> int:
     base = resolve_scenario(args)
     report = api.compare(base, args.schemes, seeds=args.seeds, out=args.out, force=args.force,
                          progress=not args.quiet, envelope=args.envelope, overrides=args.overrides,
-                         workers=args.workers or None)
+                         workers=args.workers or None, **figure_options(args))
     print((args.out / "compare.md").read_text().split("\n![")[0])      # the report without its figures
     print(f"report: {args.out / 'compare.md'}, {args.out / 'compare.html'}, {args.out / 'compare.json'}")
     return 0 if all(s["ok"] == len(s["runs"]) for s in report["schemes"].values()) else 1

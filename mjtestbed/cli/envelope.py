@@ -31,7 +31,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from mjtestbed import api
-from mjtestbed.cli.options import add_command, add_run_options, resolve_scenario
+from mjtestbed.cli.options import add_command, add_figure_options, add_run_options, figure_options, resolve_scenario
 
 EPILOG = """examples:
   mjtestbed envelope quadrotor-tuned --axis setup.noise_std=0:0.02:3 --seeds 2 --duration 15 --out runs/env-noise
@@ -60,6 +60,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", type=Path, required=True, help="envelope directory (the same DIR resumes it)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_run_options(p, scheme="many")
+    add_figure_options(p)
     p.set_defaults(func=cmd_envelope)
 
 
@@ -67,7 +68,8 @@ def cmd_envelope(args) -> int:
     base = resolve_scenario(args)
     doc = api.envelope(base, axes=args.axis, out=args.out, schemes=args.scheme or [], seeds=args.seeds,
                        bound=args.bound, overrides=args.overrides, workers=args.workers, scheduler=args.scheduler,
-                       connect_timeout_s=args.connect_timeout, progress=not args.quiet)
+                       connect_timeout_s=args.connect_timeout, progress=not args.quiet,
+                       **figure_options(args))
     print(format_results(doc))
     print(f"\nenvelope: {args.out / 'envelope.json'}   table: {args.out / 'envelope.csv'}   maps: {args.out}/*.png")
     errors = sum(r["errors"] for rows in doc["schemes"].values() for r in rows)

@@ -30,7 +30,7 @@ import sys
 from pathlib import Path
 
 from mjtestbed import api
-from mjtestbed.cli.options import add_command, add_run_options, resolve_scenario
+from mjtestbed.cli.options import add_command, add_figure_options, add_run_options, figure_options, resolve_scenario
 
 EPILOG = """examples:
   mjtestbed falsify nsv-perturbed-tuned --require theorem2_slow_surfaces_converge --budget 200 --workers 2 --out runs/fals-nsv
@@ -63,6 +63,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", type=Path, required=True, help="falsification directory (the same DIR resumes it)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     add_run_options(p)
+    add_figure_options(p)
     p.set_defaults(func=cmd_falsify)
 
 
@@ -72,7 +73,7 @@ def cmd_falsify(args) -> int:
                       methods=args.method or ["cma"], seeds=args.seeds, seed=args.search_seed,
                       overrides=args.overrides, within_assumptions=args.within_assumptions, workers=args.workers,
                       scheduler=args.scheduler, connect_timeout_s=args.connect_timeout, progress=not args.quiet,
-                      log=lambda text: print(text, file=sys.stderr))
+                      log=lambda text: print(text, file=sys.stderr), **figure_options(args))
     print(format_results(doc))
     print(f"\nreport: {args.out / 'falsify.md'}, {args.out / 'falsify.html'}, {args.out / 'falsify.json'}")
     return 1 if any(s["errors"] for s in doc["searches"]) else 0

@@ -28,6 +28,19 @@ def add_force(parser: argparse.ArgumentParser) -> None:
                              "exits with 2)")
 
 
+def add_figure_options(parser: argparse.ArgumentParser) -> None:
+    """--figure-format and --dpi: how the command's figures are written."""
+    parser.add_argument("--figure-format", default="png", metavar="png|pdf|svg",
+                        help="file format of the figures (default png)")
+    parser.add_argument("--dpi", type=float, default=None,
+                        help="resolution of the figures in dots per inch (default: 640 px wide)")
+
+
+def figure_options(args) -> dict:
+    """The keyword arguments of add_figure_options' options, for the api call."""
+    return {"figure_format": args.figure_format, "dpi": args.dpi}
+
+
 def add_run_options(parser: argparse.ArgumentParser, *, scheme: str = "one") -> None:
     """Options shared by the commands that run scenarios (run, sweep, envelope, compare): --plant, --scheme,
     --duration, --seed, --set (see resolve_scenario). scheme: "one" (--scheme NAME), "many" (repeatable) or "own"

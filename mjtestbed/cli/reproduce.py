@@ -49,6 +49,7 @@ import sys
 from pathlib import Path
 
 from mjtestbed import api
+from mjtestbed.cli.options import add_figure_options, figure_options
 
 
 def register(subparsers) -> None:
@@ -76,6 +77,7 @@ def register(subparsers) -> None:
                         "vehicle record's claim, CMA-ES on the claim's budget) into DIR/falsify/PAPER and add the "
                         "outcome to the findings")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_figure_options(p)
     p.set_defaults(func=cmd_reproduce)
 
 
@@ -83,7 +85,7 @@ def cmd_reproduce(args) -> int:
     out = args.out or Path("runs") / f"reproduce-{args.paper}"
     doc = api.reproduce(args.paper, out, workers=args.workers, duration=args.duration, force=args.force,
                         envelope=args.envelope, falsify=args.falsify, report_dir=args.report_dir,
-                        progress=not args.quiet, seeds=args.seeds)
+                        progress=not args.quiet, seeds=args.seeds, **figure_options(args))
     for p, entry in doc["papers"].items():
         verdicts = [r["class"].split(" (")[0] for r in entry["rows"]]
         print(f"{p}: {len(verdicts)} rows: " + ", ".join(f"{v} {verdicts.count(v)}" for v in dict.fromkeys(verdicts)))

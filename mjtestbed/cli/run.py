@@ -7,7 +7,8 @@ import sys
 from pathlib import Path
 
 from mjtestbed import api
-from mjtestbed.cli.options import add_command, add_force, add_run_options, parse_size, resolve_scenario
+from mjtestbed.cli.options import (add_command, add_figure_options, add_force, add_run_options, figure_options,
+                                   parse_size, resolve_scenario)
 
 EPILOG = """examples:
   mjtestbed run quadrotor-tuned --plant analytic --duration 5 --out runs/quad
@@ -31,6 +32,7 @@ def register(subparsers) -> None:
     r.add_argument("--out", type=Path, help="run directory (default runs/SCENARIO-PLANT-TIMESTAMP); must be missing or "
                                             "empty unless --force")
     add_force(r)
+    add_figure_options(r)
     r.add_argument("--video", action="store_true", help="render video.mp4 offscreen (MUJOCO_GL=egl)")
     r.add_argument("--fps", type=float, default=30.0,
                    help="video frames per second of simulated time (default 30)")
@@ -51,7 +53,8 @@ def register(subparsers) -> None:
 def cmd_run(args) -> int:
     scn = resolve_scenario(args, scheme=args.scheme)
     run = api.run(scn, out=args.out, force=args.force, video=args.video, fps=args.fps, size=args.size,
-                  camera=args.camera, progress=not args.quiet, compress=args.compress, requirements=args.require)
+                  camera=args.camera, progress=not args.quiet, compress=args.compress, requirements=args.require,
+                  **figure_options(args))
     print(f"{scn.name} on {scn.plant} with {scn.scheme}")
     for w in run.metrics["warnings"]:
         print(f"warning: {w}", file=sys.stderr)

@@ -13,6 +13,8 @@ fast as a short one and looks the same, since each bucket keeps its extreme samp
 
 from __future__ import annotations
 
+import contextlib
+import math
 import re
 from pathlib import Path
 
@@ -23,6 +25,7 @@ matplotlib.rcParams["axes.formatter.limits"] = (-3, 5)   # scientific tick label
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from mjtestbed.errors import ConfigError  # noqa: E402
 from mjtestbed.experiments import registry, standard  # noqa: E402
 from mjtestbed.experiments.results import signal_meta  # noqa: E402
 from mjtestbed.experiments.vehicle import VehicleFigure  # noqa: E402
@@ -34,6 +37,8 @@ FIGURE_COST = 2             # a figure's drawing time besides its panels (title,
 MAX_POINTS = 2000           # most points drawn per line: 1000 min/max buckets, more than the pixel columns of a panel
 CHECK_KEY = "mjtestbed-figure-check"
 PNG_COMPRESSION = 1         # zlib level of the PNGs: 1.6x faster to encode than the default 6, files no larger
+FORMATS = ("png", "pdf", "svg")   # what --figure-format allows
+_OUTPUT = {"format": "png", "dpi": None}   # set by figure_output: how save_figure writes (None dpi: 640 px wide)
 _UNIT = re.compile(r"\[[^\]?]+\]")
 
 
@@ -216,11 +221,34 @@ def fixed_layout(fig, *, left=0.95, right=0.2, bottom=0.6, top=None, wspace=0.95
     fig._mjtestbed_laid_out = True
 
 
+def check_output(figure_format: str = "png", dpi: float | None = None) -> tuple[str, float | None]:
+    """(figure_format, dpi) checked: a format of FORMATS and None or a dpi in 20..1200 dots per inch (ConfigError
+    naming the option otherwise)."""
+    if figure_format not in FORMATS:
+        raise ConfigError(f"--figure-format: {figure_format!r} is not allowed; allowed: {', '.join(FORMATS)}")
+    if dpi is not None and not (isinstance(dpi, (int, float)) and math.isfinite(dpi) and 20 <= dpi <= 1200):
+        raise ConfigError(f"--dpi: {dpi!r} is not allowed; allowed: a number of dots per inch in 20..1200")
+    return figure_format, dpi
+
+
+@contextlib.contextmanager
+def figure_output(figure_format: str = "png", dpi: float | None = None):
+    """Within the block, every figure saved in this process and in processes forked from it (render.painters) is
+    written as figure_format (FORMATS; its suffix replaces the path's) at dpi (None: 640 px wide or more)."""
+    previous = dict(_OUTPUT)
+    _OUTPUT["format"], _OUTPUT["dpi"] = check_output(figure_format, dpi)
+    try:
+        yield
+    finally:
+        _OUTPUT.update(previous)
+
+
 def save_figure(fig, path: Path, *, rect=(0.0, 0.0, 1.0, 1.0)) -> Path:
     """Decimate its long lines (_decimate_lines), lay the figure out (tight, within rect, unless fixed_layout did),
-    place 'best' legends (_place_best_legends), check it (FigureError listing every problem), write it as PNG
-    (640 px wide or more) atomically and close it."""
-    path = Path(path)
+    place 'best' legends (_place_best_legends), check it (FigureError listing every problem), write it atomically
+    in figure_output's format (PNG by default, 640 px wide or more) and close it. Returns the path written (its
+    suffix the format's)."""
+    path = Path(path).with_suffix("." + _OUTPUT["format"])
     _decimate_lines(fig)
     if not getattr(fig, "_mjtestbed_laid_out", False):
         fig.tight_layout(rect=rect)
@@ -229,12 +257,13 @@ def save_figure(fig, path: Path, *, rect=(0.0, 0.0, 1.0, 1.0)) -> Path:
     if problems:
         plt.close(fig)
         raise FigureError(f"{path.name}: " + "; ".join(problems))
-    dpi = max(DPI, 640.0 / fig.get_size_inches()[0])
+    dpi = _OUTPUT["dpi"] or max(DPI, 640.0 / fig.get_size_inches()[0])
+    png = {"metadata": {CHECK_KEY: "passed"}, "pil_kwargs": {"compress_level": PNG_COMPRESSION}}
     from mjtestbed.experiments.results import atomic_path
 
     try:
         with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=dpi, metadata={CHECK_KEY: "passed"}, pil_kwargs={"compress_level": PNG_COMPRESSION})
+            fig.savefig(tmp, dpi=dpi, format=_OUTPUT["format"], **(png if _OUTPUT["format"] == "png" else {}))
     finally:
         plt.close(fig)
     return path

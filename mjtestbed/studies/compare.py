@@ -274,8 +274,7 @@ def _plots(first: dict, scn, out: Path) -> list[str]:
             ax.legend(loc="best", fontsize=8)
         fig.suptitle(f"{scn.name}: {'tracking errors' if error else 'tracking'} (seed {scn.seed})")
         P._xlabels(axes, len(names))
-        P.save_figure(fig, out / fname)
-        written.append(fname)
+        written.append(P.save_figure(fig, out / fname).name)
     return written
 
 

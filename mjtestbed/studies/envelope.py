@@ -367,6 +367,8 @@ def attach(scenario: Scenario, axis: str, out_dir: Path, *, schemes: list[str] |
     names."""
     env = plan_envelope(scenario, schemes=list(schemes or []), axes=[axis], seeds=seeds,
                         base_overrides=list(base_overrides or []), bound=parse_bound("", scenario.vehicle))
+    from mjtestbed.render.plots import FORMATS
+
     results = run_envelope(env, out_dir, workers=workers, progress=progress, log=log)
     path = env.definition["axes"][0]["path"]
     return {"scenario": scenario.name, "axis": axis, "what": what, "bound": env.definition["bound"],
@@ -375,7 +377,7 @@ def attach(scenario: Scenario, axis: str, out_dir: Path, *, schemes: list[str] |
                              "runs": c["runs"], "pass_rate": c["pass_rate"], "ci95": c["ci95"],
                              "bound_metric_worst": c["bound_metric_worst"], "meets_bound": c["meets_bound"]}
                             for c in rows] for s, rows in results.items()},
-            "figures": sorted(p.name for p in Path(out_dir).glob("*.png"))}
+            "figures": sorted(p.name for p in Path(out_dir).iterdir() if p.suffix[1:] in FORMATS)}
 
 
 def _seeds_text(seeds: int | None) -> str:
