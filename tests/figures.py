@@ -4,7 +4,8 @@
 the file's name without a leading '.' and a '.tmp-PID' part), every visible axes: title, axis labels, and the (x, y)
 data and label of each line, the heights of its bars. `check_png(path, fig)` reads the image back: its pixel size must be the figure's size
 at the dpi used, and it must not be blank (ink on a good part of it, several colours). `texts_outside_canvas(fig)`
-lists the texts of a drawn figure that reach past its edges.
+lists the texts of a drawn figure that reach past its edges, `overlapping_texts(fig)` the pairs of texts that overlap
+and `legends_over_points(fig)` the legends that cover a plotted point.
 """
 
 from __future__ import annotations
@@ -75,7 +76,7 @@ def _summary(fig, dpi, tight: bool) -> Figure:
     return Figure(axes, (int(round(h)), int(round(w))), texts, tight)
 
 
-def _key(fname) -> str:
+def file_key(fname) -> str:
     name = Path(str(fname)).name
     return re.sub(r"\.tmp-\d+(\.\w+)$", r"\1", name.lstrip("."))
 
@@ -87,7 +88,7 @@ def capture():
     original = matplotlib.figure.Figure.savefig
 
     def savefig(self, fname, *args, **kwargs):
-        saved[_key(fname)] = _summary(self, kwargs.get("dpi"), kwargs.get("bbox_inches") == "tight")
+        saved[file_key(fname)] = _summary(self, kwargs.get("dpi"), kwargs.get("bbox_inches") == "tight")
         return original(self, fname, *args, **kwargs)
 
     matplotlib.figure.Figure.savefig = savefig
@@ -147,31 +148,76 @@ def axes_drawing(fig: Figure, *ys, x=None, z=None, rtol: float = 1e-9) -> Axes |
     return next((ax for ax in fig.axes if all(any(match(ln, y) for ln in ax.lines) for y in ys)), None)
 
 
-def texts_outside_canvas(fig) -> list[str]:
-    """The visible texts of a drawn figure (titles, axis and tick labels, offsets, legends) that reach past its
-    edges by more than a pixel."""
-    renderer = fig.canvas.get_renderer()
+def _drawn_texts(fig) -> list:
+    """The visible, non-empty texts of a drawn figure: titles, axis and tick labels, offsets, legend entries."""
     texts = [*fig.texts, *(t for t in (fig._suptitle,) if t is not None)]
+    for leg in fig.legends:
+        texts += leg.get_texts()
     for ax in fig.axes:
         if not ax.get_visible():
             continue
         texts += [ax.title, ax._left_title, ax._right_title, *ax.texts]
         for axis in ax._axis_map.values():
+            if not axis.get_visible():                  # e.g. the x axis of a twin
+                continue
             # the ticks inside the view, those the draw drew (a 3-D axis places its tick labels only while drawing)
             drawn = [] if hasattr(ax, "get_zlim") else axis._update_ticks()
             texts += [axis.label, axis.get_offset_text(), *(t.label1 for t in drawn), *(t.label2 for t in drawn)]
         if ax.get_legend() is not None:
             texts += ax.get_legend().get_texts()
+    return list({id(t): t for t in texts if t.get_visible() and t.get_text().strip()}.values())
+
+
+def texts_outside_canvas(fig) -> list[str]:
+    """The visible texts of a drawn figure (titles, axis and tick labels, offsets, legends) that reach past its
+    edges by more than a pixel."""
+    renderer = fig.canvas.get_renderer()
     w, h = fig.canvas.get_width_height()
     out = []
-    for t in texts:
-        if not (t.get_visible() and t.get_text()):
-            continue
+    for t in _drawn_texts(fig):
         b = t.get_window_extent(renderer)
         if b.x0 < -1 or b.y0 < -1 or b.x1 > w + 1 or b.y1 > h + 1:
             out.append(f"{t.get_text()!r} at ({b.x0:.0f}..{b.x1:.0f}, {b.y0:.0f}..{b.y1:.0f}) of {w} x {h} px")
     return out
 
+
+def overlapping_texts(fig, *, tol_px: float = 1.0) -> list[str]:
+    """The pairs of visible texts of a drawn figure whose boxes overlap by more than tol_px each way."""
+    renderer = fig.canvas.get_renderer()
+    texts = _drawn_texts(fig)
+    boxes = np.array([t.get_window_extent(renderer).extents for t in texts]).reshape(-1, 4)   # x0 y0 x1 y1
+    out = []
+    for i in range(len(texts)):
+        ox = np.minimum(boxes[i, 2], boxes[i + 1:, 2]) - np.maximum(boxes[i, 0], boxes[i + 1:, 0])
+        oy = np.minimum(boxes[i, 3], boxes[i + 1:, 3]) - np.maximum(boxes[i, 1], boxes[i + 1:, 1])
+        for j in np.flatnonzero((ox > tol_px) & (oy > tol_px)):
+            out.append(f"{texts[i].get_text()!r} overlaps {texts[i + 1 + j].get_text()!r}")
+    return out
+
+
+def legends_over_points(fig) -> list[str]:
+    """The legends of a drawn figure whose box covers a plotted point (a vertex of a line or a marker) of their
+    axes (a figure legend: of any axes); 3-D axes are left out (their points are projected while drawing)."""
+    renderer = fig.canvas.get_renderer()
+    out = []
+    legends = [(ax.get_legend(), [ax]) for ax in fig.axes if ax.get_visible() and ax.get_legend() is not None]
+    legends += [(leg, list(fig.axes)) for leg in fig.legends]
+    for leg, axes in legends:
+        box = leg.get_window_extent(renderer)
+        for ax in axes:
+            if hasattr(ax, "get_zlim") or not ax.get_visible():
+                continue
+            pts = [ln.get_transform().transform(ln.get_xydata()) for ln in ax.get_lines() if ln.get_visible()]
+            pts += [c.get_offset_transform().transform(c.get_offsets()) for c in ax.collections
+                    if c.get_visible() and len(c.get_offsets())]
+            if not pts:
+                continue
+            xy = np.concatenate([p.reshape(-1, 2) for p in pts])
+            inside = np.count_nonzero((xy[:, 0] > box.x0) & (xy[:, 0] < box.x1) & (xy[:, 1] > box.y0)
+                                      & (xy[:, 1] < box.y1))
+            if inside:
+                out.append(f"legend of {ax.get_title() or ax.get_ylabel()!r} covers {inside} plotted points")
+    return out
 
 def titles(fig) -> str:
     """The figure's title and its visible axes' titles, one per line."""

@@ -12,8 +12,8 @@ plants of its base; an environment whose tracked pairs index its state and refer
 each of its scenarios (a reading of a plant the scenario does not offer is refused, naming its plants) and whose
 reproduction plan expands; abbreviations its texts use, each explained by `mjtestbed list`; twins, where it has them,
 whose two plants build in every configuration and take every input case. And a short run of its first scenario
-writes a run directory whose every figure passed the figure check, with no text past the canvas and a title
-that names the scenario, scheme and plant.
+writes a run directory whose every figure passed the figure check, with no text past the canvas, no text over other
+text, no legend over a plotted point and a title that names the scenario, scheme and plant.
 """
 
 import dataclasses
@@ -110,12 +110,13 @@ def test_a_short_run_draws_every_figure_checked_and_with_its_text_inside(vehicle
     wide or more, and no label or tick label cut off by the edge (fixed-margin layouts included)."""
     from mjtestbed.render import painters
 
-    outside, titles, original = {}, {}, matplotlib.figure.Figure.savefig
+    outside, titles, overlaps, original = {}, {}, {}, matplotlib.figure.Figure.savefig
 
     def savefig(self, fname, *args, **kwargs):
         self.canvas.draw()
         outside[Path(fname).name] = figures.texts_outside_canvas(self)
         titles[Path(fname).name] = figures.titles(self)
+        overlaps[Path(fname).name] = figures.overlapping_texts(self) + figures.legends_over_points(self)
         return original(self, fname, *args, **kwargs)
 
     monkeypatch.setattr(matplotlib.figure.Figure, "savefig", savefig)
@@ -133,6 +134,8 @@ def test_a_short_run_draws_every_figure_checked_and_with_its_text_inside(vehicle
             assert im.size[0] >= 640, p.name
     assert not {k: v for k, v in outside.items() if v}
     assert not {k: v for k, v in titles.items() if scn.scheme not in v or scn.plant not in v or scn.name not in v}
+    overlapping = [f"{figures.file_key(k)}: {p}" for k, v in overlaps.items() for p in v]
+    assert not overlapping, "\n".join(overlapping)
     bound = registry.vehicle(vehicle).bound
     value = bound.value(metrics)
     assert value is not None and math.isfinite(value), f"{bound.metric} {bound.channels} not in the run's metrics"

@@ -180,28 +180,68 @@ def _decimate_lines(fig) -> None:
                 ln.set_data(*(v[keep] for v in data))
 
 
-_CORNERS = {1: (0.6, 0.7), 2: (0.0, 0.7), 3: (0.0, 0.0), 4: (0.6, 0.0)}  # legend code -> lower-left of its box
+_CORNERS = (1, 2, 3, 4)     # legend codes: upper right, upper left, lower left, lower right
+_HEADROOM = 0.03            # gap (axes fraction) kept between the data and a legend given room above them
+
+
+def _axes_points(ax) -> np.ndarray:
+    """(n, 2) axes-fraction coordinates of the drawn points of a 2-D axes: line vertices and markers (finite)."""
+    to_axes = ax.transAxes.inverted()
+    pts = [ln.get_transform().transform(np.asarray(ln.get_xydata(), dtype=float)) for ln in ax.get_lines()
+           if ln.get_visible() and np.size(ln.get_xdata()) > 0]
+    pts += [c.get_offset_transform().transform(np.asarray(c.get_offsets(), dtype=float)) for c in ax.collections
+            if c.get_visible() and len(c.get_offsets())]
+    if not pts:
+        return np.empty((0, 2))
+    xy = to_axes.transform(np.concatenate([p.reshape(-1, 2) for p in pts]))
+    return xy[np.all(np.isfinite(xy), axis=1)]
+
+
+def _covered(leg, ax, renderer, xy: np.ndarray) -> tuple[int, float, float]:
+    """(points of xy inside the legend's box, minus their least distance to it, the box's bottom), in axes
+    fraction: the smaller the better a place it is."""
+    box = leg.get_window_extent(renderer).transformed(ax.transAxes.inverted())
+    dx = np.maximum(np.maximum(box.x0 - xy[:, 0], xy[:, 0] - box.x1), 0.0)
+    dy = np.maximum(np.maximum(box.y0 - xy[:, 1], xy[:, 1] - box.y1), 0.0)
+    inside = (dx == 0) & (dy == 0)
+    gap = float(np.hypot(dx, dy).min()) if xy.size else 1.0
+    return int(np.count_nonzero(inside)), -gap, box.y0
+
+
+def _raise_top(ax, scale: float) -> None:
+    """Extend the y range upwards: what was at axes fraction f is at f * scale after (scale < 1)."""
+    lo, hi = ax.get_ylim()
+    if ax.get_yscale() == "log":
+        lo, hi = np.log10(lo), np.log10(hi)
+        ax.set_ylim(10 ** lo, 10 ** (lo + (hi - lo) / scale))
+    else:
+        ax.set_ylim(lo, lo + (hi - lo) / scale)
 
 
 def _place_best_legends(fig) -> None:
-    """Each legend placed 'best' (matplotlib's default) moves to the corner of its axes that covers the fewest drawn
-    points: the same intent as matplotlib's search, at a fraction of its cost (it tests every vertex against
-    every candidate box while drawing)."""
+    """Each legend of a 2-D axes placed 'best' (matplotlib's default) moves to the corner of its axes whose box
+    covers none of the drawn points, the farthest from them of those; where every corner covers some, the y range grows upwards until the upper
+    corner with fewer points covers none. The same intent as matplotlib's search, at a fraction of its cost (it
+    tests every vertex against every candidate box while drawing), and it never leaves data under a legend."""
+    renderer = None
     for ax in fig.axes:
         leg = ax.get_legend()
-        if leg is None or leg._loc not in (0, None) or hasattr(ax, "get_zlim"):
+        if leg is None or leg._loc not in (0, None) or hasattr(ax, "get_zlim") or leg._bbox_to_anchor is not None:
             continue
         ax.viewLim                                    # applies pending autoscaling (a figure not drawn yet)
-        to_axes = ax.transScale + ax.transLimits
-        pts = [to_axes.transform(np.column_stack(ln.get_data(orig=False))) for ln in ax.get_lines()
-               if np.size(ln.get_xdata()) > 0]
-        if not pts:
-            continue
-        xy = np.concatenate(pts)
-        xy = xy[np.all(np.isfinite(xy), axis=1)]
-        counts = {code: np.count_nonzero((xy[:, 0] >= x0) & (xy[:, 0] <= x0 + 0.4) & (xy[:, 1] >= y0)
-                                         & (xy[:, 1] <= y0 + 0.3)) for code, (x0, y0) in _CORNERS.items()}
-        leg.set_loc(min(counts, key=counts.get))
+        xy = _axes_points(ax)
+        renderer = renderer or fig.canvas.get_renderer()
+        counts = {}
+        for code in _CORNERS:
+            leg.set_loc(code)
+            counts[code] = _covered(leg, ax, renderer, xy)
+        best = min(_CORNERS, key=lambda c: counts[c][:2])
+        if counts[best][0]:
+            best = min((1, 2), key=lambda c: counts[c][:2])
+            top = min(xy[:, 1].max(), 1.0)            # the highest point in view, axes fraction
+            if top > 0:
+                _raise_top(ax, max(counts[best][2] - _HEADROOM, 0.2) / top)
+        leg.set_loc(best)
 
 
 def fixed_layout(fig, *, left=0.95, right=0.2, bottom=0.6, top=None, wspace=0.95, hspace=0.35) -> None:
@@ -317,6 +357,12 @@ def _padded(lo: float, hi: float) -> tuple[float, float]:
     return lo - pad, hi + pad
 
 
+def _stacked(label: str, width: int = 14) -> str:
+    """A y label longer than width characters with its unit on a second line (a panel 1.6 in high holds about
+    14 characters of 10 pt text; longer ones run into the next panel's label)."""
+    return label.replace(" [", "\n[", 1) if len(label) > width else label
+
+
 def plot_estimation(t, pairs: dict, units: dict, transient: float, path: Path, title: str):
     """Estimate against truth per signal. When the run outlasts the transient, a narrow left panel shows the
     start-up transient at its own scale and the right panel the rest, scaled to the after-transient values."""
@@ -328,7 +374,7 @@ def plot_estimation(t, pairs: dict, units: dict, transient: float, path: Path, t
                              gridspec_kw={"width_ratios": [1, 3]} if split else None)
     for row, (name, (est, truth)) in enumerate(pairs.items()):
         est, truth = np.asarray(est), np.asarray(truth)
-        ylabel = labelled(name, units.get(name))
+        ylabel = _stacked(labelled(name, units.get(name)))
         panels = [(axes[row, 0], ~after | (t == t[after][0]), "transient"), (axes[row, 1], after, "after")] \
             if split else [(axes[row, 0], np.ones(t.size, bool), "all")]
         for ax, mask, kind in panels:
@@ -341,7 +387,7 @@ def plot_estimation(t, pairs: dict, units: dict, transient: float, path: Path, t
             ax.set_ylabel(ylabel if kind != "after" else "")
             ax.grid(alpha=0.3)
         if row == 0:
-            panels[-1][0].legend(loc="upper right", fontsize=8, ncol=2)
+            panels[-1][0].legend(loc="best", fontsize=8, ncol=2)
         if split:
             axes[row, 1].set_ylabel(f"[{units.get(name) or '-'}]" if name in units else "[?]")
     for ax in axes[-1]:
@@ -370,7 +416,7 @@ def plot_events(t, u, input_names, input_units, events: dict, path: Path, title:
             te = t[np.asarray(events[ch], dtype=bool)]
             ax.semilogy(te[1:], np.diff(te), ".", ms=2, label=f"{ch} ({te.size} events)")
         ax.set_ylabel("inter-event time [s]")
-        ax.legend(loc="upper right", fontsize=8, ncol=3, markerscale=4)
+        ax.legend(loc="best", fontsize=8, ncol=3, markerscale=4)
         ax.grid(alpha=0.3)
     fig.suptitle(title)
     axes[-1].set_xlabel("t [s]")

@@ -107,3 +107,20 @@ def test_a_best_legend_is_placed_from_the_autoscaled_limits_of_a_figure_not_draw
     plots._place_best_legends(fig)
     assert leg._loc == 2                                      # upper left: the one empty corner
     plt.close(fig)
+
+
+def test_a_best_legend_over_data_in_every_corner_gets_room_above_them():
+    """A line through all four corners: the y range grows until an upper corner's legend covers no point."""
+    from mjtestbed.render import plots
+    from tests.figures import legends_over_points
+
+    fig, ax = plt.subplots()
+    x = np.linspace(0.0, 1.0, 400)
+    ax.plot(x, np.where(np.sin(40 * x) > 0, 1.0, 0.0), label="square")
+    ax.plot(x, x, label="ramp")
+    ax.legend()
+    plots._place_best_legends(fig)
+    fig.canvas.draw()
+    assert ax.get_legend()._loc in (1, 2) and ax.get_ylim()[1] > 1.2
+    assert not legends_over_points(fig)
+    plt.close(fig)
