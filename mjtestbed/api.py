@@ -145,7 +145,8 @@ def prepare(scn: Scenario | str, *, scheme=None, plant=None):
 
 def run(scn: Scenario | str, *, scheme=None, plant=None, out=None, force: bool = True, video: bool = False,
         fps: float = 30.0, size: tuple[int, int] = (640, 480), camera: str | None = None, progress: bool = False,
-        compress: bool = False, requirements: Sequence = (), figure_format: str = "png", dpi: float | None = None) -> Run:
+        compress: bool = False, requirements: Sequence = (), figure_format: str = "png",
+        dpi: float | None = None) -> Run:
     """Run a scenario in closed loop and write its run directory; returns the Run read back from it.
 
     scheme / plant: None (the scenario's), a registered name ("cascaded-pid"), "package.module:Factory", a
@@ -338,7 +339,8 @@ def sweep(scn: Scenario | str, *, samples: int, out, vary: Sequence[str] = (), o
 
 def envelope(scn: Scenario | str, *, axes: Sequence[str], out, schemes: Sequence[str] = (), seeds: int | None = None,
              bound: str = "", overrides: Sequence[str] = (), workers: int | None = None, scheduler: str | None = None,
-             connect_timeout_s: float = 5.0, progress: bool = False, log=print, figure_format: str = "png", dpi: float | None = None) -> dict:
+             connect_timeout_s: float = 5.0, progress: bool = False, log=print, figure_format: str = "png",
+             dpi: float | None = None) -> dict:
     """Map survival and the bound metric over a grid of 'PATH=LO:HI:N' (or 'PATH=v1,v2,...') axes for each scheme
     (default: the scenario's) into out, resumably; returns envelope.json's content {"definition", "schemes"}.
 

@@ -220,9 +220,10 @@ def _raise_top(ax, scale: float) -> None:
 
 def _place_best_legends(fig) -> None:
     """Each legend of a 2-D axes placed 'best' (matplotlib's default) moves to the corner of its axes whose box
-    covers none of the drawn points, the farthest from them of those; where every corner covers some, the y range grows upwards until the upper
-    corner with fewer points covers none. The same intent as matplotlib's search, at a fraction of its cost (it
-    tests every vertex against every candidate box while drawing), and it never leaves data under a legend."""
+    covers none of the drawn points, the farthest from them of those; where every corner covers some, the y range
+    grows upwards until the upper corner with fewer points covers none. The same intent as matplotlib's search, at
+    a fraction of its cost (it tests every vertex against every candidate box while drawing), and it never leaves
+    data under a legend."""
     renderer = None
     for ax in fig.axes:
         leg = ax.get_legend()
