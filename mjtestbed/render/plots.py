@@ -533,7 +533,8 @@ def plot_jobs(result, out: Path) -> list[tuple]:
     estimation = analysis.estimation(ts)
     if estimation:
         jobs.append((2 * len(estimation), plot_estimation, (t, estimation, units, scn.transient,
-                                                            out / "estimation.png", f"{scn.label}: estimates vs truth")))
+                                                            out / "estimation.png",
+                                                            f"{scn.label}: estimates vs truth")))
     signals = registry.standard_signals(scn.vehicle)
     scored, scored_units, _ = standard.pairs(ts, signal_meta(result), signals)
     if scored:

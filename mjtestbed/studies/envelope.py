@@ -254,8 +254,10 @@ def _grid(env: Envelope, rows: list[dict], key) -> np.ndarray:
 
 
 def write_maps(env: Envelope, out_dir: Path, results: dict) -> list[Path]:
-    """Heat maps of survival and of the bound metric per scheme (boundary of meets_bound as a contour), and a
-    difference map for two schemes. Grids of more than two axes are listed in envelope.csv only."""
+    """Per scheme survival and the bound metric: for one axis line plots against the axis value (the bound a dashed
+    line, cells out of bound crossed), for two heat maps (boundary of meets_bound as a contour); for two schemes
+    difference.png (one axis: both schemes on each plot; two: difference maps). Grids of more than two axes are
+    listed in envelope.csv only."""
     from mjtestbed.render.plots import plt, save_figure
 
     axes = env.definition["axes"]
@@ -283,14 +285,29 @@ def write_maps(env: Envelope, out_dir: Path, results: dict) -> list[Path]:
                 ax.text(i, j, text, ha="center", va="center", fontsize=7,
                         bbox={"boxstyle": "round,pad=0.15", "fc": "white", "alpha": 0.6, "lw": 0})
         ax.set_xticks(range(len(x)), [f"{v:g}" for v in x])
-        ax.set_xlabel(axes[0]["path"] + " [as set]")
-        if len(axes) == 2:
-            ax.set_yticks(range(len(y)), [f"{v:g}" for v in y])
-            ax.set_ylabel(axes[1]["path"] + " [as set]")
-        else:
-            ax.set_yticks([])
-            ax.set_ylabel("one axis [-]")
+        ax.set_xlabel(axis_label(axes[0]["path"]))
+        ax.set_yticks(range(len(y)), [f"{v:g}" for v in y])
+        ax.set_ylabel(axis_label(axes[1]["path"]))
         ax.set_title(title, fontsize=9)
+
+    def line(ax, values, title, ylabel, limit=None, meets=None):
+        """A 1-D envelope: values (per scheme label) against the axis, the bound as a line, out-of-bound cells
+        marked."""
+        x = np.asarray(axes[0]["values"], dtype=float)
+        for name, v in values.items():
+            drawn = ax.plot(x, np.ravel(v), "o-", lw=1.2, ms=4, label=name)
+            if meets is not None:
+                out = np.ravel(meets) < 0.5
+                ax.plot(x[out], np.ravel(v)[out], "x", ms=8, color=drawn[0].get_color(),
+                        label=f"{name}: out of bound")
+        if limit is not None:
+            ax.axhline(limit, color="k", ls="--", lw=1.0, label=f"bound {limit:g} {unit}")
+        ax.set_xlabel(axis_label(axes[0]["path"]))
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        ax.set_title(title, fontsize=9)
+        if len(ax.get_lines()) > 1:
+            ax.legend(fontsize=8)
 
     maps = {}
     for scheme, rows in results.items():
@@ -301,17 +318,47 @@ def write_maps(env: Envelope, out_dir: Path, results: dict) -> list[Path]:
         for name, grid, cb, cmap, lim in (("survival", surv, "survival over seeds [-]", "RdYlGn", (0, 1)),
                                           ("metric", metric, f"{label} [{unit}]", "viridis", (None, None))):
             fig, ax = plt.subplots(figsize=(6.4, 4.2))
-            draw(ax, grid, meets, f"{env.definition['scenario']} / {scheme}: {name}\n"
-                 f"in/out: bound {label} <= {bound['limit']:g} {unit}", cb, cmap, *lim)
+            title = (f"{env.definition['scenario']} / {scheme} on {env.definition['plant']}: {name}\n"
+                     f"in/out: bound {label} <= {bound['limit']:g} {unit}")
+            if len(axes) == 1:
+                line(ax, {scheme: grid}, title, cb, bound["limit"] if name == "metric" else None, meets)
+                if name == "survival":
+                    ax.set_ylim(-0.05, 1.05)
+            else:
+                draw(ax, grid, meets, title, cb, cmap, *lim)
             paths.append(save_figure(fig, out_dir / f"{name}-{_safe(scheme)}.png"))
     if len(maps) == 2:
         (a, (sa, ma)), (b, (sb, mb)) = maps.items()
         fig, axs = plt.subplots(2, 1, figsize=(6.4, 8.0))
-        draw(axs[0], sa - sb, None, f"survival: {a} minus {b}", "difference [-]", "coolwarm", -1, 1)
-        lim = np.nanmax(np.abs(ma - mb)) if np.isfinite(ma - mb).any() else 1.0
-        draw(axs[1], ma - mb, None, f"{label}: {a} minus {b}", f"difference [{unit}]", "coolwarm", -lim, lim)
+        where = f"{env.definition['scenario']} on {env.definition['plant']}"
+        if len(axes) == 1:
+            line(axs[0], {a: sa, b: sb}, f"{where}: survival", "survival over seeds [-]")
+            axs[0].set_ylim(-0.05, 1.05)
+            line(axs[1], {a: ma, b: mb}, f"{where}: {label}", f"{label} [{unit}]", bound["limit"])
+        else:
+            draw(axs[0], sa - sb, None, f"{where}: survival, {a} minus {b}", "difference [-]", "coolwarm", -1, 1)
+            lim = np.nanmax(np.abs(ma - mb)) if np.isfinite(ma - mb).any() else 1.0
+            draw(axs[1], ma - mb, None, f"{label}: {a} minus {b}", f"difference [{unit}]", "coolwarm", -lim, lim)
         paths.append(save_figure(fig, out_dir / "difference.png"))
     return paths
+
+
+_PATH_UNITS = (("_scale", "-"), ("_ratio", "-"), ("_ticks", "ticks"), ("_std", "as set"), ("_s", "s"))
+_FIELD_UNITS = {"duration": "s", "dt": "s", "transient": "s", "seed": "-"}
+
+
+def axis_unit(path: str) -> str:
+    """The unit of a --set path where its field says it (scenario timing fields in s, *_scale and *_ratio
+    dimensionless, *_ticks in control ticks, *_s in s); 'as set' (the field's own unit) otherwise."""
+    field = path.rpartition(".")[2]
+    if field in _FIELD_UNITS:
+        return _FIELD_UNITS[field]
+    return next((u for end, u in _PATH_UNITS if field.endswith(end)), "as set")
+
+
+def axis_label(path: str) -> str:
+    """'plant_params.mass_scale [-]': an envelope axis with its unit (axis_unit)."""
+    return f"{path} [{axis_unit(path)}]"
 
 
 def _safe(name: str) -> str:

@@ -1,5 +1,5 @@
 """`mjtestbed envelope`: grids, survival and bounds per cell, resume, identical results on a local pool and on a real
-Dask cluster, heat maps, and clear errors on bad axes."""
+Dask cluster, heat maps (line plots for one axis), and clear errors on bad axes."""
 
 import csv
 import dataclasses
@@ -12,6 +12,7 @@ from mjtestbed.cli import main
 from mjtestbed.errors import ConfigError
 from mjtestbed.experiments.vehicle import Bound
 from mjtestbed.studies.envelope import parse_axis, parse_bound
+from tests import figures
 
 NSV = ["nsv-perturbed-tuned", "--duration", "2", "--set", "transient=1.0"]
 TWO_AXES = ["--axis", "plant_params.mass_scale=0.8:1.2:2", "--axis", "actuators.delay_ticks=0:40:2"]
@@ -91,8 +92,17 @@ def test_bad_paths_and_values_fail_before_anything_runs(tmp_path, capsys):
 
 def test_compare_and_reproduce_attach_an_envelope(tmp_path, monkeypatch, capsys):
     out = tmp_path / "cmp"
-    assert main(["compare", *NSV, "--scheme", "fuzzy-ado-tsm", "--scheme", "tsm", "--quiet", "--out", str(out),
-                 "--envelope", "plant_params.mass_scale=0.9:1.1:2"]) == 0
+    with figures.capture() as saved:
+        assert main(["compare", *NSV, "--scheme", "fuzzy-ado-tsm", "--scheme", "tsm", "--quiet", "--out", str(out),
+                     "--envelope", "plant_params.mass_scale=0.9:1.1:2"]) == 0
+    metric = saved["metric-tsm.png"].axes[0]                 # one axis: a line plot, the bound a line
+    assert metric.xlabel == "plant_params.mass_scale [-]" and metric.n_collections == 0
+    assert list(metric.line("tsm").x) == [0.9, 1.1]
+    limit = json.loads((out / "envelope" / "envelope.json").read_text())["definition"]["bound"]["limit"]
+    assert [ln for ln in metric.lines if ln.label.startswith("bound") and set(ln.y) == {limit}]
+    survival, bound_metric = saved["difference.png"].axes
+    assert {ln.label for ln in survival.lines} == {"fuzzy-ado-tsm", "tsm"} and survival.ylabel.startswith("survival")
+    assert "tsm" in {ln.label for ln in bound_metric.lines}
     report = json.loads((out / "compare.json").read_text())
     att = report["envelope"]
     assert set(att["schemes"]) == {"fuzzy-ado-tsm", "tsm"} and [c["value"] for c in att["schemes"]["tsm"]] == [0.9, 1.1]
