@@ -11,6 +11,7 @@ import dataclasses
 import html
 import re
 import sys
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -272,7 +273,8 @@ def _plots(first: dict, scn, out: Path) -> list[str]:
             ax.set_ylabel(P.labelled(f"e_{name}" if error else name, units.get(name)))
             ax.grid(alpha=0.3)
             ax.legend(loc="best", fontsize=8)
-        fig.suptitle(f"{scn.name}: {'tracking errors' if error else 'tracking'} (seed {scn.seed})")
+        title = f"{scn.name} / {', '.join(pairs)} on {scn.plant}: {'tracking errors' if error else 'tracking'}"
+        fig.suptitle(textwrap.fill(f"{title} (seed {scn.seed})", 90), fontsize=10)
         P._xlabels(axes, len(names))
         written.append(P.save_figure(fig, out / fname).name)
     return written
