@@ -122,12 +122,52 @@ def signal_meta(result: RunResult) -> dict:
     }
 
 
+def _compact(arrays: dict) -> tuple[dict, dict]:
+    """(arrays to store, how they are stored): an array bit-identical to an earlier one is stored once (how["as"]:
+    {name: the earlier one's}); a float array of integers in 0..255 as uint8 (how["dtype"]: {name: its dtype});
+    how["names"]: the recorded names in order. Lossless: _expand restores every array bit for bit."""
+    out, same, dtype = {}, {}, {}
+    for name, a in arrays.items():
+        a = np.asarray(a)
+        twin = next((k for k, b in out.items() if k not in dtype and b.shape == a.shape and b.dtype == a.dtype
+                     and a.tobytes() == b.tobytes()), None)
+        if twin is not None:
+            same[name] = twin
+            continue
+        if a.dtype.kind == "f" and a.size and np.all(np.isfinite(a)) and a.min() >= 0 and a.max() <= 255:
+            small = a.astype(np.uint8)
+            if small.astype(a.dtype).tobytes() == a.tobytes():
+                out[name], dtype[name] = small, a.dtype.str
+                continue
+        out[name] = a
+    return out, ({"names": list(arrays), "as": same, "dtype": dtype} if same or dtype else {})
+
+
+def _expand(stored: dict, how: dict) -> dict:
+    """The recorded arrays, in their recorded order, from those _compact stored and how."""
+    if not how:
+        return stored
+    for name, dt in how["dtype"].items():
+        stored[name] = stored[name].astype(np.dtype(dt))
+    return {name: stored[how["as"][name]].copy() if name in how["as"] else stored[name] for name in how["names"]}
+
+
 def save_timeseries(file, result: RunResult, *, compress: bool = False) -> None:
-    """The recorded arrays and their 'meta' as an npz archive into file (a path or a binary file object); deflated
-    when compress (smaller, several times slower to write). load_timeseries reads either."""
-    arrays = dict(result.timeseries)
-    arrays["meta"] = np.array(json.dumps(signal_meta(result), default=_json_default))
-    (np.savez_compressed if compress else np.savez)(file, **arrays)
+    """The recorded arrays and their 'meta' as an npz archive into file (a path or a binary file object), each array
+    readable by np.load: an array identical to an earlier one is stored once and 0..255 integer-valued arrays as
+    uint8 (meta '_stored' says how; load_timeseries restores them bit for bit); deflated at zlib level 1 when
+    compress (smaller, slower to write). load_timeseries reads either."""
+    arrays, how = _compact(dict(result.timeseries))
+    meta = signal_meta(result)
+    if how:
+        meta = {**meta, "_stored": how}
+    arrays["meta"] = np.array(json.dumps(meta, default=_json_default))
+    method = zipfile.ZIP_DEFLATED if compress else zipfile.ZIP_STORED
+    with zipfile.ZipFile(file, "w", compression=method, compresslevel=1 if compress else None,
+                         allowZip64=True) as z:
+        for name, a in arrays.items():
+            with z.open(name + ".npy", "w", force_zip64=True) as f:
+                np.lib.format.write_array(f, np.asanyarray(a), allow_pickle=False)
 
 
 def write_timeseries(path: Path, result: RunResult, *, compress: bool = False) -> None:
@@ -153,6 +193,7 @@ def load_timeseries(path: Path) -> tuple[dict, dict]:
         with np.load(path, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files if k != "meta"}
             meta = json.loads(str(z["meta"])) if "meta" in z.files else {}
+            arrays = _expand(arrays, meta.pop("_stored", {}))
     except (OSError, ValueError, EOFError, KeyError, zipfile.BadZipFile) as e:
         raise ConfigError(f"{path}: not a readable timeseries archive ({type(e).__name__}: {e})") from None
     if "t" not in arrays or arrays["t"].ndim != 1:

@@ -107,3 +107,25 @@ def test_a_best_legend_is_placed_from_the_autoscaled_limits_of_a_figure_not_draw
     plots._place_best_legends(fig)
     assert leg._loc == 2                                      # upper left: the one empty corner
     plt.close(fig)
+
+
+def test_twins_and_small_integers_are_stored_once_and_narrow_and_read_back_bit_for_bit(tmp_path, monkeypatch):
+    rng = np.random.default_rng(1)
+    x = rng.normal(size=(300, 3))
+    events = (rng.random((300, 2)) < 0.3).astype(float)
+    signed = events.copy()
+    signed[5, 0] = -0.0                          # not the bits of 0.0: stored as recorded
+    ts = {"t": np.arange(300) * 1e-3, "x": x, "y": x.copy(), "sig/events": events, "sig/signed": signed,
+          "sig/count": np.arange(300.0)[:, None] % 7, "sig/nan": np.where(events > 0, np.nan, 1.0)}
+    result = types.SimpleNamespace(timeseries=ts, scenario=None, case=None)
+    monkeypatch.setattr(results, "signal_meta", lambda r: {"t": {"units": "s"}})
+    results.write_timeseries(tmp_path / "timeseries.npz", result, compress=True)
+    with np.load(tmp_path / "timeseries.npz") as z:              # plain np.load reads every stored array
+        stored = {k: z[k] for k in z.files}
+    assert "y" not in stored and np.array_equal(stored["x"], x)
+    assert stored["sig/events"].dtype == np.uint8 and stored["sig/count"].dtype == np.uint8
+    assert stored["sig/signed"].dtype == stored["sig/nan"].dtype == np.float64
+    arrays, meta = load_timeseries(tmp_path / "timeseries.npz")
+    assert meta == {"t": {"units": "s"}} and list(arrays) == list(ts)
+    for k, v in ts.items():
+        assert arrays[k].dtype == v.dtype and arrays[k].tobytes() == v.tobytes(), k
