@@ -19,9 +19,10 @@ from mjtestbed.experiments.registry import (build_case, get_scenario, holes, rea
 from mjtestbed.experiments.runner import simulate
 from mjtestbed.experiments.scenario import apply_overrides
 from mjtestbed.experiments.readings import as_overrides
-from mjtestbed.experiments.scenarios.fahv import filtered_step, uncertainty_deltas
+from mjtestbed.experiments.scenarios.fahv import (CALIBRATED_MODAL_LOADS, filtered_step, mass_params,
+                                                 recalibrate, uncertainty_deltas)
 from mjtestbed.models.fahv import trim
-from mjtestbed.models.fahv_params import TABLE1_ETA
+from mjtestbed.models.fahv_params import TABLE1_ETA, FahvParams
 from mjtestbed.render.plots import vehicle_figures
 from tests import figures
 
@@ -245,3 +246,14 @@ def test_reproduction_plan_covers_every_reading_and_its_findings_read_rows():
     assert set(paper) == {"trim alpha (rad)"} and ours["V RMSE (ft/s)"] is None
     ours, paper = plan.compare({"status": "ok", "extra": extra}, dataclasses.replace(scn, duration=20.0))
     assert set(paper) == {"trim alpha (rad)"} and ours["V RMSE (ft/s)"] == 0.5
+
+
+@pytest.mark.parametrize("mass", sorted(CALIBRATED_MODAL_LOADS))
+def test_tabulated_modal_loads_are_the_calibration_bit_for_bit(mass):
+    """mass_params takes the default vehicle's calibrated loads from the table: they are recalibrate's, exactly, and
+    the trim with them has Table 1's eta."""
+    p = dataclasses.replace(FahvParams(), mass=mass, Iyy=86723.0)
+    assert recalibrate(p).modal_load_per_CL == CALIBRATED_MODAL_LOADS[mass] == mass_params(mass, 86723.0).modal_load_per_CL
+    assert np.allclose(trim(7846.4, 85000.0, mass_params(mass, 86723.0)).eta, TABLE1_ETA, rtol=1e-5, atol=1e-7)
+    other = dataclasses.replace(FahvParams(), CL_0=FahvParams().CL_0 * 1.01)      # not the default: calibrated anew
+    assert mass_params(mass, 86723.0, other).modal_load_per_CL != CALIBRATED_MODAL_LOADS[mass]

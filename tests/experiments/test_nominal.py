@@ -224,6 +224,14 @@ def test_describe_command(capsys):
     assert main(["describe", "submarine"]) == 2
 
 
+# the kernels a probe's process holds compiled (compiled there or read from the cache)
+_COMPILED = """
+from numba.core.dispatcher import Dispatcher
+compiled = sorted(f"{m.__name__}.{k}" for m in list(sys.modules.values())
+                  if getattr(m, "__name__", "").startswith("mjtestbed")
+                  for k, v in vars(m).items() if isinstance(v, Dispatcher) and v.signatures)
+"""
+
 _PROBE = """
 import sys, time
 t = time.perf_counter()
@@ -233,10 +241,7 @@ names = [v.name for v in registry.vehicles()]
 for n in names:
     api.describe(n)
 elapsed = time.perf_counter() - t
-from numba.core.dispatcher import Dispatcher
-compiled = sorted(f"{m.__name__}.{k}" for m in list(sys.modules.values())
-                  if getattr(m, "__name__", "").startswith("mjtestbed")
-                  for k, v in vars(m).items() if isinstance(v, Dispatcher) and v.signatures)
+""" + _COMPILED + """
 print(len(names), round(elapsed, 2), compiled)
 """
 
@@ -249,3 +254,27 @@ def test_describe_builds_and_compiles_nothing():
     assert res.returncode == 0, res.stderr
     n, elapsed, compiled = res.stdout.strip().split(" ", 2)
     assert int(n) >= 4 and compiled == "[]" and float(elapsed) < 10.0
+
+
+_COMMANDS_PROBE = """
+import contextlib, io, sys
+from mjtestbed.cli import main
+for argv in (["list"], ["--help"], ["readings"], ["requirements"]):
+    with contextlib.redirect_stdout(io.StringIO()):
+        try:
+            code = main(argv)
+        except SystemExit as e:
+            code = e.code
+    assert code == 0, (argv, code)
+""" + _COMPILED + """
+print(compiled)
+"""
+
+
+def test_list_help_readings_and_requirements_compile_nothing():
+    """In a fresh process: building every scenario (list), the help and the readings and requirements listings load
+    no compiled kernel (the FAHV's calibrated modal loads are tabulated, not trimmed)."""
+    res = subprocess.run([sys.executable, "-c", _COMMANDS_PROBE], capture_output=True, text=True, timeout=120,
+                         env=toyplugin.environ())
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip() == "[]"

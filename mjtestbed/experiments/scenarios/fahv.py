@@ -541,15 +541,28 @@ MASS_RIGID_CFM = dict(mass=300.0, Iyy=5.0e5)     # slug/ft, slug ft^2/ft: RS §3
 MASS_LEAD = dict(mass=147.9, Iyy=86723.0)        # slug/ft, slug ft^2/ft: RS §10 "unverified leads"
 
 
-def mass_params(mass: float, Iyy: float, base: FahvParams = FahvParams()) -> FahvParams:
-    """base with mass (slug/ft) and Iyy (slug ft^2/ft), the modal loads recalibrated (calibrate_modal_loads, two
-    fixed-point passes) so the trim at Table 1's V, h again has eta = Table 1 (Iyy does not move the trim)."""
-    p = dataclasses.replace(base, mass=float(mass), Iyy=float(Iyy))
-    if p.mass == base.mass:
-        return p
+# calibrate_modal_loads' n_i for the default FahvParams with these masses (slug/ft), as recalibrate computes them
+# (a test checks they agree bit for bit): the scenarios are then built without a trim, so without compiling a kernel
+CALIBRATED_MODAL_LOADS = {147.9: (0.05915539820242223, -0.06305445929025834, -0.08860546913084004)}
+
+
+def recalibrate(p: FahvParams) -> FahvParams:
+    """p with its modal loads recalibrated (calibrate_modal_loads, two fixed-point passes) so the trim at Table 1's
+    V, h again has eta = Table 1."""
     for _ in range(2):
         p = dataclasses.replace(p, modal_load_per_CL=tuple(float(v) for v in calibrate_modal_loads(p)))
     return p
+
+
+def mass_params(mass: float, Iyy: float, base: FahvParams = FahvParams()) -> FahvParams:
+    """base with mass (slug/ft) and Iyy (slug ft^2/ft), the modal loads recalibrated (recalibrate; Iyy does not move
+    the trim), taken from CALIBRATED_MODAL_LOADS for the default base."""
+    p = dataclasses.replace(base, mass=float(mass), Iyy=float(Iyy))
+    if p.mass == base.mass:
+        return p
+    if p.mass in CALIBRATED_MODAL_LOADS and base == FahvParams():
+        return dataclasses.replace(p, modal_load_per_CL=CALIBRATED_MODAL_LOADS[p.mass])
+    return recalibrate(p)
 
 
 def vehicle_data(**values) -> dict:
