@@ -27,7 +27,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg
 
 from mjtestbed.errors import ConfigError, check_finite
 from mjtestbed.models import turbulence_kernels as K
@@ -164,6 +163,8 @@ def shaping_filter(axis: str, sigma: float, L: float, V: float) -> tuple[np.ndar
 
 def discretise(A: np.ndarray, B: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
     """Exact transition Phi = e^{A h} and covariance Qd = int_0^h e^{A s} B B^T e^{A^T s} ds (Van Loan 1978)."""
+    import scipy.linalg                 # here: building a scenario imports no scipy
+
     n = A.shape[0]
     F = np.zeros((2 * n, 2 * n))
     F[:n, :n], F[:n, n:], F[n:, n:] = -A, B @ B.T, A.T
@@ -178,6 +179,8 @@ def dryden_series(axis: str, sigma: float, L: float, V: float, h: float, n: int,
     if sigma == 0.0:
         return out
     A, B, C = shaping_filter(axis, sigma, L, V)
+    import scipy.linalg
+
     Phi, Qd = discretise(A, B, h)
     P = scipy.linalg.solve_discrete_lyapunov(Phi, Qd)
     x0 = np.linalg.cholesky(P) @ rng.standard_normal(len(P))

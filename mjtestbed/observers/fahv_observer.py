@@ -18,7 +18,6 @@ import functools
 import math
 
 import numpy as np
-from scipy.linalg import expm
 
 from mjtestbed.errors import ConfigError
 from mjtestbed.observers import fahv_observer_kernels as K
@@ -28,6 +27,8 @@ from mjtestbed.observers import fahv_observer_kernels as K
 def _zoh(omega: float, zeta: float, dt: float) -> np.ndarray:
     """expm([[A, B], [0, 0]] dt) (3, 3) of the filter x1'' = -2 zeta w x1' - w^2 (x1 - u): its exact ZOH
     discretisation, computed once per (omega, zeta, dt) (read-only; the same few filters are built for every run)."""
+    from scipy.linalg import expm       # here: scipy's import is most of the FAHV scenarios' build time
+
     A = np.array([[0.0, 1.0], [-omega * omega, -2.0 * zeta * omega]])
     B = np.array([[0.0], [omega * omega]])
     E = expm(np.block([[A, B], [np.zeros((1, 3))]]) * dt)
