@@ -12,10 +12,19 @@ from mjtestbed.experiments.results import load_timeseries
 from tests import figures
 
 
-def test_list_names_every_scenario(capsys):
+def test_list_groups_scenarios_by_vehicle_one_line_each_and_long_adds_sources(capsys):
+    from mjtestbed import api
+
     assert main(["list"]) == 0
-    out = capsys.readouterr().out
-    assert "quadrotor" in out and "source:" in out
+    out = capsys.readouterr().out.partition("\nabbreviations:\n")[0]
+    groups = dict(g.split(":\n", 1) for g in out.strip().split("\n\n"))
+    for name in api.scenario_names():
+        s = api.scenario(name)
+        lines = [ln for ln in groups[s.vehicle].splitlines() if ln.split()[0] == name]
+        assert len(lines) == 1 and "|".join(s.schemes) in lines[0] and "|".join(s.plants) in lines[0], name
+    assert "source:" not in out
+    assert main(["list", "--long"]) == 0
+    assert capsys.readouterr().out.count("source:") == len(api.scenario_names())
 
 
 def test_list_reads_abbreviations_in_scheme_names_in_any_case_and_in_prose_as_written():

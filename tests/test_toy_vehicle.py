@@ -97,9 +97,13 @@ def test_the_mujoco_plant_and_its_analytic_twin_agree_in_closed_loop(runs):
 # ------------------------------------------------------------------------------------------------ the commands
 
 def test_list_shows_the_scenario_and_explains_its_abbreviation(capsys):
-    assert main(["list"]) == 0
+    assert main(["list", "--long"]) == 0
     out = capsys.readouterr().out
     assert f"{SCENARIO:<18} [{VEHICLE}; plants: mujoco|analytic; schemes: pd|p]" in out
+    assert main(["list"]) == 0
+    short = capsys.readouterr().out
+    assert f"\n{VEHICLE}:\n" in "\n" + short and any(ln.split()[:3] == [SCENARIO, "mujoco|analytic", "pd|p"]
+                                                for ln in short.splitlines() if ln.strip())
     assert "cart-step-actuated" in out and "PD         proportional-derivative (control)" in out
 
 
