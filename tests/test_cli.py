@@ -9,7 +9,7 @@ import pytest
 
 from mjtestbed.cli import main
 from mjtestbed.experiments.results import load_timeseries
-from tests import figures
+from tests import figures, tables
 
 
 def test_list_groups_scenarios_by_vehicle_one_line_each_and_long_adds_sources(capsys):
@@ -59,6 +59,7 @@ def test_run_writes_a_complete_run_directory(tmp_path, capsys):
     assert rc == 0
     printed = capsys.readouterr().out
     assert "run directory" in printed and "D_theta" in printed and "0.0143" in printed
+    assert "\ntracking " in printed and "(rad/s^2)^2" in printed and tables.printed_cells_without_unit(printed) == []
     names = {p.name for p in out.iterdir()}
     assert {"config.json", "metrics.json", "timeseries.npz", "manifest.json", "tracking.png", "errors.png",
             "estimation.png", "inputs.png", "path3d.png"} <= names

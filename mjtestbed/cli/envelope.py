@@ -83,11 +83,11 @@ def format_results(doc: dict) -> str:
         lines.append(f"\n{scheme}")
         for r in rows:
             vals = ", ".join(f"{k}={v:g}" for k, v in r["values"].items())
-            surv = "-" if r["survival"] is None else f"{r['survival']:.2f}"
-            worst = "-" if r["bound_metric_worst"] is None else f"{r['bound_metric_worst']:.4g}"
+            surv = "-" if r["survival"] is None else f"{100 * r['survival']:.0f} %"
+            worst = "-" if r["bound_metric_worst"] is None else f"{r['bound_metric_worst']:.4g} {b['units'] or '1'}"
             rate = ("-" if r.get("pass_rate") is None else
                     f"{100 * r['pass_rate']:.0f} % [{100 * r['ci95'][0]:.0f}, {100 * r['ci95'][1]:.0f}]")
             lines.append(f"  {vals:<48} runs {r['runs']:>3}  survival {surv:>5}  within bound {rate:>15}  "
-                         f"worst {worst:>10}  {'meets bound' if r['meets_bound'] else 'misses bound'}"
+                         f"worst {worst:>14}  {'meets bound' if r['meets_bound'] else 'misses bound'}"
                          + (f"  errors {r['errors']}" if r["errors"] else ""))
     return "\n".join(lines)

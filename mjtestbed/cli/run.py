@@ -8,6 +8,7 @@ from pathlib import Path
 
 from mjtestbed import api
 from mjtestbed.cli.options import add_command, add_force, add_run_options, parse_size, resolve_scenario
+from mjtestbed.experiments.table import column_unit
 
 EPILOG = """examples:
   mjtestbed run quadrotor-tuned --plant analytic --duration 5 --out runs/quad
@@ -111,10 +112,16 @@ def summary(metrics: dict, render_s: float = 0.0) -> str:
              f"simulated {metrics['duration_s']:.2f} s in {metrics['wall_time_s']:.2f} s of simulation loop "
              f"(real-time factor {_fmt(metrics['real_time_factor'])})"
              + (f"; video rendering {render_s:.2f} s" if render_s else ""), ""]
+    units = metrics.get("units", {})
+
+    def unit(column: str) -> str:
+        return column_unit(column, units) or "?"
+
     tr = metrics["tracking"]
-    lines.append(f"{'tracking':<14}{'RMSE':>10}{'RMSE t>=' + _fmt(tr['transient_s']) + 's':>16}{'max|e|':>10}")
+    lines.append(f"{'tracking':<14}{'unit':<10}{'RMSE':>10}{'RMSE t>=' + _fmt(tr['transient_s']) + ' s':>16}"
+                 f"{'max|e|':>10}")
     for k, v in tr["rmse"].items():
-        lines.append(f"{k:<14}{_fmt(v):>10}{_fmt(tr['rmse_after_transient'][k]):>16}"
+        lines.append(f"{k:<14}{unit('tracking.rmse.' + k):<10}{_fmt(v):>10}{_fmt(tr['rmse_after_transient'][k]):>16}"
                      f"{_fmt(tr['max_abs_after_transient'][k]):>10}")
     paper_mse = {}
     for v in metrics["paper"].values():
@@ -122,20 +129,21 @@ def summary(metrics: dict, render_s: float = 0.0) -> str:
             paper_mse.update({k: x for k, x in v.items() if not isinstance(x, dict)})
     est = metrics["estimation"]["mse_after_transient"]
     if est:
-        lines += ["", f"{'estimation':<16}{'MSE t>=transient':>18}{'paper':>10}"]
+        lines += ["", f"{'estimation':<16}{'unit':<14}{'MSE t>=transient':>18}{'paper':>10}"]
         for k, v in est.items():
-            lines.append(f"{k:<16}{_fmt(v):>18}{_fmt(paper_mse.get(k)):>10}")
+            lines.append(f"{k:<16}{unit('estimation.mse_after_transient.' + k):<14}{_fmt(v):>18}"
+                         f"{_fmt(paper_mse.get(k)):>10}")
     std = metrics["estimation"].get("standard") or {}
     if std.get("rmse_after_transient"):
-        units = metrics.get("units", {}).get("standard", {})
-        lines += ["", f"{'standard':<16}{'RMSE t>=transient':>18}{'max|e|':>10}  (against the truth)"]
+        lines += ["", f"{'standard':<16}{'unit':<14}{'RMSE t>=transient':>18}{'max|e|':>10}  (against the truth)"]
         for k, v in std["rmse_after_transient"].items():
-            lines.append(f"{k:<16}{_fmt(v):>18}{_fmt(std['max_abs_after_transient'][k]):>10}  {units.get(k, '')}")
+            lines.append(f"{k:<16}{unit('estimation.standard.rmse_after_transient.' + k):<14}{_fmt(v):>18}"
+                         f"{_fmt(std['max_abs_after_transient'][k]):>10}")
     ev = metrics["events"]
     if ev["count"]:
-        lines += ["", f"{'events':<10}{'count':>8}{'ratio':>10}{'min interval s':>16}"]
+        lines += ["", f"{'events':<10}{'count [1]':>10}{'ratio [1]':>10}{'min interval [s]':>18}"]
         for k in ev["count"]:
-            lines.append(f"{k:<10}{ev['count'][k]:>8}{_fmt(ev['ratio'][k]):>10}{_fmt(ev['min_interval_s'][k]):>16}")
+            lines.append(f"{k:<10}{ev['count'][k]:>10}{_fmt(ev['ratio'][k]):>10}{_fmt(ev['min_interval_s'][k]):>18}")
     extra = metrics.get("extra") or {}
     if extra:
         lines += ["", "vehicle-specific (metrics.json: extra)"]

@@ -21,6 +21,7 @@ from mjtestbed.errors import ConfigError
 from mjtestbed.experiments.metrics import input_stats
 from mjtestbed.experiments.results import check_output_dir, run_directory, write_json, write_text
 from mjtestbed.experiments.scenario import Scenario
+from mjtestbed.experiments.table import column_unit
 from mjtestbed.studies.draws import identical, pass_rate, rate_text, seed_count, spread, spread_text
 
 _METRIC_PARTS = (("tracking", "rmse"), ("tracking", "rmse_after_transient"), ("tracking", "max_abs_after_transient"),
@@ -173,6 +174,8 @@ def compare(scenario, schemes: list, *, plant=None, seeds: int | None = None, ou
                          "verdict": metrics.get("verdict", metrics["status"]), "reason": metrics["reason"],
                          "skipped": metrics["skipped"]})
             if metrics["status"] == "ok":                # figures over the finished runs only
+                report.setdefault("units", {**metrics.get("units", {}), "inputs": dict(
+                    zip(case.plant.spec.input_names, case.plant.spec.input_units))})
                 limits = input_limits(scn, case.plant)
                 efforts.append(_effort(ts.get("u", np.zeros((0, 0))), case.plant.spec.input_names, limits))
                 leaves.append(_leaves(metrics))
@@ -283,7 +286,8 @@ def _tables(report: dict) -> list[tuple[str, list[str], list[list[str]]]]:
     """(title, header, rows) of the report's tables."""
     labels = list(report["schemes"])
     sch = report["schemes"]
-    tables = [("Runs", ["scheme", "verdict", "pass rate (95 % Wilson interval)", "finished ok",
+    units = report.get("units", {})
+    tables = [("Runs", ["scheme", "verdict", "pass rate (95 % Wilson interval)", "finished ok [n]",
                         "skipped (signals the scheme does not provide)"],
                [[lab, sch[lab]["verdict"], rate_text(sch[lab]), f"{sch[lab]['ok']}/{len(sch[lab]['runs'])}",
                  "; ".join(f"{k}: {', '.join(v)}" for k, v in sch[lab]["runs"][0]["skipped"].items()) or "-"]
@@ -291,22 +295,24 @@ def _tables(report: dict) -> list[tuple[str, list[str], list[list[str]]]]:
     keys = list(dict.fromkeys(c for lab in labels for c in sch[lab]["metrics"]))
     for part, key in _METRIC_PARTS:
         prefix = f"{part}.{key}."
-        rows = [[c[len(prefix):]] + [spread_text(sch[lab]["metrics"].get(c)) for lab in labels]
+        rows = [[c[len(prefix):], column_unit(c, units) or "?"] + [spread_text(sch[lab]["metrics"].get(c))
+                                                                   for lab in labels]
                 for c in keys if c.startswith(prefix)]
-        rows = [r for r in rows if any(x != "-" for x in r[1:])]   # e.g. no "after transient" in a short run
+        rows = [r for r in rows if any(x != "-" for x in r[2:])]   # e.g. no "after transient" in a short run
         if rows:
-            tables.append((f"{part}: {key.replace('_', ' ')}", ["signal"] + labels, rows))
+            tables.append((f"{part}: {key.replace('_', ' ')}", ["signal", "unit"] + labels, rows))
     inputs = list(dict.fromkeys(n for lab in labels for n in sch[lab]["effort"]))
     rows = []
     for n in inputs:
         for q in ("rms", "peak", "peak_fraction", "at_limit_fraction"):
             if any(q in sch[lab]["effort"].get(n, {}) for lab in labels):
-                rows.append([f"{n} {q.replace('_', ' ')}"] + [spread_text(sch[lab]["effort"].get(n, {}).get(q))
-                                                              for lab in labels])
+                unit = units.get("inputs", {}).get(n, "?") if q in ("rms", "peak") else "1"
+                rows.append([f"{n} {q.replace('_', ' ')}", unit]
+                            + [spread_text(sch[lab]["effort"].get(n, {}).get(q)) for lab in labels])
     lim = next((sch[lab]["effort"][n].get("limit") for lab in labels for n in sch[lab]["effort"]
                 if "limit" in sch[lab]["effort"][n]), None)
     tables.append(("input effort" + ("" if lim is not None else " (the plant has no actuator limits)"),
-                   ["input"] + labels, rows))
+                   ["input", "unit"] + labels, rows))
     return tables
 
 

@@ -220,7 +220,7 @@ def _write_csv(env: Envelope, out_dir: Path, results: dict) -> Path:
 
     axes = [a["path"] for a in env.definition["axes"]]
     units = env.definition["bound"]["units"]
-    cols = ["scheme", "cell"] + axes + ["runs", "errors", "survival [-]", f"bound_metric_worst [{units}]",
+    cols = ["scheme", "cell"] + axes + ["runs", "errors", "survival [-]", f"bound_metric_worst [{units or '-'}]",
                                         "meets_bound"]
     metric_cols: list[str] = []
     for rows in results.values():
@@ -232,7 +232,8 @@ def _write_csv(env: Envelope, out_dir: Path, results: dict) -> Path:
                         metric_cols.append(c)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(cols + metric_cols)
+    unit = _metric_unit(env, out_dir)
+    w.writerow(cols + [f"{c} [{unit(c)}]" for c in metric_cols])
     for scheme, rows in results.items():
         for row in rows:
             flat = {f"{g}.{n}": v for g, vals in row["metrics"].items() for n, v in vals.items()}
@@ -242,6 +243,24 @@ def _write_csv(env: Envelope, out_dir: Path, results: dict) -> Path:
     path = out_dir / "envelope.csv"
     write_text(path, buf.getvalue())
     return path
+
+
+def _metric_unit(env: Envelope, out_dir: Path):
+    """column -> unit of the cell metric columns ('tracking.rmse_after_transient.x' -> 'm', 'events.ratio.x' -> '1',
+    'inputs.rms.u_l' -> 'N'; '?' when unknown): the signals' from a recorded sample's metrics.json, the inputs' from
+    the plant of the first task's case."""
+    import json
+
+    from mjtestbed.experiments.registry import build_case
+    from mjtestbed.experiments.table import column_unit
+
+    units = next((u for m in sorted((out_dir / "samples").glob("*/metrics.json"))
+                  if (u := json.loads(m.read_text()).get("units"))), {})
+    inputs: dict[str, str] = {}
+    if env.tasks:
+        spec = build_case(env.tasks[0].build_scenario()).plant.spec
+        inputs = {f"inputs.{q}.{n}": u for q in ("rms", "peak") for n, u in zip(spec.input_names, spec.input_units)}
+    return lambda column: inputs.get(column) or column_unit(column, units) or "?"
 
 
 def _grid(env: Envelope, rows: list[dict], key) -> np.ndarray:
@@ -389,14 +408,14 @@ def attachment_markdown(att: dict, link_dir: str | None = None) -> list[str]:
     bound = f"{b['metric']}{' (' + ', '.join(b['channels']) + ')' if b['channels'] else ''} <= {b['limit']:g} {b['units']}"
     lines = [f"Envelope of `{att['scenario']}` along `{att['axis']}`" + (f": {att['what']}" if att["what"] else "")
              + f"; {_seeds_text(att['seeds'])}; bound {bound} ({b['source']}): met only if every seed meets it.",
-             "", "| scheme | value | runs | survival | seeds meeting the bound (95 % CI) | worst bound metric "
-             "| bound |", "|---|---|---|---|---|---|---|"]
+             "", "| scheme | value | runs [n] | survival [%] | seeds meeting the bound (95 % CI) | worst bound metric "
+             f"[{b['units'] or '1'}] | bound |", "|---|---|---|---|---|---|---|"]
     for s, cells in att["schemes"].items():
         for c in cells:
             worst = "-" if c["bound_metric_worst"] is None else f"{c['bound_metric_worst']:.4g}"
             rate = "-" if c.get("pass_rate") is None else (f"{100 * c['pass_rate']:.0f} % ({100 * c['ci95'][0]:.0f}"
                                                              f"-{100 * c['ci95'][1]:.0f} %)")
-            surv = "-" if c["survival"] is None else f"{c['survival']:.2f}"
+            surv = "-" if c["survival"] is None else f"{100 * c['survival']:.0f}"
             surv += f" ({c['errors']} errors)" if c.get("errors") else ""
             lines.append(f"| {s} | {c['value']:g} | {c.get('runs', '-')} | {surv} | {rate} | {worst} | "
                          f"{'met' if c['meets_bound'] else 'missed'} |")

@@ -10,6 +10,7 @@ import pytest
 import mjtestbed
 from mjtestbed.cli import main
 from mjtestbed.errors import ConfigError
+from tests import tables
 
 
 @pytest.fixture(scope="module")
@@ -44,6 +45,9 @@ def test_compare_writes_both_schemes_over_the_seeds(comparison):
     md = (comparison / "compare.md").read_text()
     assert "| x |" in md and "±" not in md and re.search(r"\| [0-9.e-]+ \[[0-9.e-]+, [0-9.e-]+\] \|", md)
     assert "compare_tracking.png" in md and report["warnings"] == []
+    found = tables.markdown_tables(md)
+    assert len(found) >= 4 and all(tables.unitless_cells(h, rows) == [] for h, rows in found), found
+    assert "| x | m |" in md and "| u_l rms | N |" in md
     assert "<table>" in (comparison / "compare.html").read_text()
     assert (comparison / "compare_errors.png").stat().st_size > 1000
 

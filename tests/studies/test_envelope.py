@@ -12,6 +12,7 @@ from mjtestbed.cli import main
 from mjtestbed.errors import ConfigError
 from mjtestbed.experiments.vehicle import Bound
 from mjtestbed.studies.envelope import parse_axis, parse_bound
+from tests import tables
 
 NSV = ["nsv-perturbed-tuned", "--duration", "2", "--set", "transient=1.0"]
 TWO_AXES = ["--axis", "plant_params.mass_scale=0.8:1.2:2", "--axis", "actuators.delay_ticks=0:40:2"]
@@ -97,7 +98,13 @@ def test_compare_and_reproduce_attach_an_envelope(tmp_path, monkeypatch, capsys)
     att = report["envelope"]
     assert set(att["schemes"]) == {"fuzzy-ado-tsm", "tsm"} and [c["value"] for c in att["schemes"]["tsm"]] == [0.9, 1.1]
     assert "difference.png" in att["figures"] and (out / "envelope" / "difference.png").is_file()
-    assert "## Envelope" in (out / "compare.md").read_text()
+    md = (out / "compare.md").read_text()
+    assert "## Envelope" in md
+    for head, rows in tables.markdown_tables(md):          # the axis value is as the --set path takes it
+        assert tables.unitless_cells(head, rows, exempt=("value",)) == [], head
+    head = next(csv.reader(open(out / "envelope" / "envelope.csv")))
+    assert [h for h in head if h.startswith(("tracking.", "inputs.", "events.")) and not h.endswith("]")] == []
+    assert "inputs.rms.delta_a [rad]" in head and "tracking.rmse_after_transient.alpha [rad]" in head
 
     from mjtestbed.experiments import registry, vehicle
     from mjtestbed.studies import reproduce
