@@ -373,18 +373,20 @@ def readings(paper: str | None = None) -> str:
 
 def reproduce(paper: str, out, *, workers: int | None = None, duration: float | None = None, force: bool = False,
               envelope: bool = False, falsify: bool = False, report_dir=None, progress: bool = False,
-              seeds: int | None = None, log=print) -> dict:
+              seeds: int | None = None, report_only: bool = False, log=print) -> dict:
     """Each paper's setups (`paper` a vehicle name, or "all") under each reading on every plant, beside the
     paper's figures: runs the rows not yet recorded in out (every row with force), a row with random draws on
     `seeds` seeds (None: 20), and the vehicle's strongest baseline beside each row of the paper's scheme; writes
     reproduce.json, report.md and report.html there (copied into report_dir when given) and returns
     reproduce.json's content. envelope: also map each paper's scheme along its most telling axis into
     OUT/envelopes/PAPER. falsify: also search for a counterexample to each paper's main claim within its
-    assumptions into OUT/falsify/PAPER, as a finding."""
+    assumptions into OUT/falsify/PAPER, as a finding. report_only: run nothing; rewrite the reports of out from
+    its reproduce.json."""
     from mjtestbed.studies.reproduce import reproduce as _reproduce
 
     return _reproduce(paper, Path(out), workers=workers, duration=duration, force=force, envelope=envelope,
-                      falsify=falsify, report_dir=report_dir, progress=progress, seeds=seeds, log=log)
+                      falsify=falsify, report_dir=report_dir, progress=progress, seeds=seeds,
+                      report_only=report_only, log=log)
 
 
 def falsify(scn: Scenario | str, *, out, require: str | None = None, space: Sequence[str] = (), budget: int = 200,

@@ -11,11 +11,11 @@ CELL_UNIT = re.compile(r"\d\s*(%|[A-Za-z(][A-Za-z0-9/^() ]*$)")
 
 
 def markdown_tables(md: str) -> list[tuple[list[str], list[list[str]]]]:
-    """[(header, rows)] of the pipe tables in a markdown text."""
+    """[(header, rows)] of the pipe tables in a markdown text (an escaped \\| stays in its cell)."""
     tables, block = [], []
     for line in md.splitlines() + [""]:
         if line.startswith("|"):
-            block.append([c.strip() for c in line.strip().strip("|").split("|")])
+            block.append([c.strip().replace("\\|", "|") for c in re.split(r"(?<!\\)\|", line.strip()[1:-1])])
         elif block:
             tables.append((block[0], [r for r in block[1:] if not all(set(c) <= set("-: ") for c in r)]))
             block = []

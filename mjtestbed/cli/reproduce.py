@@ -75,6 +75,9 @@ def register(subparsers) -> None:
                    help="also search for a counterexample to each paper's main claim within its assumptions (its "
                         "vehicle record's claim, CMA-ES on the claim's budget) into DIR/falsify/PAPER and add the "
                         "outcome to the findings")
+    p.add_argument("--report-only", action="store_true",
+                   help="run nothing: rewrite report.md, report.html and the ratio figures of DIR from its "
+                        "reproduce.json (and copy them to --report-dir)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_reproduce)
 
@@ -83,7 +86,7 @@ def cmd_reproduce(args) -> int:
     out = args.out or Path("runs") / f"reproduce-{args.paper}"
     doc = api.reproduce(args.paper, out, workers=args.workers, duration=args.duration, force=args.force,
                         envelope=args.envelope, falsify=args.falsify, report_dir=args.report_dir,
-                        progress=not args.quiet, seeds=args.seeds)
+                        progress=not args.quiet, seeds=args.seeds, report_only=args.report_only)
     for p, entry in doc["papers"].items():
         verdicts = [r["class"].split(" (")[0] for r in entry["rows"]]
         print(f"{p}: {len(verdicts)} rows: " + ", ".join(f"{v} {verdicts.count(v)}" for v in dict.fromkeys(verdicts)))

@@ -20,6 +20,7 @@ figures and ours, keyed alike, from which the report computes ours/paper and a v
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -133,7 +134,8 @@ class Reproduction:
     """A paper's reproduction plan.
 
     compare(metrics, scenario) -> (ours, paper): dicts with the same keys (e.g. "MSE x", "events X %"), the paper's
-    printed figure beside ours; paper may lack keys it does not print.
+    printed figure beside ours; paper may lack keys it does not print. units: {key: unit} of compare's keys whose
+    name does not end in its unit ("V RMSE (ft/s)", "events X %"; see figure_unit).
     """
 
     paper: str
@@ -141,6 +143,15 @@ class Reproduction:
     rows: tuple[ReproRow, ...]
     compare: Callable[[dict, Any], tuple[dict, dict]]
     findings: tuple[Finding, ...] = ()
+    units: dict[str, str] = field(default_factory=dict)
+
+    def figure_unit(self, key: str) -> str:
+        """Unit of one of compare's figures: declared in units, else the name's trailing '(unit)' or '%', else
+        '?'."""
+        if key in self.units:
+            return self.units[key]
+        m = re.search(r"\(([^()]+)\)$", key)
+        return m.group(1) if m else "%" if key.endswith("%") else "?"
 
 
 # Filled by the vehicle modules; looked up by paper through experiments.registry, which imports them first.

@@ -375,14 +375,21 @@ def _collect(paper: str, runs: PaperRuns, out: Path) -> dict:
 
 def reproduce(which: str, out: Path, *, workers: int | None = None, duration: float | None = None,
               force: bool = False, envelope: bool = False, falsify: bool = False, report_dir: Path | None = None,
-              progress: bool = True, seeds: int | None = None, log=print) -> dict:
+              progress: bool = True, seeds: int | None = None, report_only: bool = False, log=print) -> dict:
     """`mjtestbed reproduce` of one paper or "all": run the rows not yet recorded in out (every row with force),
     each row with random draws over `seeds` seeds (None: DRAW_SEEDS), and the vehicle's strongest baseline on each
     paper-scheme row's setup; then write reproduce.json, report.md and report.html there; with envelope, add each
     paper's envelope along its most telling axis; with falsify, a search for a counterexample to each paper's main
-    claim within its assumptions, as a finding; copy the reports into report_dir when given. Returns the
+    claim within its assumptions, as a finding; copy the reports into report_dir when given. report_only: run
+    nothing, rewrite the reports of out from its reproduce.json (reproduce_report.rewrite_reports). Returns the
     reproduce.json object."""
-    from mjtestbed.studies.reproduce_report import write_reports
+    from mjtestbed.studies.reproduce_report import rewrite_reports, write_reports
+
+    if report_only:
+        doc = rewrite_reports(Path(out))
+        if report_dir is not None:
+            copy_reports(doc, Path(out), Path(report_dir))
+        return doc
 
     if workers is not None and workers < 1:
         raise ConfigError(f"--workers: must be a positive integer, got {workers}")
@@ -472,11 +479,14 @@ def _attach_falsifications(doc: dict, out: Path, *, workers, duration, progress:
 
 
 def copy_reports(doc: dict, out: Path, report_dir: Path) -> None:
-    """Copy reproduce.json, report.md, report.html and the envelope maps they link to from out into report_dir
+    """Copy reproduce.json, report.md, report.html, the ratio figures and the envelope maps they link to from out into report_dir
     (e.g. docs/reproduction), each written under a temporary name and renamed."""
     report_dir.mkdir(parents=True, exist_ok=True)
+    from mjtestbed.studies.reproduce_report import RATIOS
+
     figures = [Path(e["envelope"]["dir"]) / f for e in doc["papers"].values() if e.get("envelope")
                for f in e["envelope"]["figures"]]             # the envelope maps report.md links to
+    figures += [Path(RATIOS.format(paper=p)) for p in doc["papers"] if (out / RATIOS.format(paper=p)).is_file()]
     for n in ["reproduce.json", "report.md", "report.html"] + [str(f) for f in figures]:
         (report_dir / n).parent.mkdir(parents=True, exist_ok=True)
         with atomic_path(report_dir / n) as tmp:

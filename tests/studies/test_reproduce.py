@@ -52,7 +52,7 @@ def plans(monkeypatch):
         _compare,
         (readings.Finding("the printed gains depart", (0,)),
          readings.Finding(lambda rows: f"the relaxed gain flies: rmse h {rows[1]['metrics']['rmse h']:.3g} ft",
-                          (1,))))
+                          (1,))), units={"rmse h": "ft"})
     quad = readings.Reproduction(
         "quadrotor", "C. Author, Another paper, 2001.",
         (readings.ReproRow("quadrotor"),
@@ -164,7 +164,8 @@ def test_reproduce_end_to_end_and_resume(plans, tmp_path, monkeypatch, capsys):
     out = tmp_path / "rep"
     assert _reproduce(out, "--workers", "1", "--report-dir", str(tmp_path / "docs")) == 0
     assert {"reproduce.json", "report.md", "report.html", "plan.json", "runs"} <= {p.name for p in out.iterdir()}
-    assert {p.name for p in (tmp_path / "docs").iterdir()} == {"reproduce.json", "report.md", "report.html"}
+    assert {p.name for p in (tmp_path / "docs").iterdir()} == {"reproduce.json", "report.md", "report.html",
+                                                                 "ratios-fahv.png"}
     doc = json.loads((out / "reproduce.json").read_text())
     assert list(doc) == ["papers"] and list(doc["papers"]) == ["fahv"]
     entry = doc["papers"]["fahv"]
@@ -199,7 +200,9 @@ def test_reproduce_end_to_end_and_resume(plans, tmp_path, monkeypatch, capsys):
     assert "A. Author" in md and "| 0 | fahv-nominal | it2-observer-cfb | default | analytic | diverged at t=1." in md
     assert "`printed` (default)" in md and "`--set scheme_params.k_gamma=1.0`" in md and "(row 1)" in md
     html = (out / "report.html").read_text()
-    assert html.count("data:image/png;base64,") == 2 and len(html) < 3e6    # one figure per setup
+    assert html.count("data:image/png;base64,") == 3 and len(html) < 3e6    # one per setup, and the ratios
+    assert "### Summary" in md and "| fahv-nominal | analytic | diverges" in md
+    assert "| fahv-nominal-tuned | analytic | " in md and "| rmse h | ft |" in md     # the deciding figure
 
     # resume: the same command runs nothing and leaves the run directories as they were
     stamps = {p: p.stat().st_mtime_ns for p in out.glob("runs/fahv/*/sample.json")}      # 2 rows x 2 draws, 2 baselines
@@ -272,6 +275,42 @@ def test_readings_command(plans, capsys):
 
 
 @pytest.mark.slow
+def test_the_committed_report_opens_with_a_summary_per_setup_and_every_number_has_a_unit(tmp_path):
+    """docs/reproduction/report.md: per paper a summary row per setup (the deciding figure of a judged row is the
+    one with the worst ours/paper factor) and the ratio figure; every table cell with a number has a unit; the
+    report rewritten from reproduce.json alone is the committed one."""
+    import shutil
+
+    from mjtestbed.studies import reproduce_report
+    from tests import tables
+
+    docs = COMMITTED.parent
+    md = (docs / "report.md").read_text()
+    doc = json.loads(COMMITTED.read_text())
+    found = tables.markdown_tables(md)
+    exempt = ("#", "value")             # a row's index; an envelope value as its --set path takes it
+    assert found and all(tables.unitless_cells(h, rows, exempt) == [] for h, rows in found)
+    for paper, entry in doc["papers"].items():
+        assert (docs / f"ratios-{paper}.png").is_file() == any(q for r in entry["rows"] for q in r["ratio"].values())
+        summary = reproduce_report.summary(entry, paper)
+        assert [r[0] for r in summary] == list(dict.fromkeys(r["setup"] for r in entry["rows"]))
+        for line in summary:
+            assert "| " + " | ".join(c.replace("|", "\\|") for c in line) + " |" in md, line
+    for head, rows in found:
+        if "figures: ours, paper [unit], ours/paper" in head:
+            cells = [c for r in rows for c in r[head.index("figures: ours, paper [unit], ours/paper")].split("<br>")]
+            values = {c: c.split(": ", 1)[1].split(" (x")[0].split() for c in cells if c != "-"}
+            assert values and all(not tables.NUMBER.match(v[-1]) for v in values.values() if tables.NUMBER.match(v[0]))
+            assert all(c.startswith("NN output t=0") for c, v in values.items() if v[-1] == "?")   # not declared
+    row = {"class": "within 10x", "metrics": {"a": 3.0, "b": 1.0}, "paper_values": {"a": 1.0, "b": 0.2}}
+    assert reproduce_report.deciding_figure(row) == "b"                  # factor 5 beats factor 3
+    out = tmp_path / "rewritten"
+    out.mkdir()
+    shutil.copy(COMMITTED, out)
+    reproduce_report.rewrite_reports(out)
+    assert (out / "report.md").read_text() == md
+
+
 def test_committed_verdicts_still_hold():
     """Re-runs a cheap subset of docs/reproduction/reproduce.json at the recorded options and duration: per paper
     (FAHV, NSV) up to three rows among those that simulated at most 40 s, the shortest of each verdict first; their

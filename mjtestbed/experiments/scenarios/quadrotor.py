@@ -697,4 +697,6 @@ _FINDINGS = (
 )
 
 register_reproduction(Reproduction(paper="quadrotor", citation=CITATION, rows=_ROWS, compare=_compare,
-                                   findings=_FINDINGS))
+                                   findings=_FINDINGS, units={f"MSE D_{a}": u for a, u in (       # Table 2's MSEs
+                                       ("phi", "(rad/s^2)^2"), ("theta", "(rad/s^2)^2"), ("psi", "(rad/s^2)^2"),
+                                       ("z", "(m/s^2)^2"), ("x", "(m/s^2)^2"), ("y", "(m/s^2)^2"))}))

@@ -918,4 +918,8 @@ _FINDINGS = (
             ()),
 )
 
-register_reproduction(Reproduction(paper="uuv", citation=CITATION, rows=_ROWS, compare=_compare, findings=_FINDINGS))
+_UNITS = {**{f"Table 2 gamma_{i + 1}": "m^2" for i in range(3)},          # position MSEs
+          **{f"Table 3 chi2_{i + 1}": ("(m/s)^2", "(rad/s)^2")[i // 3] for i in range(6)},   # of Omega nu
+          **{f"{q} {ch}": u for q in ("first", "steady rms") for ch, u in zip(INPUTS, ("N", "N m", "N m"))}}
+register_reproduction(Reproduction(paper="uuv", citation=CITATION, rows=_ROWS, compare=_compare, findings=_FINDINGS,
+                                   units=_UNITS))
