@@ -148,7 +148,8 @@ def ratio_figure(paper: str, entry: dict, out: Path) -> str | None:
         ax.plot(q, [j] * len(q), "o", ms=4, color="C0", alpha=0.5, mec="none",
                 label="a row's ours/paper" if j == 0 else None)
     ax.set_xscale("log")
-    ax.set_yticks(range(len(keys)), [f"{k} [{_unit(paper, k)}]" for k in keys], fontsize=8)
+    labels = [k if k.endswith((f"({_unit(paper, k)})", "%")) else f"{k} [{_unit(paper, k)}]" for k in keys]
+    ax.set_yticks(range(len(keys)), labels, fontsize=8)
     ax.set_ylabel("compared figure [its unit]")
     ax.set_ylim(len(keys) - 0.5, -0.5)
     ax.set_xlabel("ours / paper [1] (log scale)")
