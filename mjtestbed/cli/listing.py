@@ -29,7 +29,7 @@ def cmd_list(args) -> int:
     width = [max(len(w) for w in words) for words in ([s.name for s in every], ["|".join(s.plants) for s in every],
                                                        ["|".join(s.schemes) for s in every])]
     for vehicle, rows in groups.items():
-        if getattr(args, "long", False):
+        if args.long:
             _print_long(rows)
             continue
         print(f"{vehicle}:")
@@ -39,7 +39,7 @@ def cmd_list(args) -> int:
         print()
     used = abbreviations_in(" ".join(text), api.abbreviations(), schemes)
     if used:
-        print(("\n" if getattr(args, "long", False) else "") + "abbreviations:")
+        print(("\n" if args.long else "") + "abbreviations:")
         for abbr, meaning in used.items():
             print(f"  {abbr:<10} {meaning}")
     return 0
