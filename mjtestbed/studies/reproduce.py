@@ -479,11 +479,11 @@ def _attach_falsifications(doc: dict, out: Path, *, workers, duration, progress:
 
 
 def copy_reports(doc: dict, out: Path, report_dir: Path) -> None:
-    """Copy reproduce.json, report.md, report.html, the ratio figures and the envelope maps they link to from out into report_dir
-    (e.g. docs/reproduction), each written under a temporary name and renamed."""
-    report_dir.mkdir(parents=True, exist_ok=True)
+    """Copy reproduce.json, report.md, report.html, the ratio figures and the envelope maps they link to from out
+    into report_dir (e.g. docs/reproduction), each written under a temporary name and renamed."""
     from mjtestbed.studies.reproduce_report import RATIOS
 
+    report_dir.mkdir(parents=True, exist_ok=True)
     figures = [Path(e["envelope"]["dir"]) / f for e in doc["papers"].values() if e.get("envelope")
                for f in e["envelope"]["figures"]]             # the envelope maps report.md links to
     figures += [Path(RATIOS.format(paper=p)) for p in doc["papers"] if (out / RATIOS.format(paper=p)).is_file()]

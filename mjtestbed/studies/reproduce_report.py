@@ -172,7 +172,8 @@ def markdown(doc: dict, ratios: dict | None = None) -> str:
     lines = ["# Reproduction report", "", "Each paper's setups under each reading of its text, on every plant that "
              "serves them (`mjtestbed reproduce`). " + VERDICTS, ""]
     for paper, entry in doc["papers"].items():
-        lines += [f"## {paper}", "", entry["citation"], "", "### Summary", "", _md_table(SUMMARY, summary(entry, paper))]
+        lines += [f"## {paper}", "", entry["citation"], "", "### Summary", "",
+                  _md_table(SUMMARY, summary(entry, paper))]
         if (ratios or {}).get(paper):
             lines += ["", f"![ours/paper of every compared figure]({ratios[paper]})"]
         lines += ["", "### Readings", "", readings_markdown(paper), "", "### Results", "",
