@@ -13,10 +13,9 @@ from mjtestbed.cli.options import (SCENARIO_HELP, add_command, add_figure_option
 from mjtestbed.experiments.table import column_unit
 
 EPILOG = """examples:
-  mjtestbed run quadrotor-tuned --plant analytic --duration 5 --out runs/quad
   mjtestbed run uuv-s1 --plant mujoco --video --camera chase --out runs/uuv
-  mjtestbed run my-scenario.toml --set seed=4 --save-scenario runs/seed4.toml
-  mjtestbed run quadrotor-tuned --require 'x_err[m]=always[10,40] |x/x - r/r_x| <= 0.05'"""
+  mjtestbed run quadrotor-tuned --plant analytic --require 'x_err[m]=always[10,40] |x/x - r/r_x| <= 0.05'
+  mjtestbed run my-scenario.toml --set seed=4 --save-scenario runs/seed4.toml"""
 
 DESCRIPTION = """run a scenario and write a run directory
 
