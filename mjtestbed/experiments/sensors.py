@@ -202,3 +202,11 @@ GYRO = Channel(rate=500.0, bias=8.73e-3, walk=3.88e-5, density=3.39e-4, quantum=
 def gyro(rate: float = GYRO.rate, sign: float = 1.0) -> Channel:
     """GYRO at another sample rate (Hz) and with its constant bias of the given sign."""
     return replace(GYRO, rate=rate, bias=sign * GYRO.bias)
+
+
+def measured_by(base, name: str, sensor_set: str, what: str, source: str):
+    """The scenario `base` renamed `name` and measured through the vehicle's sensor set `sensor_set` (what: the
+    sensors in words; source: where their figures come from), its description and source saying so."""
+    return replace(base, name=name, sensors=SensorSettings(set=sensor_set),
+                   description=f"{base.description}; measured by {what} (sensor set {sensor_set})",
+                   source=f"{base.source}; sensors: {source}")

@@ -30,7 +30,7 @@ from mjtestbed.experiments.readings import (
     register_reproduction,
 )
 from mjtestbed.experiments.scenario import Scenario, apply_overrides, rng, world_draws
-from mjtestbed.experiments.sensors import Channel, SensorSet, SensorSettings, gyro, register_sensor_set
+from mjtestbed.experiments.sensors import Channel, SensorSet, gyro, measured_by, register_sensor_set
 from mjtestbed.experiments.standard import StandardSignal
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import fahv_kernels as K
@@ -754,10 +754,8 @@ register_sensor_set("fahv", SensorSet(
 @register_scenario("fahv-nominal-tuned-sensors")
 def fahv_nominal_tuned_sensors() -> Scenario:
     base = fahv_nominal_tuned()
-    return dataclasses.replace(base, name="fahv-nominal-tuned-sensors", sensors=SensorSettings(set="air-data-imu"),
-                               description=base.description + "; measured by air data and an IMU (sensor set "
-                                                              "air-data-imu)",
-                               source=base.source + "; sensors: assumed, gyro from the RotorS ADIS16448 model")
+    return measured_by(base, "fahv-nominal-tuned-sensors", "air-data-imu", "air data and an IMU",
+                       "assumed, gyro from the RotorS ADIS16448 model")
 
 
 

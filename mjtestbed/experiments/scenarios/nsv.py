@@ -24,7 +24,7 @@ from mjtestbed.experiments.scenarios import nsv_kernels as K
 from mjtestbed.experiments.readings import (Finding, Hole, Reading, Reproduction, ReproRow, register_hole,
                                             register_reproduction)
 from mjtestbed.experiments.scenario import Scenario, rng, world_draws
-from mjtestbed.experiments.sensors import GYRO, Channel, SensorSet, SensorSettings, gyro, register_sensor_set
+from mjtestbed.experiments.sensors import Channel, GYRO, SensorSet, gyro, measured_by, register_sensor_set
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.standard import StandardSignal
 from mjtestbed.experiments.vehicle import (Actuated, Analysis, Assumed, Bound, Case, Channels, Claim, EnvSpec,
@@ -633,9 +633,8 @@ register_sensor_set("nsv", SensorSet(
 @register_scenario("nsv-nominal-sensors")
 def nsv_nominal_sensors() -> Scenario:
     base = nsv_nominal()
-    return replace(base, name="nsv-nominal-sensors", sensors=SensorSettings(set="fads-imu"),
-                   description=base.description + "; measured by flush air data and an IMU (sensor set fads-imu)",
-                   source=base.source + "; sensors: assumed, gyro from the RotorS ADIS16448 model")
+    return measured_by(base, "nsv-nominal-sensors", "fads-imu", "flush air data and an IMU",
+                       "assumed, gyro from the RotorS ADIS16448 model")
 
 
 @register_scenario("nsv-gusts")

@@ -19,7 +19,7 @@ from mjtestbed.experiments.readings import (Finding, Hole, Reading, ReproRow, Re
                                             register_reproduction)
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenario import Scenario, rng, world_draws
-from mjtestbed.experiments.sensors import GYRO, Channel, SensorSet, SensorSettings, gyro, register_sensor_set
+from mjtestbed.experiments.sensors import Channel, GYRO, SensorSet, gyro, measured_by, register_sensor_set
 from mjtestbed.experiments.scenarios import quadrotor_kernels as K
 from mjtestbed.experiments.standard import StandardSignal
 from mjtestbed.experiments.scenarios.quadrotor_twins import TWINS
@@ -434,12 +434,8 @@ register_sensor_set("quadrotor", SensorSet(
 
 @register_scenario("quadrotor-tuned-sensors")
 def quadrotor_tuned_sensors() -> Scenario:
-    from dataclasses import replace
-
-    base = quadrotor_tuned()
-    return replace(base, name="quadrotor-tuned-sensors", sensors=SensorSettings(set="imu-mocap"),
-                   description=base.description + "; measured by motion capture and an IMU (sensor set imu-mocap)",
-                   source=base.source + "; sensors: RotorS ADIS16448 gyro model, motion capture assumed")
+    return measured_by(quadrotor_tuned(), "quadrotor-tuned-sensors", "imu-mocap", "motion capture and an IMU",
+                       "RotorS ADIS16448 gyro model, motion capture assumed")
 
 
 @register_scenario("quadrotor-wind")

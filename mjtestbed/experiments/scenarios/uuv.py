@@ -18,7 +18,7 @@ from mjtestbed.experiments.plugins import register_scheme
 from mjtestbed.experiments.readings import Finding, Hole, Reading, ReproRow, Reproduction, register_hole, \
     register_reproduction
 from mjtestbed.experiments.scenario import Scenario, rng, world_draws
-from mjtestbed.experiments.sensors import Channel, SensorSet, SensorSettings, gyro, register_sensor_set
+from mjtestbed.experiments.sensors import Channel, SensorSet, gyro, measured_by, register_sensor_set
 from mjtestbed.experiments.requirements import Requirement, within_limits
 from mjtestbed.experiments.scenarios import uuv_kernels as K
 from mjtestbed.experiments.scenarios.uuv_twins import TWINS
@@ -650,9 +650,8 @@ register_sensor_set("uuv", SensorSet(
 @register_scenario("uuv-s1-sensors")
 def _s1_sensors() -> Scenario:
     base = _scenario("uuv-s1")
-    return replace(base, name="uuv-s1-sensors", sensors=SensorSettings(set="depth-ahrs-dvl"),
-                   description=base.description + "; measured by navigation sensors (sensor set depth-ahrs-dvl)",
-                   source=base.source + "; sensors: assumed, gyro from the RotorS ADIS16448 model")
+    return measured_by(base, "uuv-s1-sensors", "depth-ahrs-dvl", "navigation sensors",
+                       "assumed, gyro from the RotorS ADIS16448 model")
 
 
 @register_scenario("uuv-s1-current")
