@@ -31,8 +31,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from mjtestbed import api
-from mjtestbed.cli.options import (SCENARIO_HELP, add_command, add_figure_options, add_run_options, figure_options,
-                                   resolve_scenario)
+from mjtestbed.cli.options import (SCENARIO_HELP, add_batch_options, add_command, add_figure_options,
+                                   add_run_options, figure_options, resolve_scenario)
 
 EPILOG = """examples:
   mjtestbed envelope quadrotor-tuned --axis setup.noise_std=0:0.02:3 --seeds 2 --duration 15 --out runs/env-noise
@@ -54,10 +54,7 @@ def register(subparsers) -> None:
     p.add_argument("--bound", default="", metavar="METRIC<=LIMIT",
                    help="what a cell must meet, e.g. tracking.rmse_after_transient.x<=0.05 (default: the "
                         "bound of the scenario's vehicle)")
-    p.add_argument("--workers", type=int, help="local worker processes (default: the number of cores)")
-    p.add_argument("--scheduler", metavar="ADDRESS", help="run on a dask.distributed cluster, e.g. tcp://host:8786")
-    p.add_argument("--connect-timeout", type=float, default=5.0, metavar="S",
-                   help="seconds to reach --scheduler before giving up (default 5)")
+    add_batch_options(p)
     p.add_argument("--out", type=Path, required=True, help="envelope directory (the same DIR resumes it)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_run_options(p, scheme="many")

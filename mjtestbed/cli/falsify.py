@@ -30,8 +30,8 @@ import sys
 from pathlib import Path
 
 from mjtestbed import api
-from mjtestbed.cli.options import (SCENARIO_HELP, add_command, add_figure_options, add_run_options, figure_options,
-                                   resolve_scenario)
+from mjtestbed.cli.options import (SCENARIO_HELP, add_batch_options, add_command, add_figure_options,
+                                   add_run_options, figure_options, resolve_scenario)
 
 EPILOG = """examples:
   mjtestbed falsify nsv-perturbed-tuned --require theorem2_slow_surfaces_converge --budget 200 --workers 2 --out runs/fals-nsv
@@ -57,10 +57,7 @@ def register(subparsers) -> None:
     p.add_argument("--search-seed", type=int, default=0, help="the first search seed (default 0)")
     p.add_argument("--within-assumptions", action="store_true",
                    help="search only the space the paper's proof assumes")
-    p.add_argument("--workers", type=int, help="local worker processes (default: the number of cores)")
-    p.add_argument("--scheduler", metavar="ADDRESS", help="run on a dask.distributed cluster, e.g. tcp://host:8786")
-    p.add_argument("--connect-timeout", type=float, default=5.0, metavar="S",
-                   help="seconds to reach --scheduler before giving up (default 5)")
+    add_batch_options(p)
     p.add_argument("--out", type=Path, required=True, help="falsification directory (the same DIR resumes it)")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     add_run_options(p)

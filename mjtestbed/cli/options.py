@@ -33,6 +33,16 @@ def add_force(parser: argparse.ArgumentParser) -> None:
                              "exits with 2)")
 
 
+def add_batch_options(parser: argparse.ArgumentParser) -> None:
+    """--workers, --scheduler and --connect-timeout: where a batch study's runs go (studies.batch)."""
+    parser.add_argument("--workers", type=int, help="local worker processes (default: the number of cores)")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="run on an existing dask.distributed cluster, e.g. tcp://host:8786 (needs "
+                             "mjtestbed[dask])")
+    parser.add_argument("--connect-timeout", type=float, default=5.0, metavar="SECONDS",
+                        help="give up on an unreachable --scheduler after this many seconds (default 5)")
+
+
 def add_figure_options(parser: argparse.ArgumentParser) -> None:
     """--figure-format and --dpi: how the command's figures are written."""
     parser.add_argument("--figure-format", default="png", metavar="png|pdf|svg",

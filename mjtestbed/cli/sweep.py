@@ -31,7 +31,7 @@ import sys
 from pathlib import Path
 
 from mjtestbed import api
-from mjtestbed.cli.options import SCENARIO_HELP, add_command, add_run_options, resolve_scenario
+from mjtestbed.cli.options import SCENARIO_HELP, add_batch_options, add_command, add_run_options, resolve_scenario
 from mjtestbed.errors import ConfigError
 
 
@@ -49,11 +49,7 @@ def register(subparsers) -> None:
                         "plant_params.drag=uniform(0.4,0.8), ...=none; replaces the scenario's declared variation of "
                         "the same PATH (repeatable; see mjtestbed.studies.sweep_spec)")
     p.add_argument("--no-default-vary", action="store_true", help="ignore the scenario's declared variations")
-    p.add_argument("--workers", type=int, help="local worker processes (default: the number of cores)")
-    p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="run on an existing dask.distributed cluster, e.g. tcp://host:8786 (needs mjtestbed[dask])")
-    p.add_argument("--connect-timeout", type=float, default=5.0, metavar="SECONDS",
-                   help="give up on an unreachable --scheduler after this many seconds (default 5)")
+    add_batch_options(p)
     p.add_argument("--out", type=Path, required=True, help="sweep directory (the same DIR resumes the sweep)")
     p.add_argument("--timeseries", action="store_true", help="keep each sample's timeseries.npz (large)")
     p.add_argument("--plots", action="store_true",

@@ -31,6 +31,7 @@ from mjtestbed.models import fahv_kernels as K
 from mjtestbed.models.base import PlantSpec, as_vector, substeps
 from mjtestbed.models.fahv_params import QBAR_REF, TABLE1_ETA, TABLE1_RIGID, FahvParams
 from mjtestbed.models.solvers import newton_fd
+from mjtestbed.models.turbulence import wind_rows
 
 STATE_NAMES = ("V", "h", "gamma", "alpha", "q", "eta1", "eta1_dot", "eta2", "eta2_dot", "eta3", "eta3_dot")
 STATE_UNITS = ("ft/s", "ft", "rad", "rad", "rad/s", "-", "1/s", "-", "1/s", "-", "1/s")
@@ -144,9 +145,7 @@ class FahvPlant:
     def set_wind(self, wind) -> None:
         """Body-axis wind [u, v, w] (N, 3) ft/s, one row per physics step from reset (the last held beyond); None or
         0 rows: none. Takes effect for the next compiled loop built on the plant."""
-        w = np.zeros((0, 3)) if wind is None else np.ascontiguousarray(wind, dtype=float)
-        if w.ndim != 2 or w.shape[1] != 3 or not np.isfinite(w).all():
-            raise ConfigError(f"wind: expected finite (N, 3) ft/s, got shape {np.shape(w)}")
+        w = wind_rows(wind, "ft/s")
         self._wind = w
         self.kernel_args = (self._x, self.kp, self._work, self._pose_params, self._wind, self._wk)
 

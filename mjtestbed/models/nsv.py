@@ -35,6 +35,7 @@ from mjtestbed.models import nsv_aero
 from mjtestbed.models import nsv_kernels as nk
 from mjtestbed.models.nsv_aero import ALPHA_RANGE_DEG, FixedMachAero, us76
 from mjtestbed.models.solvers import newton_fd
+from mjtestbed.models.turbulence import wind_rows
 
 STATE_NAMES = ("alpha", "beta", "mu", "p", "q", "r")
 STATE_UNITS = ("rad", "rad", "rad", "rad/s", "rad/s", "rad/s")
@@ -326,9 +327,7 @@ class NSVPlant:
         """Body-axis wind [u, v, w] (N, 3) m/s (x forward, z down), one row per physics step from reset (the last
         held beyond); None or 0 rows: none (nsv_kernels.derivative_wind). Takes effect for the next compiled loop
         built on the plant."""
-        w = np.zeros((0, 3)) if wind is None else np.ascontiguousarray(wind, dtype=float)
-        if w.ndim != 2 or w.shape[1] != 3 or not np.isfinite(w).all():
-            raise ConfigError(f"wind: expected finite (N, 3) m/s, got shape {np.shape(w)}")
+        w = wind_rows(wind, "m/s")
         self._wind = w / self.params.velocity          # the kernels take it over V
         m = self.model
         self.kernel_args = (self._x, m.kp, m.aero.big, m.cnt, m._pre, m._work, self.pose_params, self._wind,

@@ -33,6 +33,7 @@ from mjtestbed.kernels import matvec
 from mjtestbed.models import quadrotor_kernels as K
 from mjtestbed.models.base import PlantSpec, as_vector, substeps
 from mjtestbed.models.rotations import euler_rates_to_body_rates, euler_to_quat
+from mjtestbed.models.turbulence import wind_rows
 
 STATE_NAMES = ("x", "y", "z", "phi", "theta", "psi", "xdot", "ydot", "zdot", "phidot", "thetadot", "psidot")
 STATE_UNITS = ("m",) * 3 + ("rad",) * 3 + ("m/s",) * 3 + ("rad/s",) * 3
@@ -142,9 +143,7 @@ class _QuadrotorBase:
     def set_wind(self, wind) -> None:
         """World-frame wind (N, 3) m/s, one row per physics step from reset (the last row held beyond); None or
         0 rows: none. Takes effect for the next compiled loop built on the plant."""
-        w = np.zeros((0, 3)) if wind is None else np.ascontiguousarray(wind, dtype=float)
-        if w.ndim != 2 or w.shape[1] != 3 or not np.isfinite(w).all():
-            raise ConfigError(f"wind: expected finite (N, 3) m/s, got shape {np.shape(w)}")
+        w = wind_rows(wind, "m/s")
         self._wind = w
         self._set_kernel_args()
 

@@ -215,3 +215,12 @@ def realise(w: WindParams, n_ticks: int, n_sub: int, h: float, V: float, height_
     one row per physics step, and its rows at the ticks' starts (n_ticks, 3)), by wind_series."""
     series = wind_series(w, n_ticks * n_sub + 1, h, V, height_m, rng, axes)
     return series, series[:n_ticks * n_sub:n_sub]
+
+
+def wind_rows(wind, unit: str) -> np.ndarray:
+    """A plant's wind input: (N, 3) finite float rows in `unit`, one per physics step (None: (0, 3), no wind);
+    ConfigError naming the shape otherwise."""
+    w = np.zeros((0, 3)) if wind is None else np.ascontiguousarray(wind, dtype=float)
+    if w.ndim != 2 or w.shape[1] != 3 or not np.isfinite(w).all():
+        raise ConfigError(f"wind: expected finite (N, 3) {unit}, got shape {np.shape(w)}")
+    return w
