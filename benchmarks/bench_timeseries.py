@@ -1,8 +1,8 @@
-"""timeseries.npz size and write time: results.write_timeseries, stored and deflated, against np.savez and
-np.savez_compressed of the recorded arrays as they are, on one run measured in the same process; per tick and
-projected to 40 000 ticks (a 40 s quadrotor run).
+"""timeseries.npz size, write and read time, and the largest change of any value, for results.write_timeseries
+with storage "compact" and "exact" against np.savez of the recorded arrays as they are, on one run in the same
+process; then the size of the whole run directory that `mjtestbed run` writes for it (figures included).
 
-    python benchmarks/bench_timeseries.py [--scenario quadrotor-tuned] [--duration 10]
+    python benchmarks/bench_timeseries.py [--scenario quadrotor-tuned] [--duration S (default: the scenario's)]
 """
 
 from __future__ import annotations
@@ -19,22 +19,39 @@ from mjtestbed.experiments.registry import get_scenario
 from mjtestbed.experiments.results import load_timeseries, write_timeseries
 from mjtestbed.experiments.runner import simulate
 from mjtestbed.experiments.scenario import apply_overrides
+from mjtestbed.studies.execute import run_to_directory
+
+
+def _worst_share(recorded: dict, back: dict) -> float:
+    """The largest |stored - recorded| over every finite value, as a share of its column's range (0 for exact)."""
+    worst = 0.0
+    for k, v in recorded.items():
+        a = np.asarray(v, dtype=float).reshape(len(v), -1)
+        b = np.asarray(back[k], dtype=float).reshape(a.shape)
+        fin = np.isfinite(a)
+        for j in range(a.shape[1]):
+            col = a[fin[:, j], j]
+            if col.size and col.max() > col.min():
+                worst = max(worst, np.max(np.abs(b[fin[:, j], j] - col)) / (col.max() - col.min()))
+    return worst
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", default="quadrotor-tuned")
-    ap.add_argument("--duration", type=float, default=10.0)
+    ap.add_argument("--duration", type=float)
     args = ap.parse_args()
-    result = simulate(apply_overrides(get_scenario(args.scenario), [f"duration={args.duration}"]))
+    scn = get_scenario(args.scenario)
+    if args.duration is not None:
+        scn = apply_overrides(scn, [f"duration={args.duration}"])
+    result = simulate(scn)
     ts = result.timeseries
-    n = len(ts["t"])
     writers = {
         "np.savez (baseline)": lambda p: np.savez(p, **ts),
-        "np.savez_compressed": lambda p: np.savez_compressed(p, **ts),
-        "write_timeseries": lambda p: write_timeseries(p, result),
-        "write_timeseries compress": lambda p: write_timeseries(p, result, compress=True),
+        "write_timeseries exact": lambda p: write_timeseries(p, result, storage="exact"),
+        "write_timeseries compact": lambda p: write_timeseries(p, result),
     }
+    print(f"{scn.name}, {scn.duration:g} s, {len(ts['t'])} ticks, {len(ts)} arrays")
     with tempfile.TemporaryDirectory() as d:
         base = None
         for name, write in writers.items():
@@ -44,11 +61,16 @@ def main() -> None:
             wall = time.perf_counter() - t0
             size = os.path.getsize(path)
             base = base or size
-            if name.startswith("write_timeseries"):
-                back, _ = load_timeseries(path)
-                assert all(back[k].tobytes() == np.asarray(v).tobytes() for k, v in ts.items()), name
-            print(f"{name:28s} {size / 1e6:7.2f} MB  x{size / base:.2f}  {size / n:7.1f} B/tick "
-                  f"(40 000 ticks: {size / n * 40_000 / 1e6:6.2f} MB)  write {wall:.2f} s")
+            t0 = time.perf_counter()
+            back = load_timeseries(path)[0] if name.startswith("write") else dict(np.load(path))
+            read = time.perf_counter() - t0
+            print(f"{name:26s} {size / 1e6:7.2f} MB  x{size / base:.2f}  write {wall:.2f} s  read {read:.2f} s  "
+                  f"largest change {_worst_share(ts, back):.1e} of its column's range")
+        run_to_directory(scn, Path(d) / "run")
+        files = sorted((Path(d) / "run").iterdir(), key=lambda p: -p.stat().st_size)
+        total = sum(p.stat().st_size for p in files)
+        print(f"run directory: {total / 1e6:.2f} MB in {len(files)} files; largest: "
+              + ", ".join(f"{p.name} {p.stat().st_size / 1e6:.2f} MB" for p in files[:4]))
 
 
 if __name__ == "__main__":

@@ -185,7 +185,7 @@ def prepare(scn: Scenario | str, *, scheme=None, plant=None):
 
 def run(scn: Scenario | str, *, scheme=None, plant=None, out=None, force: bool = True, video: bool = False,
         fps: float = 30.0, size: tuple[int, int] = (640, 480), camera: str | None = None, progress: bool = False,
-        compress: bool = False, requirements: Sequence = (), figure_format: str = "png",
+        timeseries: str = "compact", requirements: Sequence = (), figure_format: str = "png",
         dpi: float | None = None) -> Run:
     """Run a scenario in closed loop and write its run directory; returns the Run read back from it.
 
@@ -193,7 +193,9 @@ def run(scn: Scenario | str, *, scheme=None, plant=None, out=None, force: bool =
     factory called as factory(scenario), or an instance (mjtestbed.Scheme / mjtestbed.Plant protocol).
     out: run directory (default runs/SCENARIO-PLANT-TIMESTAMP); an existing one is replaced, or with force=False
     refused (ConfigError) unless empty. video: render video.mp4 at fps frames per simulated second, size
-    (width, height) pixels, from `camera` (default: the vehicle's). compress: deflate timeseries.npz.
+    (width, height) pixels, from `camera` (default: the vehicle's). timeseries: how
+    timeseries.npz keeps the float64 recording: "compact" (float32 where no value moves by more than 1e-6 of its
+    column's range over the run) or "exact" (every bit).
     requirements: more requirements to judge the run by, besides its vehicle's: Requirement objects or
     'NAME=FORMULA' / 'NAME[UNIT]=FORMULA' text (`--require`; ConfigError naming the column of a bad formula).
     The Run's metrics then hold "requirements" and "verdict" (docs/api.md).
@@ -202,9 +204,10 @@ def run(scn: Scenario | str, *, scheme=None, plant=None, out=None, force: bool =
     raises before the run: UserCodeError).
     figure_format, dpi: how its figures are written ("png", "pdf" or "svg"; dots per inch, None: 640 px wide).
     """
-    from mjtestbed.experiments.results import check_output_dir
+    from mjtestbed.experiments.results import check_output_dir, check_storage
     from mjtestbed.studies.execute import run_to_directory
 
+    check_storage(timeseries)
     extra = _requirements(requirements)
     if out is not None:
         out = check_output_dir(Path(out), force)
@@ -212,7 +215,7 @@ def run(scn: Scenario | str, *, scheme=None, plant=None, out=None, force: bool =
     out = out or Path("runs") / f"{scn.name}-{scn.plant}-{time.strftime('%Y%m%d-%H%M%S')}"
     with _figures(figure_format, dpi):
         run_to_directory(scn, out, video=video, fps=fps, size=size, camera=camera, progress=progress, case=case,
-                         compress=compress, requirements=extra)
+                         timeseries=timeseries, requirements=extra)
     return load(out)
 
 

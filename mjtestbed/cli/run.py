@@ -43,8 +43,10 @@ def register(subparsers) -> None:
     r.add_argument("--camera", help="camera name for the video (e.g. fixed, track, chase, side; default: the "
                                     "vehicle's)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
-    r.add_argument("--compress", action="store_true",
-                   help="deflate timeseries.npz (several times smaller, slower to write; default: stored as is)")
+    r.add_argument("--timeseries", default="compact", metavar="compact|exact",
+                   help="how timeseries.npz keeps the float64 recording: compact (default; float32 where no value "
+                        "moves by more than 1e-6 of its column's range over the run) or exact (every bit, about "
+                        "twice the size)"),
     r.add_argument("--require", action="append", default=[], metavar="NAME[UNIT]=FORMULA",
                    help="judge the run also by this requirement (repeatable), e.g. "
                         "x_err[m]='always[10,40] |x/x - r/r_x| <= 0.05'; the grammar is in docs/api.md")
@@ -60,7 +62,7 @@ def cmd_run(args) -> int:
     if args.save_scenario is not None and args.save_scenario.exists() and not args.force:
         raise ConfigError(f"--save-scenario {args.save_scenario}: exists; pass --force to replace it")
     run = api.run(scn, out=args.out, force=args.force, video=args.video, fps=args.fps, size=args.size,
-                  camera=args.camera, progress=not args.quiet, compress=args.compress, requirements=args.require,
+                  camera=args.camera, progress=not args.quiet, timeseries=args.timeseries, requirements=args.require,
                   **figure_options(args))
     print(f"{scn.name} on {scn.plant} with {scn.scheme}")
     for w in run.metrics["warnings"]:

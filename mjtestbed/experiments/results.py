@@ -10,6 +10,7 @@ rename.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import os
 import platform
@@ -122,58 +123,116 @@ def signal_meta(result: RunResult) -> dict:
     }
 
 
-def _compact(arrays: dict) -> tuple[dict, dict]:
-    """(arrays to store, how they are stored): an array bit-identical to an earlier one is stored once (how["as"]:
-    {name: the earlier one's}); a float array of integers in 0..255 as uint8 (how["dtype"]: {name: its dtype});
-    how["names"]: the recorded names in order. Lossless: _expand restores every array bit for bit."""
-    out, same, dtype = {}, {}, {}
+STORAGES = ("compact", "exact")    # how timeseries.npz keeps the recorded float64 arrays (save_timeseries)
+TOLERANCE = 1e-6                   # compact: no value moves by more than this share of its column's range
+
+
+def check_storage(storage: str) -> str:
+    """storage if one of STORAGES, else ConfigError naming --timeseries and the allowed values."""
+    if storage not in STORAGES:
+        raise ConfigError(f"--timeseries: {storage!r} is not allowed; allowed: {', '.join(STORAGES)}")
+    return storage
+
+
+def _rounded(a: np.ndarray) -> np.ndarray:
+    """a (float64, ticks first) with each column's mantissas rounded to the fewest bits that keep every finite value
+    within TOLERANCE of the column's range over the run (bit rounding, Klöwer et al. 2021, Nature Computational
+    Science 1, 713-724): the dropped low bits are zero, which deflate then stores in almost nothing. A column of
+    one value, and every inf and NaN, is kept as recorded."""
+    cols = a.reshape(len(a), -1)
+    fin = np.isfinite(cols)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        span = np.max(np.where(fin, cols, -np.inf), axis=0) - np.min(np.where(fin, cols, np.inf), axis=0)
+        top = np.floor(np.log2(np.max(np.where(fin, np.abs(cols), 0.0), axis=0)))    # exponent of the largest value
+        keep = np.ceil(top - np.log2(TOLERANCE * span))       # half a unit of the last kept bit <= TOLERANCE * span
+    usable = np.isfinite(span) & (span > 0) & np.isfinite(keep)
+    drop = np.where(usable, 52 - np.clip(np.nan_to_num(keep), 0, 52), 0).astype(np.uint64)
+    if not drop.any():
+        return a
+    one = np.uint64(1)
+    half = np.where(drop > 0, one << np.maximum(drop, one) - one, 0).astype(np.uint64)
+    mask = ~((one << drop) - one)
+    bits = cols.view(np.uint64)
+    out = np.where(fin, (bits + half) & mask, bits).view(np.float64)   # round half away from zero, in magnitude
+    return out.reshape(a.shape)
+
+
+def _planes(a: np.ndarray) -> np.ndarray:
+    """The bytes of float array a (ticks first) as planes (itemsize, count): byte k of every value, each column's
+    values in time order, so that deflate finds the slowly changing sign, exponent and high mantissa bytes together."""
+    along = np.ascontiguousarray(np.moveaxis(a, 0, -1))
+    return np.ascontiguousarray(along.reshape(-1).view(np.uint8).reshape(-1, a.dtype.itemsize).T)
+
+
+def _unplanes(planes: np.ndarray, dtype: str, shape: list) -> np.ndarray:
+    """The array _planes(a) came from: dtype and shape (ticks first) as recorded."""
+    shape = tuple(shape)
+    along = np.ascontiguousarray(planes.T).view(np.dtype(dtype)).reshape(shape[1:] + shape[:1])
+    return np.ascontiguousarray(np.moveaxis(along, -1, 0))
+
+
+def _compact(arrays: dict, storage: str) -> tuple[dict, dict]:
+    """(arrays to store, how they are stored; save_timeseries). how["names"]: the recorded names in order;
+    how["as"]: {name: an earlier, bit-identical array's name} (stored once); how["dtype"]: {name: the recorded dtype}
+    of a float array of integers in 0..255, stored as uint8 (exactly); how["rounded"]: the float64 arrays whose
+    mantissas storage "compact" rounded (_rounded; never t); how["planes"]: {name: [dtype, shape]} of each float
+    array stored as byte planes (_planes)."""
+    out, same, dtype, rounded, planes, seen = {}, {}, {}, [], {}, {}
     for name, a in arrays.items():
         a = np.asarray(a)
-        twin = next((k for k, b in out.items() if k not in dtype and b.shape == a.shape and b.dtype == a.dtype
-                     and a.tobytes() == b.tobytes()), None)
-        if twin is not None:
-            same[name] = twin
+        key = (a.dtype.str, a.shape, hashlib.blake2b(np.ascontiguousarray(a).data, digest_size=16).digest())
+        if key in seen:
+            same[name] = seen[key]
             continue
+        seen[key] = name
         if a.dtype.kind == "f" and a.size and np.all(np.isfinite(a)) and a.min() >= 0 and a.max() <= 255:
             small = a.astype(np.uint8)
             if small.astype(a.dtype).tobytes() == a.tobytes():
                 out[name], dtype[name] = small, a.dtype.str
                 continue
+        if storage == "compact" and name != "t" and a.dtype == np.float64 and a.ndim and a.size:
+            r = _rounded(a)
+            if r is not a:
+                a = r
+                rounded.append(name)
+        if a.dtype.kind == "f" and a.ndim and a.size:
+            planes[name] = [a.dtype.str, list(a.shape)]
+            a = _planes(a)
         out[name] = a
-    return out, ({"names": list(arrays), "as": same, "dtype": dtype} if same or dtype else {})
+    return out, {"names": list(arrays), "as": same, "dtype": dtype, "rounded": rounded, "planes": planes}
 
 
 def _expand(stored: dict, how: dict) -> dict:
-    """The recorded arrays, in their recorded order, from those _compact stored and how."""
+    """The recorded arrays (as rounded), in their recorded order, from those _compact stored and how."""
     if not how:
         return stored
+    for name, (dt, shape) in how.get("planes", {}).items():
+        stored[name] = _unplanes(stored[name], dt, shape)
     for name, dt in how["dtype"].items():
         stored[name] = stored[name].astype(np.dtype(dt))
     return {name: stored[how["as"][name]].copy() if name in how["as"] else stored[name] for name in how["names"]}
 
 
-def save_timeseries(file, result: RunResult, *, compress: bool = False) -> None:
-    """The recorded arrays and their 'meta' as an npz archive into file (a path or a binary file object), each array
-    readable by np.load: an array identical to an earlier one is stored once and 0..255 integer-valued arrays as
-    uint8 (meta '_stored' says how; load_timeseries restores them bit for bit); deflated at zlib level 1 when
-    compress (smaller, slower to write). load_timeseries reads either."""
-    arrays, how = _compact(dict(result.timeseries))
-    meta = signal_meta(result)
-    if how:
-        meta = {**meta, "_stored": how}
+def save_timeseries(file, result: RunResult, *, storage: str = "compact") -> None:
+    """The recorded arrays and their 'meta' as a deflated npz archive into file (a path or a binary file object).
+    An array identical to an earlier one is stored once, 0..255 integer-valued arrays as uint8, and float arrays as
+    byte planes (_planes: about half the deflated size). storage "compact" (default) rounds the mantissas of every
+    float64 array but t so that no value moves by more than TOLERANCE (1e-6) of its column's range over the run
+    (_rounded: a 40 s quadrotor run in 7 MB instead of 22); "exact" keeps every bit. Meta '_stored' says how; read
+    it with load_timeseries (mjtestbed.load, `export`)."""
+    arrays, how = _compact(dict(result.timeseries), check_storage(storage))
+    meta = {**signal_meta(result), "_stored": how}
     arrays["meta"] = np.array(json.dumps(meta, default=_json_default))
-    method = zipfile.ZIP_DEFLATED if compress else zipfile.ZIP_STORED
-    with zipfile.ZipFile(file, "w", compression=method, compresslevel=1 if compress else None,
-                         allowZip64=True) as z:
+    with zipfile.ZipFile(file, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1, allowZip64=True) as z:
         for name, a in arrays.items():
             with z.open(name + ".npy", "w", force_zip64=True) as f:
                 np.lib.format.write_array(f, np.asanyarray(a), allow_pickle=False)
 
 
-def write_timeseries(path: Path, result: RunResult, *, compress: bool = False) -> None:
+def write_timeseries(path: Path, result: RunResult, *, storage: str = "compact") -> None:
     """save_timeseries into path, atomically."""
     with atomic_path(path) as tmp:
-        save_timeseries(tmp, result, compress=compress)
+        save_timeseries(tmp, result, storage=storage)
 
 
 def check_timeseries(path: Path) -> Path:

@@ -107,7 +107,7 @@ class Painters:
         if not self.children:
             from mjtestbed.render.plots import write_plots
 
-            return write_plots(result, Path(out_dir))
+            return write_plots(_stored(self.scenario, self.case, Path(out_dir)), Path(out_dir))
         replies = [_read_all(rfd) for _, _, rfd in self.children]
         drawn: dict[int, list[str]] = {}
         for raw in replies:
@@ -127,6 +127,15 @@ class Painters:
         return [Path(p) for i in sorted(drawn) for p in drawn[i]]
 
 
+def _stored(scenario, case, out_dir: Path):
+    """The run as out_dir/timeseries.npz stores it (what every figure draws, whichever process draws it)."""
+    from types import SimpleNamespace
+
+    from mjtestbed.experiments.results import load_timeseries
+
+    return SimpleNamespace(timeseries=load_timeseries(out_dir / "timeseries.npz")[0], case=case, scenario=scenario)
+
+
 def _read_all(fd: int) -> bytes:
     chunks = []
     while chunk := os.read(fd, 1 << 16):
@@ -142,9 +151,6 @@ def _paint(scenario, case, tickets: int, orders: int, replies: int) -> None:
     try:
         signal.signal(signal.SIGINT, signal.SIG_IGN)      # an interrupt is the parent's to handle: it kills us
         os.nice(NICE)
-        from types import SimpleNamespace
-
-        from mjtestbed.experiments.results import load_timeseries
         from mjtestbed.render import plots
 
         line = b""
@@ -154,8 +160,8 @@ def _paint(scenario, case, tickets: int, orders: int, replies: int) -> None:
                 os._exit(0)
             line += chunk
         out_dir = Path(json.loads(line)["dir"])
-        ts, _ = load_timeseries(out_dir / "timeseries.npz")
-        result = SimpleNamespace(timeseries=ts, case=case, scenario=scenario)
+        result = _stored(scenario, case, out_dir)
+        ts = result.timeseries
         jobs = plots.plot_jobs(result, out_dir) if ts["t"].size >= 2 else []
         if len(jobs) > TICKETS:
             raise RuntimeError(f"{len(jobs)} figures: more than the {TICKETS} a run hands out")

@@ -151,7 +151,7 @@ class SampleTask:
             out["manifest"] = manifest(result, {"command": self.command, "sweep_sample": self.index})
             if self.timeseries:
                 buf = io.BytesIO()
-                save_timeseries(buf, result, compress=True)     # kept per sample: small on disk and in transit
+                save_timeseries(buf, result)
                 out["timeseries"] = buf.getvalue()
             out["files"] = self.extra_files(result)
             if result.traceback:      # the scheme or plant raised during the run (runner: status "error")

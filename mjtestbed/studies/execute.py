@@ -38,9 +38,9 @@ def _render_video(scenario: Scenario, case, result: RunResult, path: Path, fps: 
 
 def run_to_directory(scenario: Scenario, out_dir: Path, *, video: bool = False, fps: float = 30.0,
                      size: tuple[int, int] = (640, 480), camera: str | None = None,
-                     progress: bool = False, case=None, compress: bool = False,
+                     progress: bool = False, case=None, timeseries: str = "compact",
                      requirements: Sequence = ()) -> tuple[RunResult, dict, Path]:
-    """Simulate and write config.json, metrics.json, timeseries.npz (deflated when compress), manifest.json, plots
+    """Simulate and write config.json, metrics.json, timeseries.npz (results.save_timeseries: `timeseries` "compact" or "exact"), manifest.json, plots
     (and video.mp4); a run whose scheme or plant raised (status "error") is written the same way, with what was
     recorded up to the exception, and its traceback in traceback.txt. The run is judged at its end by its vehicle's requirements and `requirements` (more
     Requirement objects; metrics.json: requirements, verdict).
@@ -58,7 +58,7 @@ def run_to_directory(scenario: Scenario, out_dir: Path, *, video: bool = False, 
         metrics = compute_metrics(result, requirements)
         write_json(tmp / "config.json", scenario_dict(scenario, case.scheme))
         write_json(tmp / "metrics.json", metrics)
-        write_timeseries(tmp / "timeseries.npz", result, compress=compress)
+        write_timeseries(tmp / "timeseries.npz", result, storage=timeseries)
         if result.traceback:
             write_text(tmp / "traceback.txt", result.traceback)
         painters.start(tmp)                             # the figures are drawn while the video renders

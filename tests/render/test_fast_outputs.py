@@ -1,5 +1,5 @@
-"""Fast run directories: long lines are decimated before drawing (keeping extrema), timeseries.npz is stored
-uncompressed unless asked and reads back either way."""
+"""Fast run directories: long lines are decimated before drawing (keeping extrema), timeseries.npz keeps every
+value within a millionth of its column's range (exactly with storage "exact") and stores twins once."""
 
 import types
 import zipfile
@@ -7,6 +7,7 @@ import zipfile
 import numpy as np
 import pytest
 
+from mjtestbed.errors import ConfigError
 from mjtestbed.experiments import results
 from mjtestbed.experiments.results import load_timeseries
 from mjtestbed.render.plots import MAX_POINTS, decimate_indices, plt, save_figure
@@ -63,20 +64,60 @@ def test_a_saved_figure_draws_the_decimated_line_with_the_same_limits(tmp_path):
     figures.check_png(tmp_path / "long.png", figs["long.png"])
 
 
-@pytest.mark.parametrize("compress,stored", [(False, zipfile.ZIP_STORED), (True, zipfile.ZIP_DEFLATED)])
-def test_timeseries_round_trips_stored_or_deflated(tmp_path, monkeypatch, compress, stored):
-    t = np.arange(500) * 1e-3
-    ts = {"t": t, "x": np.column_stack([np.sin(t), np.cos(t)]), "sig/d_hat": np.tan(t)[:, None]}
+def _write(tmp_path, monkeypatch, ts, storage="compact"):
     result = types.SimpleNamespace(timeseries=ts, scenario=None, case=None)
-    meta = {"x": {"names": ["a", "b"], "units": ["m", "m/s"]}}
-    monkeypatch.setattr(results, "signal_meta", lambda r: meta)
-    results.write_timeseries(tmp_path / "timeseries.npz", result, compress=compress)
+    monkeypatch.setattr(results, "signal_meta", lambda r: {"t": {"units": "s"}})
+    results.write_timeseries(tmp_path / "timeseries.npz", result, storage=storage)
     with zipfile.ZipFile(tmp_path / "timeseries.npz") as z:
-        assert {i.compress_type for i in z.infolist()} == {stored}
-    arrays, meta_back = load_timeseries(tmp_path / "timeseries.npz")
-    assert meta_back == meta and set(arrays) == set(ts)
-    for k, v in ts.items():
-        assert np.array_equal(arrays[k], v) and arrays[k].dtype == v.dtype
+        assert {i.compress_type for i in z.infolist()} == {zipfile.ZIP_DEFLATED}
+    arrays, meta = load_timeseries(tmp_path / "timeseries.npz")
+    assert meta == {"t": {"units": "s"}} and list(arrays) == list(ts)
+    assert all(arrays[k].dtype == np.asarray(v).dtype and arrays[k].shape == np.asarray(v).shape
+               for k, v in ts.items())
+    return arrays
+
+
+def _hard_columns(n=2000):
+    """Columns that catch a careless rounding: a large offset with a small range (an altitude in ft), negative
+    values, a constant, zeros, a column with inf and NaN, tiny values, and white noise."""
+    rng = np.random.default_rng(3)
+    t = np.arange(n) * 1e-3
+    cols = np.column_stack([85_000.0 + 3.0 * np.sin(t), -2.5 * np.cos(7 * t), np.full(n, 0.3), np.zeros(n),
+                            np.where(np.arange(n) % 97 == 0, np.inf, np.sin(t)), 1e-12 * np.sin(3 * t),
+                            rng.normal(size=n)])
+    cols[5, 4] = np.nan
+    cols[6, 4] = -np.inf
+    return t, cols
+
+
+def test_compact_timeseries_keep_every_value_within_a_millionth_of_its_columns_range(tmp_path, monkeypatch):
+    t, x = _hard_columns()
+    ts = {"t": t, "x": x, "sig/one": x[:, 1:2].copy()}
+    arrays = _write(tmp_path, monkeypatch, ts)
+    assert arrays["t"].tobytes() == t.tobytes()                     # time is kept exactly
+    back = arrays["x"]
+    fin = np.isfinite(x)
+    assert np.array_equal(np.isfinite(back), fin) and np.array_equal(back[~fin], x[~fin], equal_nan=True)
+    for j in range(x.shape[1]):
+        col, got = x[fin[:, j], j], back[fin[:, j], j]
+        span = col.max() - col.min()
+        assert np.max(np.abs(got - col)) <= results.TOLERANCE * span, j
+        if span == 0:
+            assert got.tobytes() == col.tobytes(), j                # a constant column is exact
+    assert np.max(np.abs(back[:, 0] - x[:, 0])) > 0                 # the altitude was rounded, within 6 ft/1e6
+    assert np.array_equal(arrays["sig/one"], back[:, 1:2])
+
+
+def test_exact_timeseries_read_back_bit_for_bit_and_compact_ones_are_smaller(tmp_path, monkeypatch):
+    t, x = _hard_columns(20_000)
+    ts = {"t": t, "x": x}
+    exact = _write(tmp_path, monkeypatch, ts, storage="exact")
+    assert all(exact[k].tobytes() == v.tobytes() for k, v in ts.items())
+    size_exact = (tmp_path / "timeseries.npz").stat().st_size
+    _write(tmp_path, monkeypatch, ts)
+    assert (tmp_path / "timeseries.npz").stat().st_size < 0.6 * size_exact
+    with pytest.raises(ConfigError, match="--timeseries: 'lossy' is not allowed; allowed: compact, exact"):
+        _write(tmp_path, monkeypatch, ts, storage="lossy")
 
 
 def test_a_best_legend_moves_to_the_emptiest_corner(tmp_path):
@@ -134,15 +175,37 @@ def test_twins_and_small_integers_are_stored_once_and_narrow_and_read_back_bit_f
     signed[5, 0] = -0.0                          # not the bits of 0.0: stored as recorded
     ts = {"t": np.arange(300) * 1e-3, "x": x, "y": x.copy(), "sig/events": events, "sig/signed": signed,
           "sig/count": np.arange(300.0)[:, None] % 7, "sig/nan": np.where(events > 0, np.nan, 1.0)}
-    result = types.SimpleNamespace(timeseries=ts, scenario=None, case=None)
-    monkeypatch.setattr(results, "signal_meta", lambda r: {"t": {"units": "s"}})
-    results.write_timeseries(tmp_path / "timeseries.npz", result, compress=True)
-    with np.load(tmp_path / "timeseries.npz") as z:              # plain np.load reads every stored array
+    arrays = _write(tmp_path, monkeypatch, ts, storage="exact")
+    with np.load(tmp_path / "timeseries.npz") as z:
         stored = {k: z[k] for k in z.files}
-    assert "y" not in stored and np.array_equal(stored["x"], x)
+    assert "y" not in stored and stored["x"].shape == (8, 900)          # byte planes of 900 values
     assert stored["sig/events"].dtype == np.uint8 and stored["sig/count"].dtype == np.uint8
-    assert stored["sig/signed"].dtype == stored["sig/nan"].dtype == np.float64
-    arrays, meta = load_timeseries(tmp_path / "timeseries.npz")
-    assert meta == {"t": {"units": "s"}} and list(arrays) == list(ts)
     for k, v in ts.items():
-        assert arrays[k].dtype == v.dtype and arrays[k].tobytes() == v.tobytes(), k
+        assert arrays[k].tobytes() == v.tobytes(), k
+
+
+def test_a_quadrotor_runs_timeseries_stays_under_10_mb_for_40_s(tmp_path):
+    """README's default scenario: compact storage keeps a 40 s run's timeseries.npz under 9 MB (projected from 4 s
+    per tick; the whole directory measures 8.4 MB with its figures: benchmarks/bench_timeseries.py), and no value
+    moves by more than a millionth of its column's range."""
+    from mjtestbed.experiments.registry import get_scenario
+    from mjtestbed.experiments.runner import simulate
+    from mjtestbed.experiments.scenario import apply_overrides
+
+    result = simulate(apply_overrides(get_scenario("quadrotor-tuned"), ["duration=4"]))
+    results.write_timeseries(tmp_path / "timeseries.npz", result)
+    per_tick = (tmp_path / "timeseries.npz").stat().st_size / len(result.timeseries["t"])
+    assert per_tick * 40_000 < 9e6
+    back, _ = load_timeseries(tmp_path / "timeseries.npz")
+    for k, v in result.timeseries.items():
+        a = np.asarray(v, dtype=float).reshape(len(v), -1)
+        span = np.ptp(a, axis=0)
+        assert np.all(np.abs(back[k].reshape(a.shape) - a) <= results.TOLERANCE * span), k
+
+
+def test_an_unknown_timeseries_storage_is_refused_before_the_run(tmp_path):
+    import mjtestbed
+
+    with pytest.raises(ConfigError, match="--timeseries: 'float16' is not allowed; allowed: compact, exact"):
+        mjtestbed.run("quadrotor-tuned", out=tmp_path / "run", timeseries="float16")
+    assert not (tmp_path / "run").exists()
