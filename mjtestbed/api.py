@@ -290,8 +290,9 @@ def register_plant(vehicle: str, name: str, factory: Callable, *, label: str = "
 
 
 def export(run_dir, fmt: str = "csv", out=None, *, force: bool = False) -> Path:
-    """A run's timeseries as one wide table, `t [s]` and every signal as `name [unit]`: fmt "csv" or "parquet"
-    (needs mjtestbed[pandas]), written to out (default RUN_DIR/timeseries.FMT); returns its path. An existing out is
+    """A run's timeseries as one wide table, `t [s]` and every signal as `name [unit]`: fmt "csv", "parquet"
+    (needs mjtestbed[pandas]) or "npz" (one float64 array per column, for np.load), written to out (default
+    RUN_DIR/timeseries.FMT, for npz RUN_DIR/timeseries-table.npz); returns its path. An existing out is
     kept (ConfigError) unless force."""
     from mjtestbed.studies.export import export_run
 

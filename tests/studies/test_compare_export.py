@@ -95,6 +95,12 @@ def test_export_parquet_and_bad_input(comparison, tmp_path):
     table = pq.read_table(out)
     assert table.column_names[0] == "t [s]" and table.num_rows == 300
     assert main(["export", str(run_dir), "--format", "xlsx"]) == 2
+    assert main(["export", str(run_dir), "--format", "npz"]) == 0          # plain arrays for np.load
+    run = mjtestbed.load(run_dir)
+    with np.load(run_dir / "timeseries-table.npz") as z:
+        assert z.files[0] == "t [s]" and np.array_equal(z["x/z [m]"], run.timeseries["x/z"])
+    assert main(["export", str(run_dir), "--format", "npz", "--out", str(run_dir / "timeseries.npz"),
+                 "--force"]) == 2                                           # never over the run's own record
     with pytest.raises(ConfigError, match="timeseries.npz: no such file"):
         mjtestbed.load(tmp_path)
 
