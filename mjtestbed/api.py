@@ -359,7 +359,7 @@ def compare(scenario: Scenario | str, schemes: list, *, plant=None, seeds: int |
 def sweep(scn: Scenario | str, *, samples: int, out, vary: Sequence[str] = (), overrides: Sequence[str] = (),
           default_vary: bool = True, timeseries: bool = False, plots: bool = False, workers: int | None = None,
           scheduler: str | None = None, connect_timeout_s: float = 5.0, retry_failed: bool = False,
-          progress: bool = False, log=print):
+          progress: bool = False, log=print, figure_format: str = "png", dpi: float | None = None):
     """A Monte Carlo sweep of the scenario into out (resumable: a finished sample is not run again); returns the
     studies.sweep.SweepReport (ran, skipped, stats, wall and simulated time).
 
@@ -367,14 +367,18 @@ def sweep(scn: Scenario | str, *, samples: int, out, vary: Sequence[str] = (), o
     rebuilt from the scenario's name, plant, scheme, duration and seed (the sweep's seed) with `overrides`
     ('PATH=VALUE', applied to the scenario here) and their sampled values. workers: local processes (default: the
     cores); scheduler: a dask.distributed address instead.
+    figure_format, dpi: how its figures (and with plots the samples') are written ("png", "pdf" or "svg"; dots per
+    inch, None: 640 px wide).
     """
     from mjtestbed.studies.sweep import plan_sweep, run_sweep
 
     base = check_choices(_with_overrides(scn, overrides))
-    plan = plan_sweep(base, samples=samples, vary=list(vary), base_overrides=list(overrides), sweep_seed=base.seed,
-                      use_defaults=default_vary, timeseries=timeseries, plots=plots, out_dir=out)
-    return run_sweep(plan, Path(out), workers=workers, scheduler=scheduler, retry_failed=retry_failed,
-                     progress=progress, log=log, connect_timeout_s=connect_timeout_s)
+    with _figures(figure_format, dpi):
+        plan = plan_sweep(base, samples=samples, vary=list(vary), base_overrides=list(overrides),
+                          sweep_seed=base.seed, use_defaults=default_vary, timeseries=timeseries, plots=plots,
+                          out_dir=out)
+        return run_sweep(plan, Path(out), workers=workers, scheduler=scheduler, retry_failed=retry_failed,
+                         progress=progress, log=log, connect_timeout_s=connect_timeout_s)
 
 
 def envelope(scn: Scenario | str, *, axes: Sequence[str], out, schemes: Sequence[str] = (), seeds: int | None = None,

@@ -219,6 +219,7 @@ def legends_over_points(fig) -> list[str]:
                 out.append(f"legend of {ax.get_title() or ax.get_ylabel()!r} covers {inside} plotted points")
     return out
 
+
 def titles(fig) -> str:
     """The figure's title and its visible axes' titles, one per line."""
     parts = [fig._suptitle.get_text()] if fig._suptitle is not None else []
@@ -226,3 +227,26 @@ def titles(fig) -> str:
         if ax.get_visible():
             parts += [ax.get_title(loc) for loc in ("left", "center", "right")]
     return "\n".join(p for p in parts if p)
+
+
+@contextlib.contextmanager
+def canvas():
+    """Yield a list of (file name, problems, titles) filled as figures are saved (in this process: painters off):
+    each figure drawn first, its problems the overlapping texts (overlapping_texts), the legends over plotted
+    points (legends_over_points) and the texts past its edges (texts_outside_canvas); titles as titles() gives."""
+    found: list[tuple[str, list[str], str]] = []
+    original = matplotlib.figure.Figure.savefig
+
+    def savefig(self, fname, *args, **kwargs):
+        self.canvas.draw()
+        found.append((file_key(fname), overlapping_texts(self) + legends_over_points(self)
+                      + texts_outside_canvas(self), titles(self)))
+        return original(self, fname, *args, **kwargs)
+
+    matplotlib.figure.Figure.savefig = savefig
+    processes, painters.PROCESSES = painters.PROCESSES, 1
+    try:
+        yield found
+    finally:
+        painters.PROCESSES = processes
+        matplotlib.figure.Figure.savefig = original

@@ -22,6 +22,22 @@ def markdown_tables(md: str) -> list[tuple[list[str], list[list[str]]]]:
     return tables
 
 
+def html_tables(text: str) -> list[tuple[list[str], list[list[str]]]]:
+    """[(header, rows)] of the innermost <table>s of an HTML text (those holding no table), cells as plain text."""
+    import html
+
+    def cells(row: str) -> list[str]:
+        return [html.unescape(re.sub(r"<[^>]+>", "", c)).strip()
+                for c in re.findall(r"<t[hd]>(.*?)</t[hd]>", row, flags=re.S)]
+
+    found = []
+    for table in re.findall(r"<table>((?:(?!<table>).)*?)</table>", text, flags=re.S):
+        rows = [cells(r) for r in re.findall(r"<tr>(.*?)</tr>", table, flags=re.S)]
+        if rows:
+            found.append((rows[0], rows[1:]))
+    return found
+
+
 def unitless_cells(header: list[str], rows: list[list[str]], exempt=()) -> list[tuple[str, str]]:
     """(column, cell) of every numeric cell without a unit; columns named in exempt are skipped."""
     unit_col = header.index("unit") if "unit" in header else None

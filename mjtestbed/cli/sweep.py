@@ -12,7 +12,7 @@ Layout of the output directory DIR:
     timing.csv              wall time and worker of each sample (kept out of summary.csv, which is deterministic)
     stats.json, stats.csv   success rate (ok / (ok + diverged); errors counted apart) and per-metric median / 5th /
                             95th percentiles of the successful samples
-    histograms.png, boxplots.png
+    histograms.png, boxplots.png   (.pdf or .svg with --figure-format; the samples' figures with --plots too)
 
 Samples run through the batch engine (mjtestbed.studies.batch), in a pool worker or on a Dask worker, and come back as
 plain data; only this process writes files, so a cluster needs no shared file system, a killed sweep leaves at worst a hidden partial
@@ -31,7 +31,8 @@ import sys
 from pathlib import Path
 
 from mjtestbed import api
-from mjtestbed.cli.options import SCENARIO_HELP, add_batch_options, add_command, add_run_options, resolve_scenario
+from mjtestbed.cli.options import (SCENARIO_HELP, add_batch_options, add_command, add_figure_options,
+                                   add_run_options, figure_options, resolve_scenario)
 from mjtestbed.errors import ConfigError
 
 
@@ -57,6 +58,7 @@ def register(subparsers) -> None:
     p.add_argument("--retry-failed", action="store_true", help="rerun samples recorded with status 'error'")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_run_options(p)
+    add_figure_options(p)
     p.set_defaults(func=cmd_sweep)
 
 
@@ -73,7 +75,7 @@ def cmd_sweep(args) -> int:
     report = api.sweep(base, samples=args.samples, out=args.out, vary=args.vary, overrides=args.overrides,
                        default_vary=not args.no_default_vary, timeseries=args.timeseries, plots=args.plots,
                        workers=args.workers, scheduler=args.scheduler, connect_timeout_s=args.connect_timeout,
-                       retry_failed=args.retry_failed, progress=not args.quiet)
+                       retry_failed=args.retry_failed, progress=not args.quiet, **figure_options(args))
     print()
     print(format_statistics(report.stats))
     run = report.stats["run"]
@@ -81,7 +83,7 @@ def cmd_sweep(args) -> int:
         print(f"\nran {report.ran} samples in {report.wall_time_s:.1f} s: {run['simulated_s']:.1f} simulated s, "
               f"{run['throughput_sim_s_per_wall_s']:.2f} simulated s per wall s")
     print(f"\nsummary: {args.out / 'summary.csv'}   statistics: {args.out / 'stats.csv'}   "
-          f"plots: {args.out / 'histograms.png'}, {args.out / 'boxplots.png'}")
+          f"plots: {args.out / f'histograms.{args.figure_format}'}, {args.out / f'boxplots.{args.figure_format}'}")
     print("rerun one sample alone: see the 'command' column of summary.csv (or samples/*/sample.json)")
     return 1 if report.stats["counts"]["error"] else 0
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import math
 import re
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -272,6 +273,11 @@ def check_output(figure_format: str = "png", dpi: float | None = None) -> tuple[
     return figure_format, dpi
 
 
+def current_output() -> tuple[str, float | None]:
+    """(figure_format, dpi) that save_figure writes with now (figure_output's, else ("png", None))."""
+    return _OUTPUT["format"], _OUTPUT["dpi"]
+
+
 @contextlib.contextmanager
 def figure_output(figure_format: str = "png", dpi: float | None = None):
     """Within the block, every figure saved in this process and in processes forked from it (render.painters) is
@@ -308,6 +314,12 @@ def save_figure(fig, path: Path, *, rect=(0.0, 0.0, 1.0, 1.0)) -> Path:
     finally:
         plt.close(fig)
     return path
+
+
+def wrapped(title: str, width: int = 80) -> str:
+    """title with each of its lines wrapped at width characters (a 9 pt title on a 6.4 in wide figure holds about
+    90)."""
+    return "\n".join(textwrap.fill(line, width) for line in title.split("\n"))
 
 
 def labelled(name: str, unit: str | None) -> str:

@@ -8,7 +8,8 @@ experiments.results.run_directory). So a cluster needs no shared file system and
 hidden partial directory (removed on restart). `SampleTask`, one run of a registered scenario with --set overrides,
 is the task most studies use: its directory's sample.json is its completion record, a run that diverges is an
 ordinary outcome (status "diverged") and one that raises (in its scheme's or plant's code, or in building it) is
-recorded with status "error" and its traceback; neither stops the batch.
+recorded with status "error" and its traceback; neither stops the batch. A worker writes a task's figures in this process's figure format and dpi
+(render.plots.figure_output).
 
     run_tasks(tasks, out_dir, definition)   the resumable entry point: under an exclusive lock on out_dir, checks
                                             that out_dir's definition file describes the same work, runs the tasks
@@ -53,6 +54,7 @@ RECORD = "sample.json"        # a task's completion record, in its run directory
 REFRESH_S = 60.0              # run_tasks' refresh() is called at most this often while tasks finish
 LOCK = ".sweep.lock"          # in out_dir, while run_tasks writes it
 SAMPLE_DIR = re.compile(r"^sample-(\d{5,})$")
+DEFAULT_OUTPUT = ("png", None)  # (figure_format, dpi) of figures when nothing else is set (render.plots)
 
 
 class Task(Protocol):
@@ -308,9 +310,21 @@ def _check_definition(out_dir: Path, definition: dict, name: str, identity: tupl
 
 # ------------------------------------------------------------------------------------------------------- executors
 
-def _execute(task) -> dict:
-    """What a worker runs."""
-    return task.execute()
+def _execute(task, output: tuple = DEFAULT_OUTPUT) -> dict:
+    """What a worker runs: the task, its figures written as output (figure_output) says."""
+    if tuple(output) == DEFAULT_OUTPUT:
+        return task.execute()
+    from mjtestbed.render.plots import figure_output
+
+    with figure_output(*output):
+        return task.execute()
+
+
+def _output() -> tuple:
+    """The parent's (figure_format, dpi) for its workers: render.plots.current_output where that is loaded (only it
+    sets another), else DEFAULT_OUTPUT."""
+    plots = sys.modules.get("mjtestbed.render.plots")
+    return plots.current_output() if plots is not None else DEFAULT_OUTPUT
 
 
 def _warm_kernels(task) -> None:
@@ -365,7 +379,8 @@ def _pool_results(tasks: list, pool) -> Iterator[tuple]:
     """Yield (task, outcome) as tasks finish on a concurrent.futures pool."""
     from concurrent.futures import as_completed
 
-    futures = {pool.submit(_execute, t): t for t in tasks}
+    output = _output()
+    futures = {pool.submit(_execute, t, output): t for t in tasks}
     for fut in as_completed(futures):
         task = futures[fut]
         try:
@@ -406,11 +421,11 @@ def _dask_results(tasks: list, client) -> Iterator[tuple]:
     client)."""
     from distributed import as_completed
 
-    futures = {}
+    futures, output = {}, _output()
     try:
         with client.as_current():
             for t in tasks:
-                fut = client.submit(_execute, t, pure=False, key=f"mjtestbed-{t.path}-{os.getpid()}")
+                fut = client.submit(_execute, t, output, pure=False, key=f"mjtestbed-{t.path}-{os.getpid()}")
                 futures[fut.key] = (fut, t)
             for fut in as_completed([f for f, _ in futures.values()]):
                 task = futures[fut.key][1]

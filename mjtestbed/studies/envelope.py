@@ -277,7 +277,7 @@ def write_maps(env: Envelope, out_dir: Path, results: dict) -> list[Path]:
     line, cells out of bound crossed), for two heat maps (boundary of meets_bound as a contour); for two schemes
     difference.png (one axis: both schemes on each plot; two: difference maps). Grids of more than two axes are
     listed in envelope.csv only."""
-    from mjtestbed.render.plots import plt, save_figure
+    from mjtestbed.render.plots import plt, save_figure, wrapped
 
     axes = env.definition["axes"]
     if len(axes) > 2:
@@ -307,7 +307,7 @@ def write_maps(env: Envelope, out_dir: Path, results: dict) -> list[Path]:
         ax.set_xlabel(axis_label(axes[0]["path"]))
         ax.set_yticks(range(len(y)), [f"{v:g}" for v in y])
         ax.set_ylabel(axis_label(axes[1]["path"]))
-        ax.set_title(title, fontsize=9)
+        ax.set_title(wrapped(title), fontsize=9)
 
     def line(ax, values, title, ylabel, limit=None, meets=None):
         """A 1-D envelope: values (per scheme label) against the axis, the bound as a line, out-of-bound cells
@@ -324,7 +324,7 @@ def write_maps(env: Envelope, out_dir: Path, results: dict) -> list[Path]:
         ax.set_xlabel(axis_label(axes[0]["path"]))
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
-        ax.set_title(title, fontsize=9)
+        ax.set_title(wrapped(title), fontsize=9)
         if len(ax.get_lines()) > 1:
             ax.legend(fontsize=8)
 
@@ -351,6 +351,7 @@ def write_maps(env: Envelope, out_dir: Path, results: dict) -> list[Path]:
         fig, axs = plt.subplots(2, 1, figsize=(6.4, 8.0))
         where = f"{env.definition['scenario']} on {env.definition['plant']}"
         if len(axes) == 1:
+            where = f"{env.definition['scenario']} / {a} and {b} on {env.definition['plant']}"
             line(axs[0], {a: sa, b: sb}, f"{where}: survival", "survival over seeds [-]")
             axs[0].set_ylim(-0.05, 1.05)
             line(axs[1], {a: ma, b: mb}, f"{where}: {label}", f"{label} [{unit}]", bound["limit"])

@@ -650,7 +650,7 @@ def convergence_plot(doc: dict, path: Path) -> Path:
     """The best margin so far against the number of simulations, one line per method and search seed (a diverged
     sample counts as margin 0 unless its own is lower; samples without a finite margin are left out); a cross at
     each search's first counterexample."""
-    from mjtestbed.render.plots import labelled, plt, save_figure
+    from mjtestbed.render.plots import labelled, plt, save_figure, wrapped
 
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     for s in doc["searches"]:
@@ -668,10 +668,16 @@ def convergence_plot(doc: dict, path: Path) -> Path:
     ax.axhline(0.0, color="k", linewidth=0.8)
     ax.set_xlabel("simulations [-]")
     ax.set_ylabel(labelled("best margin so far", doc["best_margin"]["unit"]))
-    ax.set_title(f"{doc['scenario']}: falsifying {doc['requirement']['name']} (x: first counterexample)", fontsize=9)
+    ax.set_title(wrapped(f"{_subject(doc)}: falsifying {doc['requirement']['name']} (x: first counterexample)"),
+                 fontsize=9)
     if doc["searches"]:
         ax.legend(loc="best", fontsize=7)
     return save_figure(fig, path)
+
+
+def _subject(doc: dict) -> str:
+    """'SCENARIO / SCHEME on PLANT': what a search's figures are about."""
+    return f"{doc['scenario']} / {doc['scheme']} on {doc['plant']}"
 
 
 def requirement_plot(requirement, ts: dict, meta: dict, doc: dict, path: Path) -> Path:
@@ -703,7 +709,7 @@ def requirement_plot(requirement, ts: dict, meta: dict, doc: dict, path: Path) -
             ax.axvline(first, color="k", linewidth=0.8)
     axes[-1, 0].set_xlabel("t [s]")
     margin, status = doc["best_margin"]["value"], doc["best_margin"]["status"]
-    fig.suptitle(f"{doc['requirement']['name']}: margin {_fmt(margin)} {requirement.unit}"
+    fig.suptitle(f"{_subject(doc)}\n{doc['requirement']['name']}: margin {_fmt(margin)} {requirement.unit}"
                  + (" (the run diverged)" if status == "diverged" else ""), fontsize=9)
     return save_figure(fig, path)
 

@@ -43,7 +43,7 @@ class RowTask(SampleTask):
         return record.get("command") == self.command
 
     def extra_files(self, result) -> dict:
-        """{"tracking.png": bytes} for rows that keep a figure (made in the worker, beside the simulation)."""
+        """{"tracking.FORMAT": bytes} (the figure format in force) for rows that keep a figure (made in the worker, beside the simulation)."""
         ts = result.timeseries
         if not self.figure or ts.get("t") is None or ts["t"].size < 2:
             return {}
@@ -56,8 +56,8 @@ class RowTask(SampleTask):
 
         with tempfile.TemporaryDirectory() as tmp:
             path = plot_pairs(ts["t"], tracking, signal_units(result.case), Path(tmp) / "tracking.png",
-                              f"{self.scenario}: tracking ({self.plant})")
-            return {"tracking.png": Path(path).read_bytes()}
+                              f"{result.scenario.label}: tracking")
+            return {path.name: path.read_bytes()}
 
 
 # ------------------------------------------------------------------------------------------------------ planning
@@ -481,12 +481,14 @@ def _attach_falsifications(doc: dict, out: Path, *, workers, duration, progress:
 def copy_reports(doc: dict, out: Path, report_dir: Path) -> None:
     """Copy reproduce.json, report.md, report.html, the ratio figures and the envelope maps they link to from out
     into report_dir (e.g. docs/reproduction), each written under a temporary name and renamed."""
+    from mjtestbed.render.plots import FORMATS
     from mjtestbed.studies.reproduce_report import RATIOS
 
     report_dir.mkdir(parents=True, exist_ok=True)
     figures = [Path(e["envelope"]["dir"]) / f for e in doc["papers"].values() if e.get("envelope")
                for f in e["envelope"]["figures"]]             # the envelope maps report.md links to
-    figures += [Path(RATIOS.format(paper=p)) for p in doc["papers"] if (out / RATIOS.format(paper=p)).is_file()]
+    figures += [f for p in doc["papers"] for fmt in FORMATS
+                if (out / (f := Path(RATIOS.format(paper=p)).with_suffix("." + fmt))).is_file()]
     for n in ["reproduce.json", "report.md", "report.html"] + [str(f) for f in figures]:
         (report_dir / n).parent.mkdir(parents=True, exist_ok=True)
         with atomic_path(report_dir / n) as tmp:

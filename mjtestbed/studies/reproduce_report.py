@@ -1,11 +1,12 @@
 """The reports of `mjtestbed reproduce`: reproduce.json, report.md and a self-contained report.html (figures inline
-as base64 PNG), all rendered from the same reproduce.json object and the registered holes."""
+in base64), all rendered from the same reproduce.json object and the registered holes."""
 
 from __future__ import annotations
 
 import base64
 import html
 import math
+import textwrap
 from pathlib import Path
 
 from mjtestbed.experiments import readings, registry
@@ -24,7 +25,7 @@ VERDICTS = ("Verdict per row: `diverges (t=...)` when the run stopped before its
 HEADER = ("#", "setup", "scheme", "reading", "plant", "status", "figures: ours, paper [unit], ours/paper", "verdict")
 SUMMARY = ("setup", "plant", "verdict", "deciding figure", "unit", "ours", "paper", "ours/paper [1]",
            "requirements over the seeds")
-RATIOS = "ratios-{paper}.png"           # the ours/paper figure of a paper, next to the report
+RATIOS = "ratios-{paper}.png"           # the ours/paper figure of a paper, next to the report (its suffix: the format)
 
 
 def _fmt(v) -> str:
@@ -153,11 +154,11 @@ def ratio_figure(paper: str, entry: dict, out: Path) -> str | None:
     ax.set_ylabel("compared figure [its unit]")
     ax.set_ylim(len(keys) - 0.5, -0.5)
     ax.set_xlabel("ours / paper [1] (log scale)")
-    ax.set_title(f"{paper}: ours/paper of every compared figure, {len(entry['rows'])} rows", fontsize=9)
+    schemes = ", ".join(dict.fromkeys(r["options"]["scheme"] for r in entry["rows"] if r["options"].get("scheme")))
+    ax.set_title(textwrap.fill(f"{paper} / {schemes}: ours/paper of every compared figure, {len(entry['rows'])} "
+                               "rows", 90), fontsize=9)
     ax.legend(fontsize=8, loc="best")
-    name = RATIOS.format(paper=paper)
-    save_figure(fig, out / name)
-    return name
+    return save_figure(fig, out / RATIOS.format(paper=paper)).name
 
 
 def _evidence(f: dict) -> str:
@@ -198,16 +199,23 @@ def _md_table(head, rows) -> str:
 def _figures(entry: dict, out: Path) -> list[str]:
     figs = []
     for i, r in enumerate(entry["rows"]):
-        png = out / r["run_dir"] / "tracking.png"
-        if r["run_dir"] and png.is_file():
-            figs.append(_inline(png, f"row {i}: {r['setup']}, {r['reading']}, {r['plant']}: {r['verdict']}"))
+        found = [p for p in (out / r["run_dir"] / f"tracking.{f}" for f in _MIME) if r["run_dir"] and p.is_file()]
+        if found:
+            figs.append(_inline(found[0], f"row {i}: {r['setup']}, {r['reading']}, {r['plant']}: {r['verdict']}"))
     return figs
 
 
-def _inline(png: Path, caption: str) -> str:
-    data = base64.b64encode(png.read_bytes()).decode("ascii")
+_MIME = {"png": "image/png", "svg": "image/svg+xml", "pdf": "application/pdf"}     # the figure formats
+
+
+def _inline(path: Path, caption: str) -> str:
+    """A figure inline: an image (PNG, SVG) or an embedded PDF, with its caption."""
+    mime = _MIME[path.suffix[1:]]
+    src = f"data:{mime};base64,{base64.b64encode(path.read_bytes()).decode('ascii')}"
     caption = html.escape(caption)
-    return f'<figure><img alt="{caption}" src="data:image/png;base64,{data}"><figcaption>{caption}</figcaption></figure>'
+    shown = (f'<embed type="{mime}" src="{src}" width="100%" height="600">' if mime == _MIME["pdf"]
+             else f'<img alt="{caption}" src="{src}">')
+    return f"<figure>{shown}<figcaption>{caption}</figcaption></figure>"
 
 
 def html_report(doc: dict, out: Path, ratios: dict | None = None) -> str:
@@ -236,7 +244,7 @@ def html_report(doc: dict, out: Path, ratios: dict | None = None) -> str:
             parts.append("</ul></li>")
         parts += ["</ul><h3>Results</h3><table><tr>" + "".join(f"<th>{e(h)}</th>" for h in HEADER) + "</tr>"]
         for r, cells in zip(entry["rows"], table(entry, paper)):
-            nested = ("<table><tr><th>figure</th><th>unit</th><th>ours</th><th>paper</th><th>ours/paper</th></tr>"
+            nested = ("<table><tr><th>figure</th><th>unit</th><th>ours</th><th>paper</th><th>ours/paper [1]</th></tr>"
                       + "".join("<tr>" + "".join(f"<td>{e(c)}</td>" for c in f) + "</tr>"
                                 for f in figure_rows(paper, r)) + "</table>")
             parts.append("<tr>" + "".join(f"<td>{nested if j == 6 else e(c)}</td>" for j, c in enumerate(cells))

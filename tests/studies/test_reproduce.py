@@ -302,6 +302,11 @@ def test_the_committed_report_opens_with_a_summary_per_setup_and_every_number_ha
             values = {c: c.split(": ", 1)[1].split(" (x")[0].split() for c in cells if c != "-"}
             assert values and all(not tables.NUMBER.match(v[-1]) for v in values.values() if tables.NUMBER.match(v[0]))
             assert all(c.startswith("NN output t=0") for c, v in values.items() if v[-1] == "?")   # not declared
+    nested = [(h, rows) for h, rows in tables.html_tables((docs / "report.html").read_text())
+              if h == ["figure", "unit", "ours", "paper", "ours/paper [1]"]]     # a row's figures, one table per row
+    assert len(nested) == sum(len(e["rows"]) for e in doc["papers"].values())
+    assert all(tables.unitless_cells(h, rows) == [] for h, rows in nested)
+    assert all(r[0].startswith("NN output t=0") for _, rows in nested for r in rows if r[1] == "?")  # undeclared
     row = {"class": "within 10x", "metrics": {"a": 3.0, "b": 1.0}, "paper_values": {"a": 1.0, "b": 0.2}}
     assert reproduce_report.deciding_figure(row) == "b"                  # factor 5 beats factor 3
     out = tmp_path / "rewritten"
