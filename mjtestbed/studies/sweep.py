@@ -277,10 +277,11 @@ def metric_unit(column: str, units: dict[str, str]) -> str | None:
 
 
 def write_plots(out_dir: Path, columns: list[str], rows: list[dict], stats: dict,
-                units: dict[str, str] | None = None) -> list[Path]:
+                units: dict[str, str] | None = None, subject: str = "") -> list[Path]:
     """histograms.png (one panel per headline metric) and boxplots.png (one panel per metric group and unit).
-    units: signal -> unit (render.plots.signal_units of the swept scenario)."""
-    from mjtestbed.render.plots import WIDTH_IN, labelled, plt, save_figure
+    units: signal -> unit (render.plots.signal_units of the swept scenario); subject: what the titles name first
+    ('SCENARIO / SCHEME on PLANT')."""
+    from mjtestbed.render.plots import WIDTH_IN, labelled, plt, save_figure, wrapped
 
     units = units or {}
     ok = [r for r in rows if r["status"] == "ok"]
@@ -288,7 +289,7 @@ def write_plots(out_dir: Path, columns: list[str], rows: list[dict], stats: dict
     groups = {g: cols for g, cols in groups.items() if cols}
     paths = []
     cols = [c for cs in groups.values() for c in cs][:24]
-    title = (f"{len(ok)} successful of {stats['recorded']} samples "
+    title = (f"{subject}\n" if subject else "") + (f"{len(ok)} successful of {stats['recorded']} samples "
              f"(diverged {stats['counts']['diverged']}, error {stats['counts']['error']})")
     if cols:
         n = len(cols)
@@ -308,7 +309,7 @@ def write_plots(out_dir: Path, columns: list[str], rows: list[dict], stats: dict
             ax.locator_params(axis="x", nbins=4)
         for ax in list(axes.flat)[n:]:
             ax.axis("off")
-        fig.suptitle(title + "\nlines: median, 5th/95th percentiles", fontsize=9)
+        fig.suptitle(wrapped(title + "\nlines: median, 5th/95th percentiles", 100), fontsize=9)
         paths.append(save_figure(fig, out_dir / "histograms.png"))
     panels = []                                    # (group, unit, columns): one axis per unit
     for g, cs in groups.items():
@@ -331,7 +332,7 @@ def write_plots(out_dir: Path, columns: list[str], rows: list[dict], stats: dict
                 ax.set_yscale("log")
         for ax in list(axes.flat)[len(panels):]:
             ax.axis("off")
-        fig.suptitle(title + "; whiskers: 5th/95th percentiles", fontsize=9)
+        fig.suptitle(wrapped(title + "; whiskers: 5th/95th percentiles", 100), fontsize=9)
         paths.append(save_figure(fig, out_dir / "boxplots.png"))
     return paths
 
@@ -365,5 +366,5 @@ def run_sweep(sweep: Sweep, out_dir: Path, *, workers: int | None = None, schedu
                     "throughput_sim_s_per_wall_s": (rep.simulated_s / rep.wall_time_s
                                                     if rep.wall_time_s > 0 and rep.ran else None)}
     write_statistics(out_dir, stats)
-    write_plots(out_dir, columns, rows, stats, sweep_units(sweep))
+    write_plots(out_dir, columns, rows, stats, sweep_units(sweep), f"{d['scenario']} / {d['scheme']} on {d['plant']}")
     return SweepReport(out_dir, rep.ran, rep.skipped, stats, rep.wall_time_s, rep.simulated_s)

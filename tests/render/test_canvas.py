@@ -120,7 +120,7 @@ class OutputProbe:
 def test_figures_drawn_in_workers_take_the_format(tmp_path):
     """run (its painter processes) writes only SVG figures; a batch worker process writes in the format and dpi
     of the process that submitted the task, and a comparison's run so drawn writes PDF figures in its run
-    directory; a sweep's figures take --figure-format and --dpi."""
+    directory; a sweep's figures take --figure-format and --dpi, and pass the canvas checks."""
     run = tmp_path / "run"
     assert main(["run", "nsv-nominal", "--duration", "0.2", "--figure-format", "svg", "--out", str(run)]) == 0
     drawn = [p.suffix for p in run.iterdir() if p.suffix in (".png", ".pdf", ".svg")]
@@ -139,7 +139,11 @@ def test_figures_drawn_in_workers_take_the_format(tmp_path):
     assert len(drawn) > 5 and set(drawn) == {".pdf"} and plots.current_output() == ("png", None)
 
     sweep = tmp_path / "sweep"
-    assert main(["sweep", "nsv-nominal", "--duration", "0.1", "--samples", "1", "--workers", "1", "--quiet",
-                 "--figure-format", "svg", "--dpi", "50", "--out", str(sweep)]) == 0
+    with figures.canvas() as found:
+        assert main(["sweep", "nsv-nominal", "--duration", "0.1", "--samples", "1", "--workers", "1", "--quiet",
+                     "--figure-format", "svg", "--dpi", "50", "--out", str(sweep)]) == 0
     assert {p.name for p in sweep.iterdir() if p.suffix in (".png", ".pdf", ".svg")} == {"histograms.svg",
                                                                                           "boxplots.svg"}
+    named = ["nsv-nominal", "fuzzy-ado-tsm", "analytic"]
+    defects = _defects(found, {"histograms.svg": named, "boxplots.svg": named})
+    assert not defects, "\n".join(defects)
