@@ -349,14 +349,22 @@ def to_html(report: dict) -> str:
         parts.append(f"<h2>{e(title)}</h2><table><tr>" + "".join(f"<th>{e(h)}</th>" for h in head) + "</tr>")
         parts += ["<tr>" + "".join(f"<td>{e(c)}</td>" for c in r) + "</tr>" for r in rows]
         parts.append("</table>")
-    parts += [f"<p><img src='{e(p)}' style='max-width:100%'></p>" for p in report["plots"]]
+    parts += [_shown(p) for p in report["plots"]]
     if report.get("envelope"):
         from mjtestbed.studies.envelope import attachment_markdown
 
         att = report["envelope"]
         parts += ["<h2>Envelope</h2>", f"<pre>{e(chr(10).join(attachment_markdown(att)))}</pre>"]
-        parts += [f"<p><img src='{e(att['dir'])}/{e(f)}' style='max-width:100%'></p>" for f in att["figures"]]
+        parts += [_shown(f"{att['dir']}/{f}") for f in att["figures"]]
     return "\n".join(parts) + "\n"
+
+
+def _shown(src: str) -> str:
+    """A figure file of the report, shown: an image (PNG, SVG) or an embedded PDF."""
+    src = html.escape(src, quote=True)
+    if src.endswith(".pdf"):
+        return f"<p><embed src='{src}' type='application/pdf' width='100%' height='600'></p>"
+    return f"<p><img src='{src}' style='max-width:100%'></p>"
 
 
 def attach_envelope(report: dict, base, axis: str, out: Path, *, schemes: list, seeds: int,

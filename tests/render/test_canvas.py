@@ -18,7 +18,7 @@ from mjtestbed.render import plots
 from mjtestbed.studies import batch
 from mjtestbed.studies import reproduce as rp
 from mjtestbed.studies import reproduce_report
-from mjtestbed.studies.compare import SchemeRun
+from mjtestbed.studies.compare import SchemeRun, _shown
 from tests import figures
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -137,6 +137,7 @@ def test_figures_drawn_in_workers_take_the_format(tmp_path):
     files = batch._execute(SchemeRun("fuzzy-ado-tsm/seed-0", scn), ("pdf", None))["files"]     # as a worker does
     drawn = [Path(f).suffix for f in files if Path(f).suffix in (".png", ".pdf", ".svg")]
     assert len(drawn) > 5 and set(drawn) == {".pdf"} and plots.current_output() == ("png", None)
+    assert "<embed src='x.pdf'" in _shown("x.pdf") and "<img src='x.svg'" in _shown("x.svg")     # compare.html
 
     sweep = tmp_path / "sweep"
     with figures.canvas() as found:
@@ -144,6 +145,8 @@ def test_figures_drawn_in_workers_take_the_format(tmp_path):
                      "--figure-format", "svg", "--dpi", "50", "--out", str(sweep)]) == 0
     assert {p.name for p in sweep.iterdir() if p.suffix in (".png", ".pdf", ".svg")} == {"histograms.svg",
                                                                                           "boxplots.svg"}
+    assert main(["sweep", "nsv-nominal", "--samples", "1", "--figure-format", "gif", "--out", str(tmp_path / "no")]) == 2
+    assert not (tmp_path / "no").exists()                    # refused before anything runs
     named = ["nsv-nominal", "fuzzy-ado-tsm", "analytic"]
     defects = _defects(found, {"histograms.svg": named, "boxplots.svg": named})
     assert not defects, "\n".join(defects)
