@@ -19,9 +19,7 @@ text, no legend over a plotted point and a title that names the scenario, scheme
 import dataclasses
 import json
 import math
-from pathlib import Path
 
-import matplotlib.figure
 import numpy as np
 import pytest
 from PIL import Image
@@ -105,37 +103,24 @@ def test_every_plant_of_the_scenario_builds_and_a_short_run_finishes(name, plant
 
 
 @pytest.mark.parametrize("vehicle", sorted(VEHICLES))
-def test_a_short_run_draws_every_figure_checked_and_with_its_text_inside(vehicle, tmp_path, monkeypatch):
+def test_a_short_run_draws_every_figure_checked_and_with_its_text_inside(vehicle, tmp_path):
     """The vehicle's first scenario on its default plant for 0.3 s: every PNG marked as checked by save_figure, 640 px
     wide or more, and no label or tick label cut off by the edge (fixed-margin layouts included)."""
-    from mjtestbed.render import painters
-
-    outside, titles, overlaps, original = {}, {}, {}, matplotlib.figure.Figure.savefig
-
-    def savefig(self, fname, *args, **kwargs):
-        self.canvas.draw()
-        outside[Path(fname).name] = figures.texts_outside_canvas(self)
-        titles[Path(fname).name] = figures.titles(self)
-        overlaps[Path(fname).name] = figures.overlapping_texts(self) + figures.legends_over_points(self)
-        return original(self, fname, *args, **kwargs)
-
-    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", savefig)
-    monkeypatch.setattr(painters, "PROCESSES", 1)
     scn = dataclasses.replace(registry.get_scenario(VEHICLES[vehicle]), duration=0.3, transient=0.15)
-    _, metrics, out = run_to_directory(scn, tmp_path / "run")
+    with figures.canvas() as drawn:
+        _, metrics, out = run_to_directory(scn, tmp_path / "run")
     assert metrics["status"] == "ok", metrics["reason"]
     assert {"config.json", "metrics.json", "timeseries.npz", "manifest.json"} <= {p.name for p in out.iterdir()}
     pngs = sorted(out.glob("*.png"))
-    assert len(pngs) >= 4 and len(outside) == len(pngs)
+    assert len(pngs) >= 4 and len(drawn) == len(pngs)
     assert sorted(json.loads((out / "manifest.json").read_text())["plots"]) == [p.name for p in pngs]
     for p in pngs:
         with Image.open(p) as im:
             assert im.info.get(CHECK_KEY) == "passed", p.name
             assert im.size[0] >= 640, p.name
-    assert not {k: v for k, v in outside.items() if v}
-    assert not {k: v for k, v in titles.items() if scn.scheme not in v or scn.plant not in v or scn.name not in v}
-    overlapping = [f"{figures.file_key(k)}: {p}" for k, v in overlaps.items() for p in v]
-    assert not overlapping, "\n".join(overlapping)
+    problems = [f"{name}: {p}" for name, found, _ in drawn for p in found]
+    assert not problems, "\n".join(problems)
+    assert not [name for name, _, t in drawn if scn.scheme not in t or scn.plant not in t or scn.name not in t]
     bound = registry.vehicle(vehicle).bound
     value = bound.value(metrics)
     assert value is not None and math.isfinite(value), f"{bound.metric} {bound.channels} not in the run's metrics"
