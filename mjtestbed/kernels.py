@@ -1,5 +1,5 @@
 """Numba kernels: the decorator every kernel module uses, an on-disk cache that cannot go stale, a compile notice,
-and the linear-algebra kernels every layer shares (`matvec`).
+and the array kernels every layer shares (`matvec`, `copy`).
 
 numba keys a cached kernel on its own source file only, so a kernel that calls into an edited kernel module would
 load stale machine code. `njit` therefore places the cache (cache=True) in a directory named after a hash of every
@@ -81,3 +81,11 @@ def matvec(A, v, out):
         for j in range(A.shape[1]):
             acc += A[i, j] * v[j]
         out[i] = acc
+
+
+@njit(cache=True)
+def copy(dst, src):
+    """dst[i] = src[i] for i < dst.shape[0] (1-D, equal sizes): dst[:] = src without numba's broadcast and the
+    compiled shape-error message it brings (a few seconds of first compile)."""
+    for i in range(dst.shape[0]):
+        dst[i] = src[i]

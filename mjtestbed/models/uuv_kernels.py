@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from mjtestbed.kernels import matvec, njit
+from mjtestbed.kernels import copy, matvec, njit
 from mjtestbed.models import rotations_kernels as rk
 from mjtestbed.models.mujoco_kernels import (mj_factorM, mj_fwdAcceleration, mj_fwdActuation, mj_fwdConstraint,
                                              mj_fwdPosition, mj_fwdVelocity, mj_integratePos, mj_step1, mj_step2,
@@ -203,7 +203,7 @@ def acceleration(md, dd, hp, out):
     mj_fwdActuation(md[0], md[1])
     mj_fwdAcceleration(md[0], md[1])
     mj_fwdConstraint(md[0], md[1])
-    out[:] = dd[2]
+    copy(out, dd[2])
 
 
 @njit(cache=True)
@@ -220,14 +220,14 @@ def physics_steps(md, dd, hp, n, h, heun, clock, work):
             apply_forces(md, dd, hp)
             mj_step2(md[0], md[1])
             continue
-        q0[:] = qpos
-        v0[:] = qvel
+        copy(q0, qpos)
+        copy(v0, qvel)
         acceleration(md, dd, hp, a0)
         for i in range(6):
             qvel[i] = v0[i] + h * a0[i]
         mj_integratePos(md[0], qpos.ctypes.data, v0.ctypes.data, h)
         acceleration(md, dd, hp, a1)
-        qpos[:] = q0
+        copy(qpos, q0)
         for i in range(6):
             vm[i] = v0[i] + 0.5 * h * a0[i]
         mj_integratePos(md[0], qpos.ctypes.data, vm.ctypes.data, h)

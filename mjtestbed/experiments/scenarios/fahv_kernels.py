@@ -61,7 +61,7 @@ def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, plant, pt, scheme, re
         scheme_step(y, r, *scheme)
         lk.record(k, t, x[:11], y, u, r, rec)
         mk.pose(x, pp[0], pp[1], rpose[k])
-        rsig[k, :] = sig
+        lk.row(rsig, k, sig)
         code = lk.recorded(k, u, x, env, prog)
         if code != OK:
             return code

@@ -74,10 +74,10 @@ def run_ticks(k0, k1, dt, n_sub, lim, env, std, noise, y, refp, distp, plant, pt
         scheme_step(y, r, *scheme)
         disturbance(t, amp, bias, freq, bias_time, d)
         lk.record(k, t, x, y, u, r, rec)
-        rd[k, :] = d
+        lk.row(rd, k, d)
         mk.pose(x, pt[0], Q, rpose[k])
-        rsig[k, :] = sig
-        rsat[k, :] = sat
+        lk.row(rsig, k, sig)
+        lk.row(rsat, k, sat)
         code = lk.recorded(k, u, x, env, prog)
         if code != OK:
             return code

@@ -17,7 +17,7 @@ import math
 from mjtestbed.controllers.quadrotor_kernels import scheme_step
 from mjtestbed.experiments import lean_kernels as lk
 from mjtestbed.experiments.lean_kernels import OK
-from mjtestbed.kernels import njit
+from mjtestbed.kernels import copy, njit
 from mjtestbed.models import quadrotor_kernels as mk
 from mjtestbed.models import rotations_kernels as rk
 
@@ -69,7 +69,7 @@ def run_mujoco(k0, k1, dt, n_sub, env, std, noise, y, scratch, refp, distp, plan
     x, psi, M, Minv, lim, m_i, work, mptr, dptr, qpos, qvel, ctrl, qfrc, wind, wk, A = plant
     r, d, pose = scratch[0:8], scratch[8:14], scratch[16:23]
     for k in range(k0, k1):
-        pose[:] = qpos
+        copy(pose, qpos)
         code = _control(k, dt, x, y, pose, env, refp, distp, scheme, rec, r, d, prog)
         if code != OK:
             return code

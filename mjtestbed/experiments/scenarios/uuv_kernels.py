@@ -10,7 +10,7 @@ import numpy as np
 from mjtestbed.controllers.uuv_ppc_kernels import scheme_step
 from mjtestbed.experiments import lean_kernels as lk
 from mjtestbed.experiments.lean_kernels import OK
-from mjtestbed.kernels import njit
+from mjtestbed.kernels import copy, njit
 from mjtestbed.models import uuv_kernels as mk
 
 
@@ -51,24 +51,24 @@ def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, on_mujoco, x, pt, mj,
         scheme_step(t, y, r, scheme)
         lk.record(k, t, x, y, u, r, rec)
         if on_mujoco:
-            rpose[k, :] = dd[0][0:7]
+            lk.row(rpose, k, dd[0][0:7])
         else:
             mk.twin_pose(x, rpose[k])
-        rsig[k, :] = sig
-        rev[k, :] = events
-        rout[k, :] = outside
+        lk.row(rsig, k, sig)
+        lk.row(rev, k, events)
+        lk.row(rout, k, outside)
         code = lk.recorded(k, u, x, env, prog)
         if code != OK:
             return code
         if series.shape[0]:
-            held[:] = series[min(k, series.shape[0] - 1)]
+            copy(held, series[min(k, series.shape[0] - 1)])
         if on_mujoco:
-            ctrl[:] = u
+            copy(ctrl, u)
             mk.physics_steps(md, dd, hp, n_sub, h_mj, heun, clock, work)
             mk.mujoco_state(dd[0], dd[1], psi, rbuf, x)
         else:
             tau[0], tau[4], tau[5] = u[0], u[1], u[2]
-            x[:] = mk.rk4(x, tau, h_tw, n_sub, c, ma, mrb, minv, wbz, vc)
+            copy(x, mk.rk4(x, tau, h_tw, n_sub, c, ma, mrb, minv, wbz, vc))
         pt[0] += dt
         code = lk.sensed(k, x, y, env, std, noise)
         if code != OK:
