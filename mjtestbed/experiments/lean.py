@@ -25,6 +25,12 @@ def kernel_of(obj):
     return own if own is not None and hasattr(obj, "kernel_args") and "step" not in vars(obj) else None
 
 
+def wind_or_none(wind: np.ndarray):
+    """A plant's wind series (N, 3) for a compiled loop, None when it has no rows: a loop branching on `wind is None`
+    then compiles no wind code in still air (numba prunes a branch on an argument that is None)."""
+    return wind if wind.shape[0] else None
+
+
 def has_kernel(obj, kernel) -> bool:
     """True when obj offers the kernel interface of the compiled function `kernel`."""
     return kernel is not None and kernel_of(obj) is kernel

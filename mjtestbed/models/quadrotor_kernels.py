@@ -97,9 +97,9 @@ def rk4_tick(kind, P, x, u, d, dt, n, work):
 @njit(cache=True)
 def rk4_plant_step(kind, P, lim, M, Minv, x, u, d, dt, n, work, wind, wk, A):
     """The analytic plants' tick: u after the rotor-thrust limits (coupled plant), then rk4_tick, or rk4_tick_wind
-    when wind has rows (the rotor thrusts of the coupled plant, the hover thrust m g / 4 per rotor for the
+    when wind has rows (None: none; the rotor thrusts of the coupled plant, the hover thrust m g / 4 per rotor for the
     decoupled one); work (NWORK,)."""
-    if wind.shape[0] == 0:
+    if wind is None or wind.shape[0] == 0:
         if kind == COUPLED and lim[0] != 0.0:
             lu = work[64:68]
             limited(u, M, Minv, lim, work[60:64], lu)
@@ -226,8 +226,8 @@ def mujoco_state(qpos, qvel, psi_prev, x):
 def mujoco_steps(mptr, dptr, n, qpos, qvel, ctrl, qfrc, d, m_i, wind, wk, A, work):
     """n mj_step calls on the MuJoCo plant; with wind rows, before each step the aerodynamic force (aero_force at
     the step's state, the rotor thrusts ctrl, the step's wind row) is added to the disturbance's world force
-    m_i d in qfrc[0:3] (held over the step); work (>= 20,) scratch."""
-    if wind.shape[0] == 0:
+    m_i d in qfrc[0:3] (held over the step; wind None: none); work (>= 20,) scratch."""
+    if wind is None or wind.shape[0] == 0:
         for _ in range(n):
             mj_step(mptr, dptr)
         return

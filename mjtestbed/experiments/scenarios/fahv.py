@@ -316,7 +316,8 @@ class CompiledLoop(lean.CompiledLoop):
         ny = plant.spec.ny
         std = np.zeros(ny) if case.noise_std is None else np.asarray(case.noise_std, dtype=float)
         args = (scn.dt, plant.substeps(scn.dt), np.asarray(plant.spec.envelope, dtype=float), std,
-                np.zeros((0, ny)) if noise is None else noise, self.y, case.reference.params, plant.kernel_args, pt,
+                np.zeros((0, ny)) if noise is None else noise, self.y, case.reference.params, plant.kernel_args,
+                lean.wind_or_none(plant.kernel_args[4]), pt,
                 case.scheme.kernel_args, (rec.t, rec.x, rec.y, rec.u, rec.r, rec.pose, rec.flat), prog)
         super().__init__(K.run_ticks, args, plant, prog, pt)
 

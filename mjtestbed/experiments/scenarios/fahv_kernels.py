@@ -40,19 +40,19 @@ def reference(t, refp, out):
 
 
 @njit(cache=True)
-def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, plant, pt, scheme, rec, prog):
+def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, plant, wind, pt, scheme, rec, prog):
     """Ticks k0..k1-1 of the closed loop; returns OK or a divergence code (prog = [tick, ticks recorded]).
 
     y (ny,): the measurement of the tick (in/out; ny = 4 with the hdot sensor); std (ny,) and noise (n + 1, ny):
     sensor noise (noise has 0 rows when noise-free); refp (NREF,); plant = FahvPlant.kernel_args = (x (12,), P,
-    work, [h0, scale], wind, wk); pt (1,): the plant time; scheme = FahvCfbScheme.kernel_args; rec = (t, x, y, u, r, pose,
+    work, [h0, scale], wind, wk); wind: its wind (rk4_tick_wind) or None in still air (rk4_tick; a still-air run
+    compiles no wind code); pt (1,): the plant time; scheme = FahvCfbScheme.kernel_args; rec = (t, x, y, u, r, pose,
     signals): the recorder's arrays (runner.Recorder)."""
-    x, P, work, pp, wind, wk = plant
+    x, P, work, pp, _, wk = plant
     u, sig = scheme[4], scheme[3]
     rr, rpose, rsig = rec[4], rec[5], rec[6]
     ny = y.shape[0]
     hdot = ny == 4
-    windy = wind.shape[0] > 0
     r = rr[0].copy()
     for k in range(k0, k1):
         prog[0] = k
@@ -65,7 +65,7 @@ def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, plant, pt, scheme, re
         code = lk.recorded(k, u, x, env, prog)
         if code != OK:
             return code
-        if windy:
+        if wind is not None:
             mk.rk4_tick_wind(P, x, u, dt, n_sub, work, wind, wk)
         else:
             mk.rk4_tick(P, x, u, dt, n_sub, work)

@@ -411,7 +411,8 @@ class CompiledLoop(lean.CompiledLoop):
         args = (scn.dt, substeps(scn.dt, plant.params.timestep), plant.params.delta_limit_deg * DEG + 1e-12,
                 np.asarray(plant.spec.envelope, dtype=float), std,
                 np.zeros((0, 6)) if noise is None else noise, self.y, _reference_params(setup),
-                _disturbance_params(setup), plant.kernel_args, pt, case.scheme.kernel_args,
+                _disturbance_params(setup), plant.kernel_args, lean.wind_or_none(plant.kernel_args[7]), pt,
+                case.scheme.kernel_args,
                 (rec.t, rec.x, rec.y, rec.u, rec.r, rec.d, rec.pose, rec.flat, rec.sig["saturated"]), prog)
         super().__init__(K.run_ticks, args, plant, prog, pt)
 

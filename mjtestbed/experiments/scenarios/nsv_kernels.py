@@ -54,16 +54,17 @@ def disturbance(t, amp, bias, freq, bias_time, out):
 
 
 @njit(cache=True)
-def run_ticks(k0, k1, dt, n_sub, lim, env, std, noise, y, refp, distp, plant, pt, scheme, rec, prog):
+def run_ticks(k0, k1, dt, n_sub, lim, env, std, noise, y, refp, distp, plant, wind, pt, scheme, rec, prog):
     """Ticks k0..k1-1 of the closed loop; returns OK or a divergence code (prog = [tick, ticks recorded]).
 
     y (6,): the measurement of the tick (in/out); std (6,) and noise (n + 1, 6): sensor noise (noise has 0 rows
     when noise-free); refp = (v0, tk, ds, tau), distp = (amp, bias, freq, bias_time); plant = NSVPlant.kernel_args
-    = (x, P, BIG, cnt, pre, work, Q, wind, wk); pt (1,): the plant time; scheme = NSVTerminalSliding.kernel_args; rec = (t,
+    = (x, P, BIG, cnt, pre, work, Q, wind, wk); wind: its wind (rk4_tick_wind) or None in still air (rk4_tick; a
+    still-air run compiles no wind code); pt (1,): the plant time; scheme = NSVTerminalSliding.kernel_args; rec = (t,
     x, y, u, r, d, pose, signals, saturated) recorder arrays (runner.Recorder)."""
     v0, tk, ds, tau = refp
     amp, bias, freq, bias_time = distp
-    x, P, BIG, cnt, pre, work, Q, wind, wk = plant
+    x, P, BIG, cnt, pre, work, Q, _, wk = plant
     u, sig, sat = scheme[4], scheme[2], scheme[3]
     rd, rpose, rsig, rsat = rec[5], rec[6], rec[7], rec[8]
     r, d = np.empty(9), np.empty(3)
@@ -84,7 +85,7 @@ def run_ticks(k0, k1, dt, n_sub, lim, env, std, noise, y, refp, distp, plant, pt
         for i in range(3):
             if not -lim <= u[i] <= lim:
                 return INPUT_OVER_LIMIT
-        if wind.shape[0] > 0:
+        if wind is not None:
             mk.rk4_tick_wind(x, u, d, pt[0], dt, n_sub, P, BIG, cnt, pre, work, wind, wk)
         else:
             mk.rk4_tick(x, u, d, pt[0], dt, n_sub, P, BIG, cnt, pre, work)

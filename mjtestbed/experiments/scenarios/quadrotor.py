@@ -183,7 +183,8 @@ class CompiledLoop(lean.CompiledLoop):
         plant.state()                    # the state of the reset (the MuJoCo plant converts it into its buffer x)
         args = (scn.dt, substeps(scn.dt, plant.params.timestep), np.asarray(plant.spec.envelope, dtype=float), std,
                 np.zeros((0, 12)) if noise is None else noise, self.y, np.zeros(24), case.reference.params,
-                case.disturbance.params, plant.kernel_args, pt, case.scheme.kernel_args,
+                case.disturbance.params, plant.kernel_args,
+                lean.wind_or_none(plant.kernel_args[-3]), pt, case.scheme.kernel_args,
                 (rec.t, rec.x, rec.y, rec.u, rec.r, rec.d, rec.pose, rec.flat), prog)
         super().__init__(run, args, plant, prog, pt)
 

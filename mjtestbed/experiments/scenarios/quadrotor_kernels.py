@@ -57,16 +57,16 @@ def _control(k, dt, x, y, pose, env, refp, distp, scheme, rec, r, d, prog):
 
 
 @njit(cache=True)
-def run_mujoco(k0, k1, dt, n_sub, env, std, noise, y, scratch, refp, distp, plant, pt, scheme, rec, prog):
+def run_mujoco(k0, k1, dt, n_sub, env, std, noise, y, scratch, refp, distp, plant, wind, pt, scheme, rec, prog):
     """Ticks k0..k1-1 on the MuJoCo plant; returns OK or a divergence code (prog = [tick, ticks recorded]).
 
     y (12,): the measurement of the tick (in/out); std (12,) and noise (n + 1, 12): sensor noise (noise has 0 rows
     when noise-free); scratch (24,); refp (4,), distp = (amp, freq); plant = QuadrotorMujoco.kernel_args = (x,
     psi (1,), M, Minv, lim, m_i, work, model address, data address, qpos, qvel, ctrl, qfrc_applied, wind, wk, A);
-    pt (1,): the
-    plant time; scheme = ActorCriticNNDOETC.kernel_args; rec = (t, x, y, u, r, d, pose, signals) recorder arrays
+    wind: its wind, None in still air (a still-air run compiles no wind code); pt (1,): the plant time;
+    scheme = ActorCriticNNDOETC.kernel_args; rec = (t, x, y, u, r, d, pose, signals) recorder arrays
     (runner.Recorder)."""
-    x, psi, M, Minv, lim, m_i, work, mptr, dptr, qpos, qvel, ctrl, qfrc, wind, wk, A = plant
+    x, psi, M, Minv, lim, m_i, work, mptr, dptr, qpos, qvel, ctrl, qfrc, _, wk, A = plant
     r, d, pose = scratch[0:8], scratch[8:14], scratch[16:23]
     for k in range(k0, k1):
         copy(pose, qpos)
@@ -84,10 +84,10 @@ def run_mujoco(k0, k1, dt, n_sub, env, std, noise, y, scratch, refp, distp, plan
 
 
 @njit(cache=True)
-def run_rk4(k0, k1, dt, n_sub, env, std, noise, y, scratch, refp, distp, plant, pt, scheme, rec, prog):
+def run_rk4(k0, k1, dt, n_sub, env, std, noise, y, scratch, refp, distp, plant, wind, pt, scheme, rec, prog):
     """Ticks k0..k1-1 on an analytic plant (eq. (1) or (3)); arguments as run_mujoco's but plant = the analytic
     plants' kernel_args = (kind, P, lim, M, Minv, x, work, wind, wk, A)."""
-    kind, P, lim, M, Minv, x, work, wind, wk, A = plant
+    kind, P, lim, M, Minv, x, work, _, wk, A = plant
     r, d, pose = scratch[0:8], scratch[8:14], scratch[16:23]
     for k in range(k0, k1):
         pose[0], pose[1], pose[2] = x[0], x[1], x[2]

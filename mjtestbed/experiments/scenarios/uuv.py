@@ -122,8 +122,7 @@ class CompiledLoop(lean.CompiledLoop):
         self._clock = None               # the heun step's time, copied to data.time after each chunk
         if on_mujoco:
             self.x = plant.state()
-            mj = (plant.model.opt.timestep, plant.kernel_args)
-            twin = (0.0, (np.zeros(18), z66, z66, z66, np.zeros(3), np.zeros(3)), z6)
+            mj, twin = (plant.model.opt.timestep, plant.kernel_args), None
             heun, clock = plant.kernel_args[3:5]
             self._clock = clock if heun else None
         else:
@@ -135,7 +134,7 @@ class CompiledLoop(lean.CompiledLoop):
                         False, np.zeros(1), np.zeros((5, 7)), np.zeros(1), np.zeros(9), z6))
             twin = (scn.dt / n_sub, plant.kernel_args[1:], np.zeros(6))
         args = (scn.dt, n_sub, np.asarray(plant.spec.envelope, dtype=float), std,
-                np.zeros((0, ny)) if noise is None else noise, self.y, refp, on_mujoco, self.x, pt, mj, twin,
+                np.zeros((0, ny)) if noise is None else noise, self.y, refp, self.x, pt, mj, twin,
                 scheme.kernel_args, (rec.t, rec.x, rec.y, rec.u, rec.r, rec.pose, rec.flat, rec.sig["events"],
                                      rec.sig["outside"]), prog,
                 (np.zeros((0, 3)) if plant.current_series is None else plant.current_series, plant.current))
