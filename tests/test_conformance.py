@@ -121,6 +121,10 @@ def test_a_short_run_draws_every_figure_checked_and_with_its_text_inside(vehicle
     problems = [f"{name}: {p}" for name, found, _ in drawn for p in found]
     assert not problems, "\n".join(problems)
     assert not [name for name, _, t in drawn if scn.scheme not in t or scn.plant not in t or scn.name not in t]
+    from mjtestbed.cli.run import summary
+
+    printed = summary(metrics)              # the terminal's tables: every row has its unit
+    assert "estimation" in printed and not [ln for ln in printed.splitlines() if " ? " in ln or ln.endswith(" ?")]
     bound = registry.vehicle(vehicle).bound
     value = bound.value(metrics)
     assert value is not None and math.isfinite(value), f"{bound.metric} {bound.channels} not in the run's metrics"

@@ -100,7 +100,7 @@ def compute_metrics(result: RunResult, requirements: Sequence = ()) -> dict:
         # {part: [scheme signals it needed but the scheme did not provide]}: those entries are left out above
         "skipped": skipped,
         "requirements": judged,
-        "units": {**metric_units(meta, tracking, estimation), "standard": scored_units},
+        "units": {**metric_units(meta, tracking, estimation, result.case.analysis.units), "standard": scored_units},
         "warnings": warnings(scn, result.simulated_s),
     }
 

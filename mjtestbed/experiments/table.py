@@ -60,11 +60,12 @@ def header(name: str, unit: str) -> str:
     return f"{name} [{unit}]"
 
 
-def metric_units(meta: dict, tracking: dict, estimation: dict) -> dict:
+def metric_units(meta: dict, tracking: dict, estimation: dict, declared: dict | None = None) -> dict:
     """{'tracking': {signal: unit}, 'estimation': {signal: unit}} for metrics.json: a tracked or estimated signal
     named like a state, output or disturbance channel of the run (meta: its timeseries metadata,
-    results.signal_meta; D_x estimates d_x) takes its unit; others '?'."""
-    known = {}
+    results.signal_meta; D_x estimates d_x) takes its unit, else the vehicle's declaration (declared:
+    Analysis.units); others '?'."""
+    known = dict(declared or {})
     for group in ("x", "y"):
         m = meta.get(group, {})
         known.update(zip(m.get("names") or (), group_units(m.get("names"), m.get("units"))))
