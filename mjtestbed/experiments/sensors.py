@@ -35,13 +35,13 @@ class Channel:
     sample is lost, [0, 1). source: where the numbers come from, or the assumption.
     """
 
-    rate: float = 0.0
+    rate: float = 0.0                      # Hz
     bias: float = 0.0
     walk: float = 0.0
     density: float = 0.0
     quantum: float = 0.0
-    delay: float = 0.0
-    dropout: float = 0.0
+    delay: float = 0.0                     # s
+    dropout: float = 0.0                   # 1
     source: str = "assumed"
 
     def __post_init__(self):
@@ -71,11 +71,11 @@ class SensorSettings:
     channels: {output name: {Channel field: value}} per-channel overrides, e.g. {"phi": {"walk": 0.001}}."""
 
     set: str = ""
-    noise_scale: float = 1.0
-    walk_scale: float = 1.0
-    bias_scale: float = 1.0
-    dropout: float | None = None
-    delay: float | None = None
+    noise_scale: float = 1.0               # -
+    walk_scale: float = 1.0                # -
+    bias_scale: float = 1.0                # -
+    dropout: float | None = None           # 1
+    delay: float | None = None             # s
     channels: dict = field(default_factory=dict)
 
     def __post_init__(self):

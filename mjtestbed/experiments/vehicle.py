@@ -446,6 +446,37 @@ def field_notes(cls: type) -> dict[str, str]:
     return out
 
 
+UNIT_SYMBOLS = frozenset("m s kg N rad deg ft slug lbf Hz Pa W J K mm cm km ms ticks".split())
+
+
+def note_unit(note: str) -> str | None:
+    """The unit a field's comment (field_notes) opens with, by the house's convention 'UNIT, source ...' (also
+    'UNIT (...)' and 'UNIT: ...'): 'm/s', 'slug ft^2/ft', '-' or '1' for dimensionless; None when the comment opens
+    with anything else (a symbol, an equation, a source)."""
+    import re
+
+    head = re.split(r",|;|: | \(", note, maxsplit=1)[0].strip()
+    if head in ("-", "1"):
+        return head
+    tokens = re.split(r"[ */]", head)
+    ok = all(re.fullmatch(r"\(?([A-Za-z]+)(\^-?\d+)?\)?(\^-?\d+)?", t) and
+             re.sub(r"[^A-Za-z]", "", t) in UNIT_SYMBOLS for t in tokens)
+    return head if head and ok else None
+
+
+def path_unit(obj, path: str) -> str | None:
+    """The declared unit (note_unit of its field's comment) of a --set path of obj (a Scenario: 'setup.wind.w20',
+    'plant_params.mass'), or None when a part of the path is no dataclass field or its field declares none."""
+    *parents, name = path.split(".")
+    for part in parents:
+        if not dataclasses.is_dataclass(obj) or not hasattr(obj, part):
+            return None
+        obj = getattr(obj, part)
+    if not dataclasses.is_dataclass(obj):
+        return None
+    return note_unit(field_notes(type(obj)).get(name, ""))
+
+
 def _default(f: dataclasses.Field):
     if f.default is not dataclasses.MISSING:
         return f.default

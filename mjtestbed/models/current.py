@@ -51,12 +51,12 @@ class CurrentParams:
     speed_time, direction_time: their correlation times T, s (assumed: 60 s, a slowly varying tidal current).
     """
 
-    speed: float = 0.0
-    direction: float = 0.0
-    speed_std: float = 0.0
-    direction_std: float = 0.0
-    speed_time: float = 60.0
-    direction_time: float = 60.0
+    speed: float = 0.0                     # m/s
+    direction: float = 0.0                 # rad
+    speed_std: float = 0.0                 # m/s
+    direction_std: float = 0.0             # rad
+    speed_time: float = 60.0               # s
+    direction_time: float = 60.0           # s
 
     def __post_init__(self):
         check_finite("setup.current", speed=self.speed, direction=self.direction, speed_std=self.speed_std,

@@ -56,9 +56,9 @@ class GustParams:
     length (s: the rise time d_m/V of the "ramp" shape, which then holds the amplitude, or the whole duration of the
     "bump" shape, which returns to zero)."""
 
-    amplitude: _F3 = (0.0, 0.0, 0.0)
-    start: float = 0.0
-    length: float = 1.0
+    amplitude: _F3 = (0.0, 0.0, 0.0)      # m/s
+    start: float = 0.0                     # s
+    length: float = 1.0                    # s
     shape: str = "ramp"
 
     def __post_init__(self):
@@ -88,11 +88,11 @@ class WindParams:
     RMS intensity given directly (replaces the exceedance table when > 0); height (m): where the intensities and
     scale lengths are taken (None: the vehicle's own altitude or, for the quadrotor, 5 m)."""
 
-    mean: _F3 = (0.0, 0.0, 0.0)
-    w20: float = 0.0
-    exceedance: float = 0.0
-    sigma: float = 0.0
-    height: float | None = None
+    mean: _F3 = (0.0, 0.0, 0.0)            # m/s
+    w20: float = 0.0                       # m/s
+    exceedance: float = 0.0                # 1
+    sigma: float = 0.0                     # m/s
+    height: float | None = None            # m
     gust: GustParams = field(default_factory=GustParams)
 
     def __post_init__(self):

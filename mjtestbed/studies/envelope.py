@@ -125,7 +125,8 @@ def plan_envelope(base: Scenario, *, schemes: list[str], axes: list[str], seeds:
                 layout[index] = (scheme, cell["index"], k)
     definition = {"format": FORMAT_VERSION, "scenario": base.name, "plant": base.plant, "schemes": schemes,
                   "duration": base.duration, "overrides": list(base_overrides),
-                  "axes": [{"path": p, "values": v} for p, v in parsed], "seeds": seeds, "seed": base.seed,
+                  "axes": [{"path": p, "values": v, "unit": axis_unit(p, base)} for p, v in parsed],
+                  "seeds": seeds, "seed": base.seed,
                   "seed_list": seed_list, "bound": bound.to_dict()}
     return Envelope(definition, cells, tasks, layout)
 
@@ -220,8 +221,8 @@ def _write_csv(env: Envelope, out_dir: Path, results: dict) -> Path:
 
     axes = [a["path"] for a in env.definition["axes"]]
     units = env.definition["bound"]["units"]
-    cols = ["scheme", "cell"] + axes + ["runs", "errors", "survival [-]", f"bound_metric_worst [{units or '-'}]",
-                                        "meets_bound"]
+    cols = ["scheme", "cell"] + [axis_label(a) for a in env.definition["axes"]] + [
+        "runs", "errors", "survival [-]", f"bound_metric_worst [{units or '-'}]", "meets_bound"]
     metric_cols: list[str] = []
     for rows in results.values():
         for row in rows:
@@ -304,9 +305,9 @@ def write_maps(env: Envelope, out_dir: Path, results: dict) -> list[Path]:
                 ax.text(i, j, text, ha="center", va="center", fontsize=7,
                         bbox={"boxstyle": "round,pad=0.15", "fc": "white", "alpha": 0.6, "lw": 0})
         ax.set_xticks(range(len(x)), [f"{v:g}" for v in x])
-        ax.set_xlabel(axis_label(axes[0]["path"]))
+        ax.set_xlabel(axis_label(axes[0]))
         ax.set_yticks(range(len(y)), [f"{v:g}" for v in y])
-        ax.set_ylabel(axis_label(axes[1]["path"]))
+        ax.set_ylabel(axis_label(axes[1]))
         ax.set_title(wrapped(title), fontsize=9)
 
     def line(ax, values, title, ylabel, limit=None, meets=None):
@@ -321,7 +322,7 @@ def write_maps(env: Envelope, out_dir: Path, results: dict) -> list[Path]:
                         label=f"{name}: out of bound")
         if limit is not None:
             ax.axhline(limit, color="k", ls="--", lw=1.0, label=f"bound {limit:g} {unit}")
-        ax.set_xlabel(axis_label(axes[0]["path"]))
+        ax.set_xlabel(axis_label(axes[0]))
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
         ax.set_title(wrapped(title), fontsize=9)
@@ -367,18 +368,24 @@ _PATH_UNITS = (("_scale", "-"), ("_ratio", "-"), ("_ticks", "ticks"), ("_std", "
 _FIELD_UNITS = {"duration": "s", "dt": "s", "transient": "s", "seed": "-"}
 
 
-def axis_unit(path: str) -> str:
-    """The unit of a --set path where its field says it (scenario timing fields in s, *_scale and *_ratio
-    dimensionless, *_ticks in control ticks, *_s in s); 'as set' (the field's own unit) otherwise."""
+def axis_unit(path: str, scenario=None) -> str:
+    """The unit of a --set path: the one its field declares (vehicle.path_unit of scenario), else by its name
+    (scenario timing fields in s, *_scale and *_ratio dimensionless, *_ticks in control ticks, *_s in s); 'as set'
+    (the field's own unit, undeclared) otherwise."""
+    from mjtestbed.experiments.vehicle import path_unit
+
+    declared = path_unit(scenario, path) if scenario is not None else None
+    if declared:
+        return declared
     field = path.rpartition(".")[2]
     if field in _FIELD_UNITS:
         return _FIELD_UNITS[field]
     return next((u for end, u in _PATH_UNITS if field.endswith(end)), "as set")
 
 
-def axis_label(path: str) -> str:
-    """'plant_params.mass_scale [-]': an envelope axis with its unit (axis_unit)."""
-    return f"{path} [{axis_unit(path)}]"
+def axis_label(axis: dict) -> str:
+    """'plant_params.mass_scale [-]': an envelope axis (plan_envelope's {"path", "unit"}) with its unit."""
+    return f"{axis['path']} [{axis.get('unit') or axis_unit(axis['path'])}]"
 
 
 def _safe(name: str) -> str:

@@ -130,3 +130,19 @@ def test_compare_and_reproduce_attach_an_envelope(tmp_path, monkeypatch, capsys)
     assert entry["schemes"]["fuzzy-ado-tsm"][0]["survival"] == 1.0
     assert "### Envelope" in (rep / "report.md").read_text()
     assert "data:image/png;base64" in (rep / "report.html").read_text()
+
+
+def test_axis_units_come_from_the_fields_declared_units():
+    """The unit beside a field in its class (the house's 'UNIT, source' comment) labels an envelope axis; a field
+    that declares none falls back on its name's rule, then on 'as set'."""
+    from mjtestbed.experiments.registry import get_scenario
+    from mjtestbed.experiments.vehicle import note_unit
+    from mjtestbed.studies.envelope import axis_unit
+
+    cases = {("quadrotor-wind", "setup.wind.w20"): "m/s", ("quadrotor-wind", "setup.wind.gust.start"): "s",
+             ("uuv-s1-current", "setup.current.direction"): "rad", ("quadrotor-tuned", "plant_params.mass"): "kg",
+             ("fahv-noisy", "setup.hdot_noise_variance"): "ft^2/s^2", ("fahv-noisy", "nominal.Iyy"): "slug ft^2/ft",
+             ("quadrotor-tuned", "duration"): "s", ("quadrotor-tuned", "scheme_params.sigma"): "as set"}
+    assert {k: axis_unit(k[1], get_scenario(k[0])) for k in cases} == cases
+    assert [note_unit(n) for n in ("m, NED", "rad (-5 .. 10 deg)", "TP Sec. 6.1", "A_i, m", "(25)", "-")] == \
+        ["m", "rad", None, None, None, "-"]

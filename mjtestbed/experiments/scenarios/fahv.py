@@ -68,7 +68,7 @@ class FahvSetup:
     # "sensor": its own sensor, reading V sin(gamma) plus Gaussian noise of hdot_noise_variance ft^2/s^2
     # (None: the V channel's variance, noise_variance[0]; assumed: a velocity-grade navigation output)
     hdot_source: str = "difference"
-    hdot_noise_variance: float | None = None
+    hdot_noise_variance: float | None = None     # ft^2/s^2
     # wind in body axes [u, v, w] (m/s, z down; v has no effect on the longitudinal model); off by default (TP has
     # none). Dryden at the start altitude (high-altitude forms above 2000 ft), convected at the start airspeed.
     wind: WindParams = WindParams()
