@@ -125,8 +125,8 @@ def plan_envelope(base: Scenario, *, schemes: list[str], axes: list[str], seeds:
                 layout[index] = (scheme, cell["index"], k)
     definition = {"format": FORMAT_VERSION, "scenario": base.name, "plant": base.plant, "schemes": schemes,
                   "duration": base.duration, "overrides": list(base_overrides),
-                  "axes": [{"path": p, "values": v, "unit": axis_unit(p, base)} for p, v in parsed],
-                  "seeds": seeds, "seed": base.seed,
+                  "axes": [{"path": p, "values": v} for p, v in parsed],
+                  "axis_units": {p: axis_unit(p, base) for p, _ in parsed}, "seeds": seeds, "seed": base.seed,
                   "seed_list": seed_list, "bound": bound.to_dict()}
     return Envelope(definition, cells, tasks, layout)
 
@@ -221,7 +221,7 @@ def _write_csv(env: Envelope, out_dir: Path, results: dict) -> Path:
 
     axes = [a["path"] for a in env.definition["axes"]]
     units = env.definition["bound"]["units"]
-    cols = ["scheme", "cell"] + [axis_label(a) for a in env.definition["axes"]] + [
+    cols = ["scheme", "cell"] + [axis_label(a, env.definition) for a in axes] + [
         "runs", "errors", "survival [-]", f"bound_metric_worst [{units or '-'}]", "meets_bound"]
     metric_cols: list[str] = []
     for rows in results.values():
@@ -305,9 +305,9 @@ def write_maps(env: Envelope, out_dir: Path, results: dict) -> list[Path]:
                 ax.text(i, j, text, ha="center", va="center", fontsize=7,
                         bbox={"boxstyle": "round,pad=0.15", "fc": "white", "alpha": 0.6, "lw": 0})
         ax.set_xticks(range(len(x)), [f"{v:g}" for v in x])
-        ax.set_xlabel(axis_label(axes[0]))
+        ax.set_xlabel(axis_label(axes[0]["path"], env.definition))
         ax.set_yticks(range(len(y)), [f"{v:g}" for v in y])
-        ax.set_ylabel(axis_label(axes[1]))
+        ax.set_ylabel(axis_label(axes[1]["path"], env.definition))
         ax.set_title(wrapped(title), fontsize=9)
 
     def line(ax, values, title, ylabel, limit=None, meets=None):
@@ -322,7 +322,7 @@ def write_maps(env: Envelope, out_dir: Path, results: dict) -> list[Path]:
                         label=f"{name}: out of bound")
         if limit is not None:
             ax.axhline(limit, color="k", ls="--", lw=1.0, label=f"bound {limit:g} {unit}")
-        ax.set_xlabel(axis_label(axes[0]))
+        ax.set_xlabel(axis_label(axes[0]["path"], env.definition))
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
         ax.set_title(wrapped(title), fontsize=9)
@@ -383,9 +383,10 @@ def axis_unit(path: str, scenario=None) -> str:
     return next((u for end, u in _PATH_UNITS if field.endswith(end)), "as set")
 
 
-def axis_label(axis: dict) -> str:
-    """'plant_params.mass_scale [-]': an envelope axis (plan_envelope's {"path", "unit"}) with its unit."""
-    return f"{axis['path']} [{axis.get('unit') or axis_unit(axis['path'])}]"
+def axis_label(path: str, definition: dict) -> str:
+    """'plant_params.mass_scale [-]': an envelope axis with its unit (the definition's axis_units, as
+    plan_envelope found them)."""
+    return f"{path} [{definition.get('axis_units', {}).get(path) or axis_unit(path)}]"
 
 
 def _safe(name: str) -> str:
