@@ -29,6 +29,15 @@ from mjtestbed.experiments.vehicle import Case
 from mjtestbed.experiments.scenario import Scenario, rng
 
 
+def progress_bar(**kwargs):
+    """A tqdm progress bar (same arguments) without tqdm's monitor thread: a thread beside the loop would keep the
+    video's frame processes and the figure painters from forking (render.parallel, render.painters)."""
+    from tqdm import tqdm
+
+    tqdm.monitor_interval = 0
+    return tqdm(**kwargs)
+
+
 class Recorder:
     """Preallocated per-tick arrays; `arrays()` gives them trimmed to the recorded length.
 
@@ -154,9 +163,7 @@ def simulate(
     next_frame = 0.0
     bar = None
     if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=n, desc=scenario.name, unit="tick", mininterval=0.5, leave=False)
+        bar = progress_bar(total=n, desc=scenario.name, unit="tick", mininterval=0.5, leave=False)
     status, reason, trace = "ok", "", ""
     callback_s = 0.0
     wall0 = time.perf_counter()
@@ -238,9 +245,7 @@ def _simulate_compiled(scenario: Scenario, case: Case, sensor_rng, progress: boo
     status, reason, kind, trace = "ok", "", "", ""
     bar = None
     if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=n, desc=scenario.name, unit="tick", mininterval=0.5, leave=False)
+        bar = progress_bar(total=n, desc=scenario.name, unit="tick", mininterval=0.5, leave=False)
     loop.run(0, 0)              # no tick: loads the compiled loop before the clock starts
     wall0 = time.perf_counter()
     k = 0

@@ -67,9 +67,9 @@ def render_frames(ts: dict, info, *, width: int = 640, height: int = 480, camera
     frames = []
     bar = None
     if progress:
-        from tqdm import tqdm
+        from mjtestbed.experiments.runner import progress_bar
 
-        bar = tqdm(total=len(ticks), desc=f"render {info.scenario}", unit="frame", leave=False)
+        bar = progress_bar(total=len(ticks), desc=f"render {info.scenario}", unit="frame", leave=False)
     writer = VideoWriter(path, fps) if path is not None and n > 1 else None
 
     def take(img):

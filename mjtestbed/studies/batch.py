@@ -499,9 +499,9 @@ def execute_tasks(tasks: list[Task], store: Path, *, workers: int = 1, client=No
         outcomes = _local_results(tasks, min(workers, len(tasks)))
     bar = None
     if progress:
-        from tqdm import tqdm
+        from mjtestbed.experiments.runner import progress_bar
 
-        bar = tqdm(total=len(tasks), unit=unit, desc=desc, file=sys.stderr, dynamic_ncols=True, mininterval=0.5)
+        bar = progress_bar(total=len(tasks), unit=unit, desc=desc, file=sys.stderr, dynamic_ncols=True, mininterval=0.5)
     counts = {"ok": 0, "diverged": 0, "error": 0}
     last_refresh = time.monotonic()
     try:

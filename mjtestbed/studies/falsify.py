@@ -587,9 +587,9 @@ def run_study(problem: Problem, out: Path, *, budget: int, methods: list[str] | 
 
 
 def _bar(desc: str, total: int):
-    from tqdm import tqdm
+    from mjtestbed.experiments.runner import progress_bar
 
-    return tqdm(total=total, desc=desc, unit="sim", file=sys.stderr, dynamic_ncols=True, mininterval=0.5)
+    return progress_bar(total=total, desc=desc, unit="sim", file=sys.stderr, dynamic_ncols=True, mininterval=0.5)
 
 
 def result_doc(problem: Problem, d: dict, searches: list[dict]) -> dict:

@@ -73,3 +73,21 @@ def test_frames_arrive_in_order_from_interleaved_workers():
     out = parallel.draw_frames(Counter, lambda k: 10 * k, list(range(7)), 3, lambda j, img: seen.append(int(img[0])))
     assert seen == [10 * k for k in range(7)]
     assert out["processes"] == 3
+
+
+def test_a_progress_bar_starts_no_thread_that_would_keep_the_frames_from_forking(capsys):
+    """render.parallel and the painters fork only when this process runs no other thread; tqdm's monitor thread
+    (started with the first bar, by default) made `run --video` with its progress bar draw the
+    frames in one process."""
+    import threading
+    import time
+
+    from mjtestbed.experiments.runner import progress_bar
+
+    before = threading.active_count()
+    bar = progress_bar(total=3, desc="ticks", mininterval=0.0)
+    for _ in range(3):
+        bar.update(1)
+        time.sleep(0.01)
+    assert threading.active_count() == before
+    bar.close()
