@@ -18,11 +18,13 @@ from mjtestbed.experiments.runner import RunResult, simulate
 from mjtestbed.experiments.scenario import Scenario
 
 
-def _render_video(scenario: Scenario, case, result: RunResult, path: Path, fps: float, size: tuple[int, int],
+def _render_video(scenario: Scenario, case, stored: Path, path: Path, fps: float, size: tuple[int, int],
                   camera: str | None, progress: bool) -> dict:
-    """The run's video from its recorded ticks (a frame every 1/fps s of simulated time, drawn from the values
-    recorded at that tick), in frame processes (render.parallel): the same frames as `mjtestbed render` draws from
-    timeseries.npz. Returns the manifest's video summary with the wall time of drawing and encoding."""
+    """The run's video from its recorded ticks as `stored` (its timeseries.npz) keeps them (a frame every 1/fps s
+    of simulated time, drawn from the values recorded at that tick), in frame processes (render.parallel): the same
+    frames as `mjtestbed render` draws. Returns the manifest's video summary with the wall time of drawing and
+    encoding."""
+    from mjtestbed.experiments.results import load_timeseries
     from mjtestbed.experiments.view import RunInfo
     from mjtestbed.render.replay import render_frames
 
@@ -30,7 +32,7 @@ def _render_video(scenario: Scenario, case, result: RunResult, path: Path, fps: 
     info = RunInfo(scenario.to_dict(), {"x": spec.state_names, "y": spec.output_names, "u": spec.input_names,
                                         "r": case.reference_names, "d": case.disturbance_names})
     t0 = time.perf_counter()
-    _, summary = render_frames(result.timeseries, info, width=size[0], height=size[1], camera=camera, fps=fps,
+    _, summary = render_frames(load_timeseries(stored)[0], info, width=size[0], height=size[1], camera=camera, fps=fps,
                                path=path, progress=progress, keep="none")
     summary["wall_time_s"] = round(time.perf_counter() - t0, 3)     # drawing and encoding
     return summary
@@ -63,7 +65,7 @@ def run_to_directory(scenario: Scenario, out_dir: Path, *, video: bool = False, 
             write_text(tmp / "traceback.txt", result.traceback)
         painters.start(tmp)                             # the figures are drawn while the video renders
         if video:
-            summary = _render_video(scenario, case, result, tmp / "video.mp4", fps, size, camera, progress)
+            summary = _render_video(scenario, case, tmp / "timeseries.npz", tmp / "video.mp4", fps, size, camera, progress)
             extra_manifest["gl"] = summary.pop("gl")
             extra_manifest["video"] = summary
         plots = painters.collect(result, tmp)
