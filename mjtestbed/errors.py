@@ -1,7 +1,19 @@
 """Errors that carry a message meant for the user, and the validators that raise them."""
 
 import math
+import threading
 import traceback
+
+INTERRUPTED = threading.Event()     # set by the command line's SIGINT/SIGTERM handler (cli.main)
+
+
+def check_interrupt() -> None:
+    """KeyboardInterrupt if an interrupt was requested (INTERRUPTED). The handler raises one itself, but Python
+    ignores an exception raised inside a ctypes callback (llvmlite hands numba its cached kernels through such
+    callbacks), so a signal landing there could be lost; the loops call this between chunks, and a run once it has
+    simulated, so that such a signal still stops the run."""
+    if INTERRUPTED.is_set():
+        raise KeyboardInterrupt
 
 
 class ConfigError(ValueError):

@@ -152,3 +152,27 @@ def test_an_interrupted_sweep_keeps_its_finished_samples_and_says_how_many(tmp_p
     assert proc.returncode == 130 and "Traceback" not in err
     assert err.strip().splitlines()[-1] == f"sweep interrupted; {kept} samples kept, rerun to resume"
     assert not [p for p in (out / "samples").iterdir() if p.name.startswith(".")]
+
+
+@pytest.mark.parametrize("plant", ["analytic", "mujoco"])
+def test_an_interrupt_whose_raise_was_swallowed_still_stops_the_run_and_leaves_nothing(tmp_path, plant):
+    """A signal's KeyboardInterrupt raised inside a ctypes callback (through which llvmlite hands numba its cached
+    kernels) is lost there, as a SIGTERM run that exited 0 suggested; the handler's flag makes the loop raise it
+    again at its next check, so the run directory is never written. The compiled loop (analytic) and the Python loop
+    (a frame callback) both check."""
+    from mjtestbed.errors import INTERRUPTED
+    from mjtestbed.experiments.registry import get_scenario
+    from mjtestbed.experiments.runner import simulate
+    from mjtestbed.experiments.scenario import apply_overrides
+    from mjtestbed.studies.execute import run_to_directory
+
+    scn = apply_overrides(get_scenario("quadrotor-tuned"), ["duration=0.2", f"plant={plant}"])
+    INTERRUPTED.set()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            run_to_directory(scn, tmp_path / "run")
+        with pytest.raises(KeyboardInterrupt):
+            simulate(scn, frame_callback=lambda *a: None, frame_dt=0.1)
+    finally:
+        INTERRUPTED.clear()
+    assert list(tmp_path.iterdir()) == []

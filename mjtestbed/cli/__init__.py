@@ -25,7 +25,7 @@ from mjtestbed.cli import (
     run,
     sweep,
 )
-from mjtestbed.errors import ConfigError, Interrupted, UserCodeError
+from mjtestbed.errors import INTERRUPTED, ConfigError, Interrupted, UserCodeError
 
 DESCRIPTION = """Run observer-based robust and adaptive controllers from four papers in closed loop
 against MuJoCo and analytic plants (quadrotor, torpedo UUV, flexible hypersonic vehicle,
@@ -61,6 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _terminate(signum, frame):
+    INTERRUPTED.set()               # kept, should the raise land where it is swallowed (errors.check_interrupt)
     raise KeyboardInterrupt
 
 
@@ -68,7 +69,8 @@ def main(argv: list[str] | None = None) -> int:
     """Exit codes: 0 ok, 1 diverged or a failed requirement or check, 2 bad input, 3 (run) an exception in a scheme
     or plant, 130 interrupted (SIGINT or SIGTERM)."""
     args = build_parser().parse_args(argv)
-    previous = signal.signal(signal.SIGTERM, _terminate)
+    INTERRUPTED.clear()
+    previous = {s: signal.signal(s, _terminate) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         return args.func(args)
     except ConfigError as e:
@@ -84,7 +86,8 @@ def main(argv: list[str] | None = None) -> int:
         print("interrupted; nothing written", file=sys.stderr)
         return 130
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for s, handler in previous.items():
+            signal.signal(s, handler)
 
 
 def console() -> None:

@@ -21,7 +21,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from mjtestbed.errors import ConfigError, in_one_line
+from mjtestbed.errors import ConfigError, check_interrupt, in_one_line
 from mjtestbed.experiments.lean import kernel_of
 from mjtestbed.experiments.registry import build_case
 from mjtestbed.experiments.sensors import sensor_model
@@ -175,6 +175,8 @@ def simulate(
         y = measure()
         scheme.reset(0.0, y)
         for k in range(n):
+            if k & 1023 == 1:       # after the first tick, which loads the kernels, and every 1024 ticks
+                check_interrupt()
             if k == 1:              # the first tick, which loads the kernels it calls, is set-up: not timed
                 wall0, callback0, untimed = time.perf_counter(), callback_s, 1
             t = k * dt
@@ -251,6 +253,7 @@ def _simulate_compiled(scenario: Scenario, case: Case, sensor_rng, progress: boo
     k = 0
     try:
         while k < n and not kind:
+            check_interrupt()
             k, kind = loop.run(k, min(n, k + CHUNK))
             if bar is not None:
                 bar.n = k

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mjtestbed.errors import check_interrupt
 from mjtestbed.experiments import registry
 from mjtestbed.experiments.metrics import compute_metrics
 from mjtestbed.experiments.registry import scenario_dict
@@ -57,6 +58,7 @@ def run_to_directory(scenario: Scenario, out_dir: Path, *, video: bool = False, 
     with run_directory(out_dir) as tmp, Painters(scenario, case) as painters:   # forked now, to draw later
         extra_manifest = {}
         result = simulate(scenario, case=case, progress=progress)
+        check_interrupt()
         metrics = compute_metrics(result, requirements)
         write_json(tmp / "config.json", scenario_dict(scenario, case.scheme))
         write_json(tmp / "metrics.json", metrics)
