@@ -195,9 +195,16 @@ def overlapping_texts(fig, *, tol_px: float = 1.0) -> list[str]:
     return out
 
 
+def _segments(xy: np.ndarray) -> np.ndarray:
+    """A line's vertices, and 20 points along each segment of a line of up to 10 vertices (a bound or a level)."""
+    if not 2 <= len(xy) <= 10:
+        return xy
+    return np.concatenate([np.linspace(a, b, 20) for a, b in zip(xy[:-1], xy[1:])])
+
+
 def legends_over_points(fig) -> list[str]:
-    """The legends of a drawn figure whose box covers a plotted point (a vertex of a line or a marker) of their
-    axes (a figure legend: of any axes); 3-D axes are left out (their points are projected while drawing)."""
+    """The legends of a drawn figure whose box covers a plotted point (a vertex of a line, a point along a line of
+    few vertices, or a marker) of their axes (a figure legend: of any axes); 3-D axes are left out (their points are projected while drawing)."""
     renderer = fig.canvas.get_renderer()
     out = []
     legends = [(ax.get_legend(), [ax]) for ax in fig.axes if ax.get_visible() and ax.get_legend() is not None]
@@ -207,7 +214,8 @@ def legends_over_points(fig) -> list[str]:
         for ax in axes:
             if hasattr(ax, "get_zlim") or not ax.get_visible():
                 continue
-            pts = [ln.get_transform().transform(ln.get_xydata()) for ln in ax.get_lines() if ln.get_visible()]
+            pts = [_segments(ln.get_transform().transform(ln.get_xydata())) for ln in ax.get_lines()
+                   if ln.get_visible()]
             pts += [c.get_offset_transform().transform(c.get_offsets()) for c in ax.collections
                     if c.get_visible() and len(c.get_offsets())]
             if not pts:

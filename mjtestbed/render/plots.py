@@ -185,10 +185,20 @@ _CORNERS = (1, 2, 3, 4)     # legend codes: upper right, upper left, lower left,
 _HEADROOM = 0.03            # gap (axes fraction) kept between the data and a legend given room above them
 
 
+def _along(xy: np.ndarray, n: int = 50) -> np.ndarray:
+    """The vertices of a line of few vertices (a bound, a reference level: up to 10) with n points along each of
+    its segments, so that a legend over the middle of a long segment counts as over the line."""
+    if len(xy) < 2 or len(xy) > 10:
+        return xy
+    s = np.linspace(0.0, 1.0, n)[:, None]
+    return np.concatenate([a + s * (b - a) for a, b in zip(xy[:-1], xy[1:])])
+
+
 def _axes_points(ax) -> np.ndarray:
-    """(n, 2) axes-fraction coordinates of the drawn points of a 2-D axes: line vertices and markers (finite)."""
+    """(n, 2) axes-fraction coordinates of the drawn points of a 2-D axes: line vertices (along the segments of a
+    line of few vertices: _along) and markers (finite)."""
     to_axes = ax.transAxes.inverted()
-    pts = [ln.get_transform().transform(np.asarray(ln.get_xydata(), dtype=float)) for ln in ax.get_lines()
+    pts = [_along(ln.get_transform().transform(np.asarray(ln.get_xydata(), dtype=float))) for ln in ax.get_lines()
            if ln.get_visible() and np.size(ln.get_xdata()) > 0]
     pts += [c.get_offset_transform().transform(np.asarray(c.get_offsets(), dtype=float)) for c in ax.collections
             if c.get_visible() and len(c.get_offsets())]

@@ -316,10 +316,9 @@ def write_maps(env: Envelope, out_dir: Path, results: dict) -> list[Path]:
         x = np.asarray(axes[0]["values"], dtype=float)
         for name, v in values.items():
             drawn = ax.plot(x, np.ravel(v), "o-", lw=1.2, ms=4, label=name)
-            if meets is not None:
-                out = np.ravel(meets) < 0.5
+            if meets is not None and (out := np.ravel(meets) < 0.5).any():
                 ax.plot(x[out], np.ravel(v)[out], "x", ms=8, color=drawn[0].get_color(),
-                        label=f"{name}: out of bound")
+                        label=f"{name}: misses its bound (a draw over it or diverged)")
         if limit is not None:
             ax.axhline(limit, color="k", ls="--", lw=1.0, label=f"bound {limit:g} {unit}")
         ax.set_xlabel(axis_label(axes[0]["path"], env.definition))
