@@ -12,8 +12,7 @@ import numpy as np
 from mjtestbed.errors import check_interrupt
 from mjtestbed.experiments import registry
 from mjtestbed.experiments.metrics import compute_metrics
-from mjtestbed.experiments.registry import scenario_dict
-from mjtestbed.experiments.registry import build_case
+from mjtestbed.experiments.registry import build_case, scenario_dict
 from mjtestbed.experiments.results import manifest, run_directory, write_json, write_text, write_timeseries
 from mjtestbed.experiments.runner import RunResult, simulate
 from mjtestbed.experiments.scenario import Scenario
