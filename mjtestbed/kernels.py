@@ -45,7 +45,7 @@ def njit(*args, **kwargs):
         old = numba.config.CACHE_DIR
         numba.config.CACHE_DIR = CACHE_DIR
         try:
-            return numba.njit(**kwargs)(fn)
+            return numba.njit(**{"no_cfunc_wrapper": True, **kwargs})(fn)
         finally:
             numba.config.CACHE_DIR = old
 

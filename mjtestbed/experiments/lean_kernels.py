@@ -24,7 +24,7 @@ def row(a, k, v):
         a[k, i] = v[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def record(k, t, x, y, u, r, rec):
     """Tick k's time t, state x, measurement y, input u and reference r into rec[0:5] = (t, x, y, u, r), the
     recorder's first arrays (runner.Recorder)."""

@@ -40,7 +40,7 @@ def disturbance(t, amp, freq, out):
         out[i] = amp[i] * (math.cos(wt) if i % 2 == 0 else math.sin(wt))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _control(k, dt, x, y, pose, env, refp, distp, scheme, rec, r, d, prog):
     """The tick's reference, scheme, disturbance and recording; OK or the input / initial-state divergence code."""
     t = k * dt
