@@ -101,16 +101,19 @@ def main() -> None:
     print(f"cold compile per `run` process (cold - warm, CPU s; median of {args.rounds} rounds; baseline "
           f"{args.baseline}); load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     print(f"{'scenario':16s} {'baseline s':>10s} {'now s':>7s} {'ratio':>6s}  {'wall: base':>10s} {'now':>6s} "
-          f"{'ratio':>6s}  {'in numba:compile: base':>22s} {'now':>6s}  {'kernels/signatures: base':>24s} {'now':>8s}")
+          f"{'ratio':>6s}  {'in numba:compile: base':>22s} {'now':>6s}  {'kernels/signatures: base':>24s} {'now':>8s}  rounds")
     for s in names:
         cb, cn = (med(t, s, lambda c, w: c["cpu"] - w["cpu"]) for t in trees)
         wb, wn = (med(t, s, lambda c, w: c["wall"] - w["wall"]) for t in trees)
         eb, en = (med(t, s, lambda c, w: c["compile_s"]) for t in trees)
         ks = {t: "{kernels}/{signatures} (+{numba_own})".format(**runs[t, s][-1][0]) for t in trees}
+        per_round = [(cn_[0]["cpu"] - cn_[1]["cpu"]) / (cb_[0]["cpu"] - cb_[1]["cpu"])
+                     for cb_, cn_ in zip(runs["baseline", s], runs["this", s])]
         print(f"{s:16s} {cb:10.2f} {cn:7.2f} {cn / cb:6.2f}  {wb:10.2f} {wn:6.2f} {wn / wb:6.2f}  {eb:22.2f} {en:6.2f}  "
-              f"{ks['baseline']:>24s} {ks['this']:>8s}")
+              f"{ks['baseline']:>24s} {ks['this']:>8s}  {min(per_round):.2f}-{max(per_round):.2f}")
     print("kernels/signatures: the package's kernels compiled by the cold process and their signatures "
-          "(+ numba's own overloads)")
+          "(+ numba's own overloads); last column: the CPU ratio's range over the rounds (each round's pair of "
+          "processes ran back to back)")
 
 
 if __name__ == "__main__":
