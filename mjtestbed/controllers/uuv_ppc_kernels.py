@@ -50,7 +50,8 @@ def stage(z, out, chi1, sch):
     G, M, M1bar, M2inv, X, obs, W = sch[0], sch[1], sch[2], sch[3], sch[5], sch[11], sch[12]
     n = z.shape[0] - 3
     if G[G_STATE_FEEDBACK] != 0.0:
-        out[:] = 0.0
+        for i in range(out.shape[0]):
+            out[i] = 0.0
         om = z[12]
         dom = -(obs[0][OK.LAM]) * om + obs[0][OK.L3]
         out[12] = dom
@@ -150,7 +151,9 @@ def scheme_step(t, y, ref, sch):
             Q[i, j] = R[0, i] * H[0] * R[0, j] + R[1, i] * H[1] * R[1, j] + R[2, i] * H[2] * R[2, j]
     Y1[0] -= mu1
     KO = W[W_KO:W_KO + 3, 0:3]                                                                    # K / Omega (19)
-    KO[:, :] = 0.0
+    for i in range(3):
+        for j in range(3):
+            KO[i, j] = 0.0
     KO[0, 0], KO[1, 0], KO[2, 0] = Q[0, 0] / om, Q[1, 0] / om, Q[2, 0] / om
     KO[1, 2], KO[2, 1] = -mu1 / om, mu1 / om
     c2h = z[6:12]
@@ -212,7 +215,8 @@ def scheme_step(t, y, ref, sch):
     E = om * math.sqrt(de2)
     thr = G[G_A1] * math.sqrt(s2) + G[G_A2]
     fire = (not started) or E >= thr
-    events[:] = fire
+    for i in range(events.shape[0]):
+        events[i] = fire
     if fire:
         for j in range(3):
             u[j] = ec[j]

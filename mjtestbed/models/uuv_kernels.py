@@ -36,18 +36,22 @@ HYDRO_FIELDS = ("X_uu", "Y_vv", "Y_rr", "Y_uv", "Y_ur", "Z_ww", "Z_qq", "Z_uw", 
 
 @njit(cache=True)
 def add_coriolis(mat, nu, out):
-    """out += -C(nu) nu for the symmetric (6, 6) mat."""
-    a = np.zeros(6)
-    for i in range(6):
-        for j in range(6):
-            a[i] += mat[i, j] * nu[j]
+    """out += -C(nu) nu for the symmetric (6, 6) mat (a = mat nu held in scalars: no allocation per call)."""
+    a0 = a1 = a2 = a3 = a4 = a5 = 0.0
+    for j in range(6):
+        a0 += mat[0, j] * nu[j]
+        a1 += mat[1, j] * nu[j]
+        a2 += mat[2, j] * nu[j]
+        a3 += mat[3, j] * nu[j]
+        a4 += mat[4, j] * nu[j]
+        a5 += mat[5, j] * nu[j]
     u, v, w, p, q, r = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
-    out[0] += a[1] * r - a[2] * q
-    out[1] += a[2] * p - a[0] * r
-    out[2] += a[0] * q - a[1] * p
-    out[3] += a[1] * w - a[2] * v + a[4] * r - a[5] * q
-    out[4] += a[2] * u - a[0] * w + a[5] * p - a[3] * r
-    out[5] += a[0] * v - a[1] * u + a[3] * q - a[4] * p
+    out[0] += a1 * r - a2 * q
+    out[1] += a2 * p - a0 * r
+    out[2] += a0 * q - a1 * p
+    out[3] += a1 * w - a2 * v + a4 * r - a5 * q
+    out[4] += a2 * u - a0 * w + a5 * p - a3 * r
+    out[5] += a0 * v - a1 * u + a3 * q - a4 * p
 
 
 @njit(cache=True)
