@@ -132,7 +132,8 @@ class TorpedoFossen(_TorpedoBase):
     nudot = M^-1 (tau - C_RB(nu) nu - C_A(nu) nu - D(nu) nu - g(eta));  pdot = R(Theta) v;  Thetadot = T(Theta) omega.
 
     The kernel interface (experiments/lean.py): kernel = uuv_kernels.rk4; kernel_args = (x (12,), c, M_A, M_RB,
-    M^-1, (W, B, z_g), the NED current (3,)): the state buffer (written in place) and rk4's model arguments.
+    M^-1, (W, B, z_g), the NED current (3,), scratch (7, 12)): the state buffer (written in place) and rk4's other
+    arguments.
     """
 
     kernel = staticmethod(uuv_kernels.rk4)
@@ -143,7 +144,8 @@ class TorpedoFossen(_TorpedoBase):
         self.Minv = np.linalg.inv(self.M)
         self._mrb = params.rigid_body_mass_matrix()
         self._wbz = np.array([params.weight, params.buoyancy, params.z_g])
-        self._args = (self.hydro.coefficients, self.hydro.MA, self._mrb, self.Minv, self._wbz, self.current)
+        self._args = (self.hydro.coefficients, self.hydro.MA, self._mrb, self.Minv, self._wbz, self.current,
+                      np.zeros((7, 12)))
         self._x = np.zeros(12)
         self.kernel_args = (self._x,) + self._args
 
@@ -162,7 +164,7 @@ class TorpedoFossen(_TorpedoBase):
         """Advance dt seconds with u (and the disturbance) held (zero-order hold)."""
         tau = self._input(u, disturbance)
         n = substeps(dt, self.params.timestep)
-        self._x[:] = uuv_kernels.rk4(self._x, tau, dt / n, n, *self._args)
+        uuv_kernels.rk4(self._x, tau, dt / n, n, *self._args)
         self.t += dt
         self._next_tick()
 

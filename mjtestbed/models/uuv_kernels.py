@@ -22,8 +22,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from mjtestbed.kernels import copy, matvec, njit
 from mjtestbed.models import rotations_kernels as rk
 from mjtestbed.models.mujoco_kernels import (mj_factorM, mj_fwdAcceleration, mj_fwdActuation, mj_fwdConstraint,
@@ -83,23 +81,24 @@ def add_current_inertia(ma, vcb, nu, out):
 
 
 @njit(cache=True)
-def derivative(x, tau, c, ma, mrb, minv, wbz, vc, out):
+def derivative(x, tau, c, ma, mrb, minv, wbz, vc, work, out):
     """(12,) state [x, y, z, phi, theta, psi, u, v, w, p, q, r], (6,) tau -> out (12,):
     [R1(Theta) v, R2(Theta) omega, M^-1 (tau + hydro(nu_r) - C_RB(nu) nu - g(eta) + M_A nudot_c)].
-    wbz = (W, B, z_g); vc (3,): the NED current (module docstring)."""
+    wbz = (W, B, z_g); vc (3,): the NED current (module docstring); work (7, 12): rk4's scratch, of which this
+    uses rows 5 and 6 (the forces, nu_r and the body current)."""
     phi, th, psi = x[3], x[4], x[5]
     nu = x[6:12]
-    f = np.empty(6)
+    f = work[5, 0:6]
     sf, cf, st, ct, ss, cs = math.sin(phi), math.cos(phi), math.sin(th), math.cos(th), math.sin(psi), math.cos(psi)
     if has_current(vc):
         a, b = st * cs, st * ss
-        vcb = np.empty(3)                                                   # R(Theta)^T V_c
+        vcb = work[6, 0:3]                                                  # R(Theta)^T V_c
         vcb[0] = ct * cs * vc[0] + ct * ss * vc[1] - st * vc[2]
         vcb[1] = (a * sf - ss * cf) * vc[0] + (b * sf + cs * cf) * vc[1] + ct * sf * vc[2]
         vcb[2] = (a * cf + ss * sf) * vc[0] + (b * cf - cs * sf) * vc[1] + ct * cf * vc[2]
-        nur = nu.copy()
-        for i in range(3):
-            nur[i] -= vcb[i]
+        nur = work[5, 6:12]
+        for i in range(6):
+            nur[i] = nu[i] - vcb[i] if i < 3 else nu[i]
         hydro_force(c, ma, nur, f)
         add_current_inertia(ma, vcb, nu, f)
     else:
@@ -125,17 +124,23 @@ def derivative(x, tau, c, ma, mrb, minv, wbz, vc, out):
 
 
 @njit(cache=True)
-def rk4(x, tau, h, n, c, ma, mrb, minv, wbz, vc):
-    """n classical RK4 steps of h with tau and the NED current vc (3,) held; returns the new state (12,)."""
-    k1, k2, k3, k4 = np.empty(12), np.empty(12), np.empty(12), np.empty(12)
-    x = x.copy()
+def rk4(x, tau, h, n, c, ma, mrb, minv, wbz, vc, work):
+    """n classical RK4 steps of h on the state x (12,), in place, with tau and the NED current vc (3,) held;
+    work (7, 12): scratch (rows 0-3 the stages, row 4 the stage argument, rows 5-6 derivative's)."""
+    k1, k2, k3, k4, xs = work[0], work[1], work[2], work[3], work[4]
     for _ in range(n):
-        derivative(x, tau, c, ma, mrb, minv, wbz, vc, k1)
-        derivative(x + 0.5 * h * k1, tau, c, ma, mrb, minv, wbz, vc, k2)
-        derivative(x + 0.5 * h * k2, tau, c, ma, mrb, minv, wbz, vc, k3)
-        derivative(x + h * k3, tau, c, ma, mrb, minv, wbz, vc, k4)
-        x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    return x
+        derivative(x, tau, c, ma, mrb, minv, wbz, vc, work, k1)
+        for i in range(12):
+            xs[i] = x[i] + 0.5 * h * k1[i]
+        derivative(xs, tau, c, ma, mrb, minv, wbz, vc, work, k2)
+        for i in range(12):
+            xs[i] = x[i] + 0.5 * h * k2[i]
+        derivative(xs, tau, c, ma, mrb, minv, wbz, vc, work, k3)
+        for i in range(12):
+            xs[i] = x[i] + h * k3[i]
+        derivative(xs, tau, c, ma, mrb, minv, wbz, vc, work, k4)
+        for i in range(12):
+            x[i] += (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
 @njit(cache=True)

@@ -32,12 +32,12 @@ def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, x, pt, mj, twin, sche
     """Ticks k0..k1-1 of the closed loop; returns OK or a divergence code (prog = [tick, ticks recorded]).
 
     y: the measurement of the tick (in/out, (6,) or (12,)); x (12,): the plant state (in/out); pt (1,): plant
-    time; std (ny,) and noise (n + 1, ny): sensor noise (0 rows when noise-free); the MuJoCo plant steps when twin is None
-    (a run on it compiles no twin steps), else the twin: mj = (h, TorpedoMujoco.kernel_args = (md, dd, hp, heun,
-    clock, work, psi, rbuf, ctrl)) with h its MuJoCo timestep (placeholders of those types on the twin); twin = (h,
-    TorpedoFossen.kernel_args[1:] = (c, M_A, M_RB, M^-1, (W, B, z_g)), tau) with h the RK4 substep and tau (6,)
-    scratch; scheme = UUVPPCETC.kernel_args; rec = (t, x, y, u, r, pose, signals, events,
-    outside) recorder arrays (runner.Recorder); current = (series (n, 3) or (0, 3): the NED current per tick,
+    time; std (ny,) and noise (n + 1, ny): sensor noise (0 rows when noise-free); the MuJoCo plant steps when twin
+    is None (a run on it compiles no twin steps), else the twin: mj = (h, TorpedoMujoco.kernel_args = (md, dd, hp,
+    heun, clock, work, psi, rbuf, ctrl)) with h its MuJoCo timestep (placeholders of those types on the twin);
+    twin = (h, TorpedoFossen.kernel_args[1:] = (c, M_A, M_RB, M^-1, (W, B, z_g), current, scratch), tau) with h
+    the RK4 substep and tau (6,) scratch; scheme = UUVPPCETC.kernel_args; rec = (t, x, y, u, r, pose, signals,
+    events, outside) recorder arrays (runner.Recorder); current = (series (n, 3) or (0, 3): the NED current per tick,
     the plant's current buffer (3,)): tick k holds row min(k, n - 1)."""
     series, held = current
     u, sig, events, outside = scheme[10], scheme[7], scheme[8], scheme[9]
@@ -67,9 +67,9 @@ def run_ticks(k0, k1, dt, n_sub, env, std, noise, y, refp, x, pt, mj, twin, sche
             mk.physics_steps(md, dd, hp, n_sub, h_mj, heun, clock, work)
             mk.mujoco_state(dd[0], dd[1], psi, rbuf, x)
         else:
-            h_tw, (c, ma, mrb, minv, wbz, vc), tau = twin
+            h_tw, (c, ma, mrb, minv, wbz, vc, work), tau = twin
             tau[0], tau[4], tau[5] = u[0], u[1], u[2]
-            copy(x, mk.rk4(x, tau, h_tw, n_sub, c, ma, mrb, minv, wbz, vc))
+            mk.rk4(x, tau, h_tw, n_sub, c, ma, mrb, minv, wbz, vc, work)
         pt[0] += dt
         code = lk.sensed(k, x, y, env, std, noise)
         if code != OK:
