@@ -104,12 +104,12 @@ def _robust_gains(p, u, n, xn, a1, a2):
 
 
 @njit(cache=True)
-def _bounds_step(B, i1, i2, dt, n, xn, g1, g2, h1, h2, b01, b02):
-    """One forward-Euler step of a loop's two adaptive bounds B[i1], B[i2], one form for both loops:
-    b1' = g1 (n - h1 (b1 - b01)), b2' = g2 (n xn - h2 (b2 - b02)); slow loop (30), (31) with (pi_hat,
-    upsilon_hat, ||varpi_s||), fast loop (40), (41) with (lambda_hat, rho_hat, N)."""
-    B[i1] += dt * g1 * (n - h1 * (B[i1] - b01))
-    B[i2] += dt * g2 * (n * xn - h2 * (B[i2] - b02))
+def _bounds_step(b1, b2, dt, n, xn, g1, g2, h1, h2, b01, b02):
+    """One forward-Euler step of a loop's two adaptive bounds (b1, b2) -> their new values, one form for both
+    loops: b1' = g1 (n - h1 (b1 - b01)), b2' = g2 (n xn - h2 (b2 - b02)); slow loop (30), (31) with (pi_hat,
+    upsilon_hat, ||varpi_s||), fast loop (40), (41) with (lambda_hat, rho_hat, N). (Values, not buffer indices:
+    a module constant passed as an index is a literal type, and each one compiled a specialisation.)"""
+    return b1 + dt * g1 * (n - h1 * (b1 - b01)), b2 + dt * g2 * (n * xn - h2 * (b2 - b02))
 
 
 @njit(cache=True)
@@ -133,8 +133,8 @@ def slow_advance(S, SP, dt, k0, k1, k2, theta, xi):
     S[S_MU] += dt * (s * S[S_W] + k0 + S[S_D])                                                 # (23)
     S[S_MU + 1] += dt * (s * S[S_W + 1] + k1 + S[S_D + 1])
     S[S_MU + 2] += dt * (s * S[S_W + 2] + k2 + S[S_D + 2])
-    _bounds_step(S, S_PI, S_UPS, dt, S[S_VN], S[S_XN], SP[GAMMA1], SP[GAMMA2], SP[H1], SP[H2], SP[PI0],
-                 SP[UPS0])                                                                     # (30), (31)
+    S[S_PI], S[S_UPS] = _bounds_step(S[S_PI], S[S_UPS], dt, S[S_VN], S[S_XN], SP[GAMMA1], SP[GAMMA2], SP[H1],
+                                     SP[H2], SP[PI0], SP[UPS0])                                # (30), (31)
     if SP[S_RATE] != 0.0:
         _weights(theta, xi, S[S_W:S_W + 3], dt * SP[S_RATE], SP[S_LEAK])
 
@@ -163,8 +163,8 @@ def fast_advance(F, FP, dt, k0, k1, k2, theta, xi):
     F[F_MU] += dt * (al * F[F_W] + be * F[F_WP] + k0 + F[F_D])                                 # (38)
     F[F_MU + 1] += dt * (al * F[F_W + 1] + be * F[F_WP + 1] + k1 + F[F_D + 1])
     F[F_MU + 2] += dt * (al * F[F_W + 2] + be * F[F_WP + 2] + k2 + F[F_D + 2])
-    _bounds_step(F, F_LAM, F_RHO, dt, F[F_NN], F[F_XN], FP[W1], FP[W2], FP[K1], FP[K2], FP[LAMBDA0],
-                 FP[RHO0])                                                                     # (40), (41)
+    F[F_LAM], F[F_RHO] = _bounds_step(F[F_LAM], F[F_RHO], dt, F[F_NN], F[F_XN], FP[W1], FP[W2], FP[K1],
+                                      FP[K2], FP[LAMBDA0], FP[RHO0])                           # (40), (41)
     if FP[F_RATE] != 0.0:
         _weights(theta, xi, F[F_W:F_W + 3], dt * FP[F_RATE], FP[F_LEAK])
 
