@@ -16,7 +16,9 @@ import sys
 from pathlib import Path
 
 import numba
-from numba.core import event
+from numba.core import event, sigutils
+from numba.core.compiler_lock import global_compiler_lock
+from numba.core.registry import CPUDispatcher
 
 _ROOT = Path(__file__).resolve().parent
 
@@ -38,16 +40,48 @@ def _cache_dir() -> str:
 CACHE_DIR = _cache_dir()
 
 
-def njit(*args, **kwargs):
-    """numba.njit (same arguments) with the cache directory above."""
+class Kernel(CPUDispatcher):
+    """A kernel as compiled code calls it: built without numba's CPython wrapper (the code that unboxes Python
+    arguments, a large part of compiling a small kernel, and dead weight in a kernel only kernels call). A call
+    from Python goes to `py`, the same function built with the wrapper (cached apart); a signature `py` already
+    holds is reused here rather than compiled again."""
+
+    py: CPUDispatcher
+
+    def __call__(self, *args, **kwargs):
+        return self.py(*args, **kwargs)
+
+    def compile(self, sig):
+        with global_compiler_lock:
+            args = tuple(sigutils.normalize_signature(sig)[0])
+            cres = self.py.overloads.get(args)
+            if cres is not None and args not in self.overloads:
+                self.add_overload(cres)                 # py's compile registered it with the target context
+                return cres.entry_point
+            return super().compile(sig)
+
+
+def _jit(fn, cache_dir: str, **kwargs):
+    old = numba.config.CACHE_DIR
+    numba.config.CACHE_DIR = cache_dir
+    try:
+        return numba.njit(**{"no_cfunc_wrapper": True, **kwargs})(fn)   # no kernel is a first-class function
+    finally:
+        numba.config.CACHE_DIR = old
+
+
+def njit(*args, python: bool = False, **kwargs):
+    """numba.njit (same arguments) with the cache directory above, as a Kernel; python=True: a plain dispatcher
+    with the wrapper, for a kernel that Python code calls in a run after compiled code has (an analysis that
+    evaluates the model per recorded tick), which as a Kernel would compile twice."""
 
     def deco(fn):
-        old = numba.config.CACHE_DIR
-        numba.config.CACHE_DIR = CACHE_DIR
-        try:
-            return numba.njit(**{"no_cfunc_wrapper": True, **kwargs})(fn)
-        finally:
-            numba.config.CACHE_DIR = old
+        if python:
+            return _jit(fn, CACHE_DIR, **kwargs)
+        kernel = _jit(fn, CACHE_DIR, no_cpython_wrapper=True, **kwargs)
+        kernel.__class__ = Kernel
+        kernel.py = _jit(fn, os.path.join(CACHE_DIR, "py"), **kwargs)
+        return kernel
 
     return deco(args[0]) if args and callable(args[0]) else deco
 

@@ -29,7 +29,7 @@ NX = 12
 NWORK = 5 * NX
 
 
-@njit(cache=True)
+@njit(cache=True, python=True)
 def forces(P, V, h, alpha, phi, de, e1, e2, e3, out):
     """out (8,) = [qbar psf, L, D, T lbf/ft, M lbf ft/ft, N1, N2, N3 1/s^2] of TP (7)-(11); canard delta_c = k_ec
     delta_e; the modal loads in the assumed form N_i = qbar S n_i C_L,rigid (models/fahv_params.py)."""
@@ -59,7 +59,7 @@ def forces(P, V, h, alpha, phi, de, e1, e2, e3, out):
         out[5 + i] = qS * P[NMOD + i] * CLr if flex else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, python=True)
 def rhs(P, x, phi, de, f, out):
     """out (12,) = x' of TP (1)-(6) plus x_r' = V cos(gamma), inputs held (not saturated); f (8,) scratch."""
     forces(P, x[0], x[1], x[3], phi, de, x[5], x[7], x[9], f)

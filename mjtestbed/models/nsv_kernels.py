@@ -42,7 +42,7 @@ def alpha_deg(alpha, P, cnt):
     return a
 
 
-@njit(cache=True)
+@njit(cache=True, python=True)
 def prepare(BIG, delta_deg, pre):
     """Contract BIG with held deflections (deg, (3,)): pre (28, 8) with fit k = sum_a pre[k, a] A^a."""
     surface = SURFACE
@@ -115,7 +115,7 @@ def forces_moments(alpha, c, P, out):
     out[5] = P[QSB] * c[5] + P[XCG] * y
 
 
-@njit(cache=True)
+@njit(cache=True, python=True)
 def fm_at(x, pre, t, P, cnt, v, c, out):
     """Forces and moments (6,) at state x (6,) with the deflections contracted in pre; v (28,), c (6,) scratch."""
     fits(pre, alpha_deg(x[0], P, cnt), v)
@@ -123,7 +123,7 @@ def fm_at(x, pre, t, P, cnt, v, c, out):
     forces_moments(x[0], c, P, out)
 
 
-@njit(cache=True)
+@njit(cache=True, python=True)
 def f_slow(x, lift, side, P, out):
     """f_s of NP (13): the force and gravity terms of NP (7)-(9) with T = 0, (3,) rad/s."""
     beta, mu = x[1], x[2]
@@ -135,7 +135,7 @@ def f_slow(x, lift, side, P, out):
     out[2] = (lift * tg * smu + lift * tb + side * tg * cmu * cb - mgc * cmu * tb) / mv        # (9)
 
 
-@njit(cache=True)
+@njit(cache=True, python=True)
 def f_fast_inertial(w, P, out):
     """Inertial coupling (omega x I omega) terms of NP (10)-(12) by reference §5: (3,) rad/s^2."""
     p, q, r = w[0], w[1], w[2]
@@ -144,7 +144,7 @@ def f_fast_inertial(w, P, out):
     out[2] = P[IC + 7] * p * q + P[IC + 8] * q * r                                             # (12)
 
 
-@njit(cache=True)
+@njit(cache=True, python=True)
 def moment_accel(m0, m1, m2, P, out):
     """I^-1 M via the g coefficients of reference §5 (the moment terms of NP (10)-(12)): (3,) rad/s^2."""
     out[0] = P[IC + 2] * m0 + P[IC + 3] * m2
@@ -152,7 +152,7 @@ def moment_accel(m0, m1, m2, P, out):
     out[2] = P[IC + 3] * m0 + P[IC + 9] * m2
 
 
-@njit(cache=True)
+@njit(cache=True, python=True)
 def kinematics(x, f0, f1, f2, out):
     """f + g_s omega of NP (13), the body-rate terms of NP (7)-(9) added to f = (f0, f1, f2) (f = 0: g_s omega
     alone), at x = [alpha, beta, mu, p, q, r] (6,): out (3,) rad/s."""
@@ -174,7 +174,7 @@ def kinematics_inverse(alpha, beta, r0, r1, r2, out):
     out[2] = -ca * r1 + sa * cb * r2
 
 
-@njit(cache=True)
+@njit(cache=True, python=True)
 def derivative(t, x, pre, dist, P, cnt, work, out):
     """Right-hand side of NP (7)-(12) (T = 0, constant inertia): state x (6,), deflections in pre, disturbance
     moments dist (3,) N m -> out (6,). work: scratch (>= 46,)."""

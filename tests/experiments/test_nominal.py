@@ -229,7 +229,8 @@ _COMPILED = """
 from numba.core.dispatcher import Dispatcher
 compiled = sorted(f"{m.__name__}.{k}" for m in list(sys.modules.values())
                   if getattr(m, "__name__", "").startswith("mjtestbed")
-                  for k, v in vars(m).items() if isinstance(v, Dispatcher) and v.signatures)
+                  for k, v in vars(m).items()
+                  if isinstance(v, Dispatcher) and (v.signatures or getattr(getattr(v, "py", None), "signatures", 0)))
 """
 
 _PROBE = """
