@@ -3,9 +3,10 @@ and the array kernels every layer shares (`matvec`, `copy`).
 
 numba keys a cached kernel on its own source file only, so a kernel that calls into an edited kernel module would
 load stale machine code. `njit` therefore places the cache (cache=True) in a directory named after a hash of every
-`*_kernels.py` module of the package and of this module: any edit of any kernel starts a fresh cache. The directory lies under
-$NUMBA_CACHE_DIR, else $XDG_CACHE_HOME (default ~/.cache), as `mjtestbed/kernels-<hash>`; processes (sweep workers
-included) share it. The first compilation in a process prints "compiling kernels ..." on stderr.
+`*_kernels.py` module of the package and of this module: any edit of any kernel starts a fresh cache. The directory
+lies under $NUMBA_CACHE_DIR, else $XDG_CACHE_HOME (default ~/.cache), as `mjtestbed/kernels-<hash>`; processes
+(sweep workers included) share it. The first compilation in a process prints "compiling kernels ..." on stderr. A
+kernel is built without the wrappers only a call from Python needs (`Kernel`; docs/kernels.md, "The cache").
 """
 
 from __future__ import annotations
