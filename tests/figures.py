@@ -204,7 +204,8 @@ def _segments(xy: np.ndarray) -> np.ndarray:
 
 def legends_over_points(fig) -> list[str]:
     """The legends of a drawn figure whose box covers a plotted point (a vertex of a line, a point along a line of
-    few vertices, or a marker) of their axes (a figure legend: of any axes); 3-D axes are left out (their points are projected while drawing)."""
+    few vertices, or a marker) of their axes (a figure legend: of any axes); 3-D axes are left out (their points are
+    projected while drawing)."""
     renderer = fig.canvas.get_renderer()
     out = []
     legends = [(ax.get_legend(), [ax]) for ax in fig.axes if ax.get_visible() and ax.get_legend() is not None]

@@ -60,7 +60,8 @@ def test_a_kernel_is_built_without_the_python_wrapper_and_called_from_python_thr
     twice(b, np.zeros(4, dtype=np.float32))
     assert len(twice.py.signatures) == 2 and len(twice.signatures) == 1
     outer(b, np.zeros(4, dtype=np.float32))
-    assert len(twice.signatures) == 2 and twice.overloads[twice.signatures[1]] is twice.py.overloads[twice.signatures[1]]
+    sig = twice.signatures[1]
+    assert len(twice.signatures) == 2 and twice.overloads[sig] is twice.py.overloads[sig]
 
 
 def test_python_marked_kernel_is_a_plain_dispatcher():

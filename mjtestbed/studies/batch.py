@@ -8,8 +8,8 @@ experiments.results.run_directory). So a cluster needs no shared file system and
 hidden partial directory (removed on restart). `SampleTask`, one run of a registered scenario with --set overrides,
 is the task most studies use: its directory's sample.json is its completion record, a run that diverges is an
 ordinary outcome (status "diverged") and one that raises (in its scheme's or plant's code, or in building it) is
-recorded with status "error" and its traceback; neither stops the batch. A worker writes a task's figures in this process's figure format and dpi
-(render.plots.figure_output).
+recorded with status "error" and its traceback; neither stops the batch. A worker writes a task's figures in this
+process's figure format and dpi (render.plots.figure_output).
 
     run_tasks(tasks, out_dir, definition)   the resumable entry point: under an exclusive lock on out_dir, checks
                                             that out_dir's definition file describes the same work, runs the tasks
@@ -501,7 +501,8 @@ def execute_tasks(tasks: list[Task], store: Path, *, workers: int = 1, client=No
     if progress:
         from mjtestbed.experiments.runner import progress_bar
 
-        bar = progress_bar(total=len(tasks), unit=unit, desc=desc, file=sys.stderr, dynamic_ncols=True, mininterval=0.5)
+        bar = progress_bar(total=len(tasks), unit=unit, desc=desc, file=sys.stderr, dynamic_ncols=True,
+                           mininterval=0.5)
     counts = {"ok": 0, "diverged": 0, "error": 0}
     last_refresh = time.monotonic()
     try:

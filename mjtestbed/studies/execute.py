@@ -32,8 +32,8 @@ def _render_video(scenario: Scenario, case, stored: Path, path: Path, fps: float
     info = RunInfo(scenario.to_dict(), {"x": spec.state_names, "y": spec.output_names, "u": spec.input_names,
                                         "r": case.reference_names, "d": case.disturbance_names})
     t0 = time.perf_counter()
-    _, summary = render_frames(load_timeseries(stored)[0], info, width=size[0], height=size[1], camera=camera, fps=fps,
-                               path=path, progress=progress, keep="none")
+    _, summary = render_frames(load_timeseries(stored)[0], info, width=size[0], height=size[1], camera=camera,
+                               fps=fps, path=path, progress=progress, keep="none")
     summary["wall_time_s"] = round(time.perf_counter() - t0, 3)     # drawing and encoding
     return summary
 
@@ -42,10 +42,11 @@ def run_to_directory(scenario: Scenario, out_dir: Path, *, video: bool = False, 
                      size: tuple[int, int] = (640, 480), camera: str | None = None,
                      progress: bool = False, case=None, timeseries: str = "compact",
                      requirements: Sequence = ()) -> tuple[RunResult, dict, Path]:
-    """Simulate and write config.json, metrics.json, timeseries.npz (results.save_timeseries: `timeseries` "compact" or "exact"), manifest.json, plots
-    (and video.mp4); a run whose scheme or plant raised (status "error") is written the same way, with what was
-    recorded up to the exception, and its traceback in traceback.txt. The run is judged at its end by its vehicle's requirements and `requirements` (more
-    Requirement objects; metrics.json: requirements, verdict).
+    """Simulate and write config.json, metrics.json, timeseries.npz (results.save_timeseries: `timeseries`
+    "compact" or "exact"), manifest.json, plots (and video.mp4); a run whose scheme or plant raised (status "error")
+    is written the same way, with what was recorded up to the exception, and its traceback in traceback.txt. The run
+    is judged at its end by its vehicle's requirements and `requirements` (more Requirement objects; metrics.json:
+    requirements, verdict).
 
     `case`: a prebuilt case (e.g. with a user's scheme object in it); default build_case(scenario). An existing
     out_dir is replaced (callers check it first: results.check_output_dir)."""
@@ -66,7 +67,8 @@ def run_to_directory(scenario: Scenario, out_dir: Path, *, video: bool = False, 
             write_text(tmp / "traceback.txt", result.traceback)
         painters.start(tmp)                             # the figures are drawn while the video renders
         if video:
-            summary = _render_video(scenario, case, tmp / "timeseries.npz", tmp / "video.mp4", fps, size, camera, progress)
+            summary = _render_video(scenario, case, tmp / "timeseries.npz", tmp / "video.mp4", fps, size, camera,
+                                    progress)
             extra_manifest["gl"] = summary.pop("gl")
             extra_manifest["video"] = summary
         plots = painters.collect(result, tmp)

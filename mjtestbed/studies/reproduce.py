@@ -43,7 +43,8 @@ class RowTask(SampleTask):
         return record.get("command") == self.command
 
     def extra_files(self, result) -> dict:
-        """{"tracking.FORMAT": bytes} (the figure format in force) for rows that keep a figure (made in the worker, beside the simulation)."""
+        """{"tracking.FORMAT": bytes} (the figure format in force) for rows that keep a figure (made in the worker,
+        beside the simulation)."""
         ts = result.timeseries
         if not self.figure or ts.get("t") is None or ts["t"].size < 2:
             return {}

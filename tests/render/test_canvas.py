@@ -145,7 +145,8 @@ def test_figures_drawn_in_workers_take_the_format(tmp_path):
                      "--figure-format", "svg", "--dpi", "50", "--out", str(sweep)]) == 0
     assert {p.name for p in sweep.iterdir() if p.suffix in (".png", ".pdf", ".svg")} == {"histograms.svg",
                                                                                           "boxplots.svg"}
-    assert main(["sweep", "nsv-nominal", "--samples", "1", "--figure-format", "gif", "--out", str(tmp_path / "no")]) == 2
+    assert main(["sweep", "nsv-nominal", "--samples", "1", "--figure-format", "gif",
+                 "--out", str(tmp_path / "no")]) == 2
     assert not (tmp_path / "no").exists()                    # refused before anything runs
     named = ["nsv-nominal", "fuzzy-ado-tsm", "analytic"]
     defects = _defects(found, {"histograms.svg": named, "boxplots.svg": named})
