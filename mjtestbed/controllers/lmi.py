@@ -6,8 +6,9 @@ Find P = P^T > 0 (2x2) and R (2x1) with
     [[-I/4, P], [P, A^(i)T P - C^T R^T + P A^(i) - R C]] < 0,  i = 1, 2          (36), (57)
 
 then L = P^-1 R satisfies (A - L C)^T P + P (A - L C) + 4 P^T P < 0 for every A in the polytope (34), (37).
-Solved with cvxpy and a free conic solver (Clarabel, SCS as a fallback). Strict inequalities are imposed with a margin
-eps (M <= -eps I, P >= eps I).
+Solved with cvxpy and a free conic solver (Clarabel, SCS as a fallback), both in the optional extra
+mjtestbed[lmi]: the runs use the paper's gain (63), so only a new design needs them. Strict inequalities are imposed
+with a margin eps (M <= -eps I, P >= eps I).
 """
 
 from __future__ import annotations
@@ -50,8 +51,17 @@ class ObserverGain:
     eig34: tuple[float, ...]
 
 
+def _cvxpy():
+    """cvxpy, or a ConfigError saying how to install it."""
+    try:
+        import cvxpy
+    except ImportError:
+        raise ConfigError("lmi: the LMI design needs cvxpy; pip install 'mjtestbed[lmi]'") from None
+    return cvxpy
+
+
 def _solve(problem, solvers):
-    import cvxpy as cp
+    cp = _cvxpy()
 
     last = None
     for s in solvers:
@@ -73,8 +83,7 @@ def design_observer_gain(g_bounds=G_GAMMA_BOUNDS, *, eps: float = 1e-6, trace_bo
     The LMIs are a feasibility problem; the solution is normalised with trace(P) <= trace_bound (the problem is
     homogeneous-ish in P, R and otherwise unbounded) and the solver's interior point is taken (objective 0).
     """
-    import cvxpy as cp
-
+    cp = _cvxpy()
     lo, hi = (float(v) for v in g_bounds)
     if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
         raise ConfigError(f"lmi: g_gamma bounds must satisfy 0 < lower < upper, got {g_bounds}")
@@ -104,8 +113,7 @@ def certificate_for_gain(L, g_bounds=G_GAMMA_BOUNDS, *, eps: float = 1e-6, trace
                          solvers=("CLARABEL", "SCS")) -> ObserverGain | None:
     """A common P > 0 for a given L such that (34) holds at both vertices (Schur form
     [[-I/4, P], [P, (A - LC)^T P + P (A - LC)]] < 0), or None if the LMI is infeasible."""
-    import cvxpy as cp
-
+    cp = _cvxpy()
     L = np.asarray(L, dtype=float).reshape(2, 1)
     P = cp.Variable((2, 2), symmetric=True)
     I2 = np.eye(2)

@@ -294,7 +294,7 @@ def _git_commit() -> str | None:
 
 def manifest(result: RunResult, extra: dict | None = None) -> dict:
     versions = {}
-    for pkg in ("mjtestbed", "mujoco", "numpy", "scipy", "dm-control", "cvxpy", "imageio", "matplotlib"):
+    for pkg in ("mjtestbed", "mujoco", "numpy", "scipy", "dm-control", "numba", "imageio", "matplotlib"):
         try:
             versions[pkg] = metadata.version(pkg)
         except metadata.PackageNotFoundError:

@@ -55,6 +55,14 @@ def test_lmi_refuses_bad_bounds():
         design_observer_gain((0.3, 0.1))
 
 
+def test_lmi_without_cvxpy_says_how_to_install_it(monkeypatch):
+    monkeypatch.setitem(__import__("sys").modules, "cvxpy", None)     # import cvxpy raises ImportError
+    with pytest.raises(ConfigError, match=r"mjtestbed\[lmi\]"):
+        design_observer_gain()
+    with pytest.raises(ConfigError, match=r"mjtestbed\[lmi\]"):
+        certificate_for_gain(PAPER_L)
+
+
 def test_second_order_filter_tracks_a_ramp_with_exact_discretisation():
     f = SecondOrderFilter(20.0, 0.9, 0.01)
     f.reset(0.0)
