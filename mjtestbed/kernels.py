@@ -6,7 +6,8 @@ load stale machine code. `njit` therefore places the cache (cache=True) in a dir
 `*_kernels.py` module of the package and of this module: any edit of any kernel starts a fresh cache. The directory
 lies under $NUMBA_CACHE_DIR, else $XDG_CACHE_HOME (default ~/.cache), as `mjtestbed/kernels-<hash>`; processes
 (sweep workers included) share it. The first compilation in a process prints "compiling kernels ..." on stderr. A
-kernel is built without the wrappers only a call from Python needs (`Kernel`; docs/kernels.md, "The cache").
+kernel is built without the wrappers only a call from Python needs (`Kernel`) and kept as LLVM IR that the compiled
+loop linking it optimises and generates once (`_IRLibrary`; docs/kernels.md, "The cache").
 """
 
 from __future__ import annotations
@@ -16,8 +17,14 @@ import os
 import sys
 from pathlib import Path
 
+import re
+
 import numba
-from numba.core import event, sigutils
+from llvmlite import binding as ll
+from numba.core import cgutils, event, sigutils
+from numba.core.caching import CompileResultCacheImpl, FunctionCache
+from numba.core.codegen import JITCodeLibrary
+from numba.core.compiler import Compiler
 from numba.core.compiler_lock import global_compiler_lock
 from numba.core.registry import CPUDispatcher
 
@@ -62,11 +69,113 @@ class Kernel(CPUDispatcher):
             return super().compile(sig)
 
 
+_LOADS_ENV = re.compile(r"load [^\n]*@\"?_ZN08NumbaEnv")
+_IR_KIND = "mjtestbed-ir"
+
+
+class _IRLibrary(JITCodeLibrary):
+    """A Kernel's code library, kept as LLVM IR: numba optimises each library's module and turns it into machine code
+    when it is compiled, so a kernel's code was optimised and generated once for itself and again in every kernel
+    that links it, while only the outermost (a loop Python calls) is ever run. Here a kernel's module is linked, not
+    optimised or generated; the compiled caller that links it does both once for all the code it holds. A kernel
+    whose code loads its numba environment (print, an exception built from run-time values) stays a normal library:
+    its callers' code finds that environment in the execution engine."""
+
+    _eager = False
+
+    def add_ir_module(self, ir_module):
+        # numba's CPUCodeLibrary.add_ir_module, with a look at the text for a load of the environment
+        self._raise_if_finalized()
+        ir = cgutils.normalize_ir_text(str(ir_module))
+        self._eager = self._eager or _LOADS_ENV.search(ir) is not None
+        ll_module = ll.parse_assembly(ir)
+        ll_module.name = ir_module.name
+        ll_module.verify()
+        self.add_llvm_module(ll_module)
+
+    def _optimize_final_module(self):
+        if self._eager:
+            super()._optimize_final_module()
+
+    def _finalize_final_module(self):
+        if self._eager:
+            return super()._finalize_final_module()
+        self._finalize_dynamic_globals()
+        self._verify_declare_only_symbols()
+        self._finalized = True
+
+    def get_pointer_to_function(self, name):
+        if self._eager:
+            return super().get_pointer_to_function(name)
+        self._ensure_finalized()
+        return 0                                     # no machine code: compiled callers link the IR
+
+    @property
+    def codegen(self):
+        return self._codegen if self._eager else _NoEnvironment(self._codegen)
+
+    def serialize_using_object_code(self):
+        if self._eager:
+            return super().serialize_using_object_code()
+        self._ensure_finalized()
+        return (self.name, _IR_KIND, self._final_module.as_bitcode())
+
+    @classmethod
+    def load(cls, codegen, state):
+        """The library of a cached kernel, from `serialize_using_object_code`'s IR."""
+        name, _, bitcode = state
+        self = cls(codegen, name)
+        self._final_module = ll.parse_bitcode(bitcode)
+        self._finalize_final_module()
+        return self
+
+
+class _NoEnvironment:
+    """The codegen, as a library kept as IR passes it on: no environment to set (its code is not in the engine)."""
+
+    def __init__(self, codegen):
+        self._codegen = codegen
+
+    def __getattr__(self, name):
+        return getattr(self._codegen, name)
+
+    def set_env(self, env_name, env):
+        pass
+
+
+class _IRCompiler(Compiler):
+    """numba's pipeline, with an `_IRLibrary` for the kernel's code."""
+
+    def compile_extra(self, func):
+        self.state.library = _IRLibrary(self.state.targetctx.codegen(), func.__qualname__)
+        self.state.library.enable_object_caching()
+        return super().compile_extra(func)
+
+
+class _IRCacheImpl(CompileResultCacheImpl):
+    def rebuild(self, target_context, payload):
+        if payload[0][1] != _IR_KIND:
+            return super().rebuild(target_context, payload)
+        codegen = target_context.codegen()
+        codegen.unserialize_library = lambda state: _IRLibrary.load(codegen, state)   # for this one call
+        try:
+            return super().rebuild(target_context, payload)
+        finally:
+            del codegen.unserialize_library
+
+
+class _IRCache(FunctionCache):
+    _impl_class = _IRCacheImpl
+
+
 def _jit(fn, cache_dir: str, **kwargs):
     old = numba.config.CACHE_DIR
     numba.config.CACHE_DIR = cache_dir
     try:
-        return numba.njit(**{"no_cfunc_wrapper": True, **kwargs})(fn)   # no kernel is a first-class function
+        disp = numba.njit(**{"no_cfunc_wrapper": True, **kwargs})(fn)   # no kernel is a first-class function
+        if kwargs.get("no_cpython_wrapper") and kwargs.get("cache"):
+            disp._cache = _IRCache(fn)
+        return disp
     finally:
         numba.config.CACHE_DIR = old
 
@@ -79,7 +188,7 @@ def njit(*args, python: bool = False, **kwargs):
     def deco(fn):
         if python:
             return _jit(fn, CACHE_DIR, **kwargs)
-        kernel = _jit(fn, CACHE_DIR, no_cpython_wrapper=True, **kwargs)
+        kernel = _jit(fn, CACHE_DIR, no_cpython_wrapper=True, pipeline_class=_IRCompiler, **kwargs)
         kernel.__class__ = Kernel
         kernel.py = _jit(fn, os.path.join(CACHE_DIR, "py"), **kwargs)
         return kernel

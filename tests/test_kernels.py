@@ -67,3 +67,84 @@ def test_a_kernel_is_built_without_the_python_wrapper_and_called_from_python_thr
 def test_python_marked_kernel_is_a_plain_dispatcher():
     from mjtestbed.models import fahv_kernels
     assert not isinstance(fahv_kernels.forces, kernels.Kernel) and isinstance(fahv_kernels.rk4_tick, kernels.Kernel)
+
+
+_IR_MODULE = '''
+from mjtestbed.kernels import njit
+
+
+@njit(cache=True)
+def twice(a, out):
+    for i in range(a.shape[0]):
+        out[i] = 2.0 * a[i]
+
+
+@njit(cache=True)
+def total(a, out):
+    twice(a, out)
+    s = 0.0
+    for i in range(out.shape[0]):
+        s += out[i]
+    return s
+
+
+@njit(cache=True)
+def checked(x):
+    if x < 0.0:
+        raise ValueError("negative", x)     # an exception built from a run-time value: needs the environment
+    return x
+
+
+@njit(cache=True, python=True)
+def loop(a, out, x):
+    return total(a, out) + checked(x)
+'''
+
+_IR_SCRIPT = '''
+import sys, numpy as np
+sys.path.insert(0, sys.argv[1])
+import irdemo_kernels as m
+from mjtestbed import kernels
+a, out = np.arange(4.0), np.zeros(4)
+print("value", m.loop(a, out, 1.5))
+try:
+    m.loop(a, out, -2.0)
+except ValueError as e:
+    print("raised", e.args)
+libs = [next(iter(k.overloads.values())).library if k.overloads else None for k in (m.twice, m.total, m.checked)]
+print("ir", *(None if lib is None else "ir" if isinstance(lib, kernels._IRLibrary) and not lib._eager else "code"
+              for lib in libs))
+print("hits", sum(m.total.stats.cache_hits.values()), sum(m.loop.stats.cache_hits.values()))
+'''
+
+
+def test_a_kernel_is_kept_as_ir_cached_as_ir_and_linked_by_its_compiled_caller(tmp_path):
+    """The kernels' code is generated once, in the loop that links it; a kernel whose code needs its numba
+    environment (an exception with a run-time value) stays a normal library; a cached kernel's IR is linked by a
+    caller compiled in a later process with the same result."""
+    import subprocess
+    import sys
+
+    (tmp_path / "irdemo_kernels.py").write_text(_IR_MODULE)
+    (tmp_path / "run.py").write_text(_IR_SCRIPT)
+    env = {**__import__("os").environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+
+    def run():
+        p = subprocess.run([sys.executable, str(tmp_path / "run.py"), str(tmp_path)], env=env, capture_output=True,
+                           text=True, timeout=300)
+        assert p.returncode == 0, p.stderr
+        return dict(line.split(" ", 1) for line in p.stdout.splitlines())
+
+    first = run()
+    assert first["value"] == "13.5"                       # 2 (0 + 1 + 2 + 3) + 1.5
+    assert first["raised"] == "('negative', -2.0)"
+    assert first["ir"] == "ir ir code"                     # twice, total as IR; checked a normal library
+    assert first["hits"] == "0 0"
+    loops = list((tmp_path / "cache").rglob("irdemo_kernels.loop-*"))
+    assert loops
+    for f in loops:                                          # the loop compiles again, its kernels come from disk
+        f.unlink()
+    second = run()
+    assert second["value"] == first["value"] and second["raised"] == first["raised"]
+    assert second["hits"] == "1 0"                         # total from disk, with twice's code in it
+    assert second["ir"] == "None ir code"
