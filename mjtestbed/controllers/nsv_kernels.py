@@ -10,7 +10,6 @@ bool: which allocation outputs saturated.
 
 from __future__ import annotations
 
-import numpy as np
 from mjtestbed.kernels import njit
 
 from mjtestbed.models import nsv_kernels as mk
@@ -49,14 +48,14 @@ def solve3(a, b0, b1, b2, out):
 def scheme_step(y, ref, X, G, sig, sat, u,
                 S, SP, s_theta, s_xi, s_c, s_k, s_mu,
                 F, FP, f_theta, f_xi, f_c, f_k, f_mu,
-                P, BIG, PZS, cnt, pre, work):
+                P, BIG, PZS, cnt, pre, work, B):
     """One control tick: measured y = [alpha, beta, mu, p, q, r] (6,), reference (9,) -> deflections u (3,) rad.
     Observers: slow (S, SP, weights, basis centres s_c, inverse widths s_k, membership scratch), fast likewise;
-    nominal model (P, BIG, PZS, cnt, pre, work (>= 160,)) as in models/nsv_kernels.py."""
+    nominal model (P, BIG, PZS, cnt, pre, work (>= 160,)) as in models/nsv_kernels.py; B (3, 3) scratch for the
+    moment Jacobian."""
     al, be, mu, p, q, r = y[0], y[1], y[2], y[3], y[4], y[5]
     ac, bc, mc, acd, bcd, mcd = ref[0], ref[1], ref[2], ref[3], ref[4], ref[5]
     fm_prev, m0, fs, tmp, sol = work[100:106], work[106:109], work[109:112], work[112:115], work[115:118]
-    B = np.empty((3, 3))
     # nominal model terms: f_s, g_s of NP (13); f_f = inertial coupling + I^-1 M_aero(delta = 0), g_f = I^-1 (14)
     mk.controller_terms(y, X[X_DELTA:X_DELTA + 3], P, BIG, PZS, cnt, pre, work, fm_prev, m0, B)
     mk.f_slow(y, fm_prev[1], fm_prev[2], P, fs)

@@ -184,7 +184,7 @@ class NSVTerminalSliding:
         self.kernel_args = (self.X, self.G, self._buf, self.sig["saturated"], self.u,
                             so.S, so.SP, so.theta, so.xi, so.basis.centres, so.basis.inv_2w2, so.basis._mu,
                             fo.F, fo.FP, fo.theta, fo.xi, fo.basis.centres, fo.basis.inv_2w2, fo.basis._mu,
-                            m.kp, m.aero.big, m.aero.zero_slope, m.cnt, m._pre, np.zeros(160))
+                            m.kp, m.aero.big, m.aero.zero_slope, m.cnt, m._pre, np.zeros(160), np.zeros((3, 3)))
         self._reset_state()
 
     def _reset_state(self) -> None:

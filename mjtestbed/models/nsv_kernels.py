@@ -46,21 +46,16 @@ def alpha_deg(alpha, P, cnt):
 def prepare(BIG, delta_deg, pre):
     """Contract BIG with held deflections (deg, (3,)): pre (28, 8) with fit k = sum_a pre[k, a] A^a."""
     surface = SURFACE
-    dp = np.empty((3, NPOW))
-    for s in range(3):
-        v = 1.0
-        for b in range(NPOW):
-            dp[s, b] = v
-            v *= delta_deg[s]
     for k in range(BIG.shape[0]):
         s = surface[k]
         for a in range(NPOW):
             if s < 0:
                 pre[k, a] = BIG[k, a, 0]
                 continue
-            acc = 0.0
+            acc, v = 0.0, 1.0                      # v = delta^b
             for b in range(NPOW):
-                acc += BIG[k, a, b] * dp[s, b]
+                acc += BIG[k, a, b] * v
+                v *= delta_deg[s]
             pre[k, a] = acc
 
 
@@ -334,6 +329,13 @@ def controller_terms(x, delta_prev, P, BIG, PZS, cnt, pre, work, fm_prev, m0, B)
 
 
 @njit(cache=True)
+def _qmul(pw, px, py, pz, qw, qx, qy, qz):
+    """Hamilton product of quaternions (w, x, y, z) given by their components, as a 4-tuple (qmul's terms)."""
+    return (pw * qw - px * qx - py * qy - pz * qz, pw * qx + px * qw + py * qz - pz * qy,
+            pw * qy - px * qz + py * qw + pz * qx, pw * qz + px * qy - py * qx + pz * qw)
+
+
+@njit(cache=True)
 def qmul(p, q, out):
     """Hamilton product of quaternions (w, x, y, z) into out (4,)."""
     pw, px, py, pz = p[0], p[1], p[2], p[3]
@@ -349,13 +351,9 @@ def pose(x, t, Q, out):
     """z-up render pose out (7,) = position (3,), quaternion w-first (4,) (NSVPlant.pose). Q (9,): q_z(chi) q_y(gamma)
     (4), V, h, cos(gamma) cos(chi), cos(gamma) sin(chi), sin(gamma)."""
     a, b, mu = x[0], x[1], x[2]
-    q, e, r = np.empty(4), np.empty(4), np.empty(4)
-    e[0], e[1], e[2], e[3] = math.cos(mu / 2), math.sin(mu / 2), 0.0, 0.0
-    qmul(Q[0:4], e, q)
-    e[0], e[1], e[2], e[3] = math.cos(b / 2), 0.0, 0.0, -math.sin(b / 2)
-    qmul(q, e, r)
-    e[0], e[1], e[2], e[3] = math.cos(a / 2), 0.0, math.sin(a / 2), 0.0
-    qmul(r, e, q)
+    q = _qmul(Q[0], Q[1], Q[2], Q[3], math.cos(mu / 2), math.sin(mu / 2), 0.0, 0.0)
+    q = _qmul(q[0], q[1], q[2], q[3], math.cos(b / 2), 0.0, 0.0, -math.sin(b / 2))
+    q = _qmul(q[0], q[1], q[2], q[3], math.cos(a / 2), 0.0, math.sin(a / 2), 0.0)
     sgn = 1.0 if q[0] >= 0 else -1.0          # conjugation by T = diag(1, -1, -1): (w, x, y, z) -> (w, x, -y, -z)
     out[3], out[4], out[5], out[6] = sgn * q[0], sgn * q[1], -sgn * q[2], -sgn * q[3]
     vt = Q[4] * t
