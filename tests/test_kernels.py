@@ -148,3 +148,39 @@ def test_a_kernel_is_kept_as_ir_cached_as_ir_and_linked_by_its_compiled_caller(t
     assert second["value"] == first["value"] and second["raised"] == first["raised"]
     assert second["hits"] == "1 0"                         # total from disk, with twice's code in it
     assert second["ir"] == "None ir code"
+
+
+_ALLOC_SCRIPT = '''
+import sys
+from dataclasses import replace
+from numba.core.runtime import rtsys
+from mjtestbed.experiments.registry import get_scenario
+from mjtestbed.experiments.runner import simulate
+for name, short, long in (("quadrotor-tuned", 0.5, 1.0), ("uuv-s1", 1.0, 3.0), ("uuv-s1-current", 1.0, 3.0),
+                          ("fahv-nominal", 1.0, 3.0), ("nsv-nominal", 1.0, 3.0), ("nsv-perturbed-tuned", 1.0, 3.0)):
+    scn = get_scenario(name)
+    simulate(replace(scn, duration=0.2))                         # compiles (or loads) the loop
+    counts = []
+    for duration in (short, long):
+        a0 = rtsys.get_allocation_stats().alloc
+        ticks = len(simulate(replace(scn, duration=duration)).timeseries["t"])
+        counts.append((ticks, rtsys.get_allocation_stats().alloc - a0))
+    print(name, counts[1][0] - counts[0][0], counts[1][1] - counts[0][1])
+'''
+
+
+def test_the_compiled_loops_allocate_nothing_per_tick(tmp_path):
+    """numba's allocation count over a run grows with the loop's calls from Python (its arrays are wrapped once
+    per call of a chunk of ticks), not with the ticks: an array made per tick would add at least one per tick."""
+    import subprocess
+    import sys
+
+    (tmp_path / "alloc.py").write_text(_ALLOC_SCRIPT)
+    p = subprocess.run([sys.executable, str(tmp_path / "alloc.py")], capture_output=True, text=True, timeout=900,
+                       env={**__import__("os").environ, "NUMBA_NRT_STATS": "1"})
+    assert p.returncode == 0, p.stderr
+    rows = [line.split() for line in p.stdout.splitlines()]
+    assert len(rows) == 6
+    for name, ticks, allocs in rows:
+        assert int(ticks) >= 200, name
+        assert int(allocs) <= int(ticks) // 10, f"{name}: {allocs} allocations over {ticks} more ticks"
