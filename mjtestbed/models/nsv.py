@@ -286,9 +286,7 @@ def _spec(timestep: float) -> PlantSpec:
 def pose_params(gamma: float, chi: float, velocity: float = 0.0, altitude: float = 0.0) -> np.ndarray:
     """nsv_kernels.pose's Q (9,) for the held flight path (gamma, chi rad; V m/s; h m): q_z(chi) q_y(gamma), V, h,
     cos(gamma) cos(chi), cos(gamma) sin(chi), sin(gamma)."""
-    q_zy = np.empty(4)
-    nk.qmul(np.array([math.cos(chi / 2), 0.0, 0.0, math.sin(chi / 2)]),
-            np.array([math.cos(gamma / 2), 0.0, math.sin(gamma / 2), 0.0]), q_zy)
+    q_zy = nk.qmul(math.cos(chi / 2), 0.0, 0.0, math.sin(chi / 2), math.cos(gamma / 2), 0.0, math.sin(gamma / 2), 0.0)
     cg = math.cos(gamma)
     return np.r_[q_zy, velocity, altitude, cg * math.cos(chi), cg * math.sin(chi), math.sin(gamma)]
 

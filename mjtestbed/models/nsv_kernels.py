@@ -329,21 +329,10 @@ def controller_terms(x, delta_prev, P, BIG, PZS, cnt, pre, work, fm_prev, m0, B)
 
 
 @njit(cache=True)
-def _qmul(pw, px, py, pz, qw, qx, qy, qz):
-    """Hamilton product of quaternions (w, x, y, z) given by their components, as a 4-tuple (qmul's terms)."""
+def qmul(pw, px, py, pz, qw, qx, qy, qz):
+    """Hamilton product of quaternions (w, x, y, z) given by their components, as a 4-tuple."""
     return (pw * qw - px * qx - py * qy - pz * qz, pw * qx + px * qw + py * qz - pz * qy,
             pw * qy - px * qz + py * qw + pz * qx, pw * qz + px * qy - py * qx + pz * qw)
-
-
-@njit(cache=True)
-def qmul(p, q, out):
-    """Hamilton product of quaternions (w, x, y, z) into out (4,)."""
-    pw, px, py, pz = p[0], p[1], p[2], p[3]
-    qw, qx, qy, qz = q[0], q[1], q[2], q[3]
-    out[0] = pw * qw - px * qx - py * qy - pz * qz
-    out[1] = pw * qx + px * qw + py * qz - pz * qy
-    out[2] = pw * qy - px * qz + py * qw + pz * qx
-    out[3] = pw * qz + px * qy - py * qx + pz * qw
 
 
 @njit(cache=True)
@@ -351,9 +340,9 @@ def pose(x, t, Q, out):
     """z-up render pose out (7,) = position (3,), quaternion w-first (4,) (NSVPlant.pose). Q (9,): q_z(chi) q_y(gamma)
     (4), V, h, cos(gamma) cos(chi), cos(gamma) sin(chi), sin(gamma)."""
     a, b, mu = x[0], x[1], x[2]
-    q = _qmul(Q[0], Q[1], Q[2], Q[3], math.cos(mu / 2), math.sin(mu / 2), 0.0, 0.0)
-    q = _qmul(q[0], q[1], q[2], q[3], math.cos(b / 2), 0.0, 0.0, -math.sin(b / 2))
-    q = _qmul(q[0], q[1], q[2], q[3], math.cos(a / 2), 0.0, math.sin(a / 2), 0.0)
+    q = qmul(Q[0], Q[1], Q[2], Q[3], math.cos(mu / 2), math.sin(mu / 2), 0.0, 0.0)
+    q = qmul(q[0], q[1], q[2], q[3], math.cos(b / 2), 0.0, 0.0, -math.sin(b / 2))
+    q = qmul(q[0], q[1], q[2], q[3], math.cos(a / 2), 0.0, math.sin(a / 2), 0.0)
     sgn = 1.0 if q[0] >= 0 else -1.0          # conjugation by T = diag(1, -1, -1): (w, x, y, z) -> (w, x, -y, -z)
     out[3], out[4], out[5], out[6] = sgn * q[0], sgn * q[1], -sgn * q[2], -sgn * q[3]
     vt = Q[4] * t
