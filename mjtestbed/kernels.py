@@ -153,6 +153,8 @@ class _IRCompiler(Compiler):
 
 
 class _IRCacheImpl(CompileResultCacheImpl):
+    """numba's cache entry of a compile result; one saved as IR comes back as an `_IRLibrary`."""
+
     def rebuild(self, target_context, payload):
         if payload[0][1] != _IR_KIND:
             return super().rebuild(target_context, payload)
@@ -165,6 +167,8 @@ class _IRCacheImpl(CompileResultCacheImpl):
 
 
 class _IRCache(FunctionCache):
+    """A Kernel's on-disk cache (numba's FunctionCache with the entries above)."""
+
     _impl_class = _IRCacheImpl
 
 
