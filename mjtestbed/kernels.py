@@ -14,10 +14,9 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 import sys
 from pathlib import Path
-
-import re
 
 import numba
 from llvmlite import binding as ll
