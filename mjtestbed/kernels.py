@@ -20,12 +20,13 @@ from pathlib import Path
 
 import numba
 from llvmlite import binding as ll
-from numba.core import cgutils, event, sigutils
+from numba.core import cgutils, event, sigutils, targetconfig
 from numba.core.caching import CompileResultCacheImpl, FunctionCache
 from numba.core.codegen import JITCodeLibrary
 from numba.core.compiler import Compiler
 from numba.core.compiler_lock import global_compiler_lock
 from numba.core.registry import CPUDispatcher
+from numba.core.types.functions import Function
 
 _ROOT = Path(__file__).resolve().parent
 
@@ -142,7 +143,75 @@ class _NoEnvironment:
         pass
 
 
-class _IRCompiler(Compiler):
+class _TypingMemo:
+    """Typing of numba's built-in functions (getitem, mul, setitem, ...), remembered while a kernel compiles.
+
+    numba types each call of such a function anew (`Function.get_call_type`), trying its registered templates in turn,
+    most of which fail with a formatted error, and it types every indexing again when it lowers it: a cold NSV compile
+    resolved 4593 calls, 4300 of them repeats (getitem alone 1383 times, 0.6 ms each). The memo answers a repeat of
+    (function, typing context, argument types, keyword types, compile flags) with the signature and implementation key
+    the first resolution gave; failures are not remembered (they raise as before). It is installed only while one of
+    this module's dispatchers compiles (under numba's compiler lock) and keyed on the flags as numba's own overload
+    cache is, so numba code outside the package types as it always does."""
+
+    def __init__(self):
+        self._memo: dict = {}
+        self._flags: dict = {}            # id(flags) -> (flags, index of its values in _values)
+        self._values: list[dict] = []
+        self._depth = 0
+
+    def __enter__(self):
+        if self._depth == 0:
+            original, memo, flags_index = Function.get_call_type, self._memo, self._flags_index
+
+            def get_call_type(fnty, context, args, kws):
+                try:
+                    key = (fnty, context, tuple(args), tuple(sorted(kws.items())), flags_index())
+                    hit = memo.get(key)
+                except TypeError:                   # an unhashable argument type: numba's own path
+                    return original(fnty, context, args, kws)
+                if hit is not None:
+                    fnty._impl_keys[hit[0].args] = hit[1]
+                    return hit[0]
+                sig = original(fnty, context, args, kws)
+                memo[key] = (sig, fnty._impl_keys[sig.args])
+                return sig
+
+            Function.get_call_type = get_call_type
+        self._depth += 1
+
+    def __exit__(self, *exc):
+        self._depth -= 1
+        if self._depth == 0:
+            del Function.get_call_type                  # numba's own (BaseFunction's) again
+
+    def _flags_index(self):
+        flags = targetconfig.ConfigStack.top_or_none()
+        if flags is None:
+            return None
+        seen = self._flags.get(id(flags))
+        if seen is None or seen[0] is not flags:
+            values = flags.values()
+            index = next((i for i, v in enumerate(self._values) if v == values), None)
+            if index is None:
+                self._values.append(values)
+                index = len(self._values) - 1
+            seen = self._flags[id(flags)] = (flags, index)
+        return seen[1]
+
+
+_TYPING_MEMO = _TypingMemo()
+
+
+class _MemoCompiler(Compiler):
+    """numba's pipeline, typing built-in functions through `_TypingMemo`."""
+
+    def compile_extra(self, func):
+        with global_compiler_lock, _TYPING_MEMO:
+            return super().compile_extra(func)
+
+
+class _IRCompiler(_MemoCompiler):
     """numba's pipeline, with an `_IRLibrary` for the kernel's code."""
 
     def compile_extra(self, func):
@@ -175,7 +244,8 @@ def _jit(fn, cache_dir: str, **kwargs):
     old = numba.config.CACHE_DIR
     numba.config.CACHE_DIR = cache_dir
     try:
-        disp = numba.njit(**{"no_cfunc_wrapper": True, **kwargs})(fn)   # no kernel is a first-class function
+        # no kernel is a first-class function (no C-callback wrapper)
+        disp = numba.njit(**{"no_cfunc_wrapper": True, "pipeline_class": _MemoCompiler, **kwargs})(fn)
         if kwargs.get("no_cpython_wrapper") and kwargs.get("cache"):
             disp._cache = _IRCache(fn)
         return disp

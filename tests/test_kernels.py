@@ -1,6 +1,7 @@
 """mjtestbed.kernels: the cache directory follows every kernel module's source; kernels cache there; matvec."""
 
 import numpy as np
+import pytest
 
 from mjtestbed import kernels
 from mjtestbed.models import nsv_kernels
@@ -62,6 +63,52 @@ def test_a_kernel_is_built_without_the_python_wrapper_and_called_from_python_thr
     outer(b, np.zeros(4, dtype=np.float32))
     sig = twice.signatures[1]
     assert len(twice.signatures) == 2 and twice.overloads[sig] is twice.py.overloads[sig]
+
+
+def test_builtin_typing_is_remembered_only_while_a_kernel_compiles(tmp_path, monkeypatch):
+    import numba
+    from numba.core.types.functions import BaseFunction, Function
+    monkeypatch.setattr(kernels, "CACHE_DIR", str(tmp_path))
+    memo = kernels._TYPING_MEMO
+    calls = {"original": 0}
+    original = BaseFunction.get_call_type
+
+    def counted(*args):
+        calls["original"] += 1
+        return original(*args)
+
+    monkeypatch.setattr(BaseFunction, "get_call_type", counted)      # numba's resolution, counted
+
+    def _mixed(a, b, c, out):          # mixed dtypes, literal and negative indices, each statement repeated
+        out[0] = a[0] * b[1] + c[-1]
+        out[1] = a[0] * b[1] + c[-1]
+        out[2] = a[1] * b[0] - c[0] / a[-1]
+        out[3] = a[1] * b[0] - c[0] / a[-1]
+        return out[0] + out[3]
+
+    mixed = kernels.njit(_mixed)
+    a, b, c = np.array([3, -7], np.int8), np.array([40000, 9], np.uint16), np.array([0.5, -1.25], np.float32)
+    got, want = np.zeros(4), np.zeros(4)
+    r = mixed(a, b, c, got)
+    seen = calls["original"]
+    assert 0 < seen and len(memo._memo) > 0 and memo._depth == 0
+    assert "get_call_type" not in Function.__dict__                      # numba's own outside a compile
+    calls["original"] = 0
+    plain = numba.njit(_mixed)                                            # numba without the memo: same types
+    assert r == plain(a, b, c, want) and type(r) is type(plain(a, b, c, want)) and got.tobytes() == want.tobytes()
+    assert calls["original"] > seen                # the plain compile resolved every repeat itself, the kernel's not
+    # the same statements under other flags are typed apart: bounds checking still raises
+    @kernels.njit(boundscheck=True)
+    def checked(a, i):
+        return a[i] * a[0]
+
+    @kernels.njit
+    def unchecked(a, i):
+        return a[i] * a[0]
+
+    assert unchecked(a, 1) == checked(a, 1) == -21
+    with pytest.raises(IndexError):
+        checked(a, 5)
 
 
 def test_python_marked_kernel_is_a_plain_dispatcher():
