@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from mjtestbed.kernels import njit
 from mjtestbed.observers import uuv_nn_observer_kernels as OK
 
@@ -82,7 +84,7 @@ def stage(z, out, chi1, sch):
 def integrate(chi1, fired, sch):
     """RK4 over the tick (substeps of dt / G_SUBSTEPS); k1 from the tick is reused unless the input just changed."""
     G, z, ks = sch[0], sch[4], sch[6]
-    m = int(G[G_SUBSTEPS])
+    m = np.int64(G[G_SUBSTEPS])                  # not int(): it compiles numba's int overload with a C wrapper
     h = G[G_DT] / m
     k1, k2, k3, k4, zt = ks[0], ks[1], ks[2], ks[3], ks[4]
     nz = z.shape[0]
