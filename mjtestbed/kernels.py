@@ -159,6 +159,7 @@ class _TypingMemo:
         self._flags: dict = {}            # id(flags) -> (flags, index of its values in _values)
         self._values: list[dict] = []
         self._depth = 0
+        self._own = None
 
     def __enter__(self):
         if self._depth == 0:
@@ -177,13 +178,18 @@ class _TypingMemo:
                 memo[key] = (sig, fnty._impl_keys[sig.args])
                 return sig
 
+            self._own = Function.__dict__.get("get_call_type")     # None: Function inherits numba's
             Function.get_call_type = get_call_type
         self._depth += 1
 
     def __exit__(self, *exc):
         self._depth -= 1
         if self._depth == 0:
-            del Function.get_call_type                  # numba's own (BaseFunction's) again
+            if self._own is None:
+                del Function.get_call_type
+            else:
+                Function.get_call_type = self._own
+            self._flags.clear()                         # each compile's flags are a new copy
 
     def _flags_index(self):
         flags = targetconfig.ConfigStack.top_or_none()
