@@ -7,7 +7,8 @@ load stale machine code. `njit` therefore places the cache (cache=True) in a dir
 lies under $NUMBA_CACHE_DIR, else $XDG_CACHE_HOME (default ~/.cache), as `mjtestbed/kernels-<hash>`; processes
 (sweep workers included) share it. The first compilation in a process prints "compiling kernels ..." on stderr. A
 kernel is built without the wrappers only a call from Python needs (`Kernel`) and kept as LLVM IR that the compiled
-loop linking it optimises and generates once (`_IRLibrary`; docs/kernels.md, "The cache").
+loop linking it optimises and generates once (`_IRLibrary`); the typing of indexing and arithmetic is remembered
+across a compile's kernels (`_TypingMemo`; docs/kernels.md, "The cache").
 """
 
 from __future__ import annotations
@@ -151,8 +152,8 @@ class _TypingMemo:
     resolved 4593 calls, 4300 of them repeats (getitem alone 1383 times, 0.6 ms each). The memo answers a repeat of
     (function, typing context, argument types, keyword types, compile flags) with the signature and implementation key
     the first resolution gave; failures are not remembered (they raise as before). It is installed only while one of
-    this module's dispatchers compiles (under numba's compiler lock) and keyed on the flags as numba's own overload
-    cache is, so numba code outside the package types as it always does."""
+    this module's dispatchers compiles (under numba's compiler lock; functions such a compile calls are typed
+    through it too) and keyed on the flags as numba's own overload cache is; any other compile types as numba does."""
 
     def __init__(self):
         self._memo: dict = {}
