@@ -1,5 +1,9 @@
 """mjtestbed.kernels: the cache directory follows every kernel module's source; kernels cache there; matvec."""
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -169,12 +173,9 @@ def test_a_kernel_is_kept_as_ir_cached_as_ir_and_linked_by_its_compiled_caller(t
     """The kernels' code is generated once, in the loop that links it; a kernel whose code needs its numba
     environment (an exception with a run-time value) stays a normal library; a cached kernel's IR is linked by a
     caller compiled in a later process with the same result."""
-    import subprocess
-    import sys
-
     (tmp_path / "irdemo_kernels.py").write_text(_IR_MODULE)
     (tmp_path / "run.py").write_text(_IR_SCRIPT)
-    env = {**__import__("os").environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
 
     def run():
         p = subprocess.run([sys.executable, str(tmp_path / "run.py"), str(tmp_path)], env=env, capture_output=True,
@@ -219,12 +220,9 @@ for name, short, long in (("quadrotor-tuned", 0.5, 1.0), ("uuv-s1", 1.0, 3.0), (
 def test_the_compiled_loops_allocate_nothing_per_tick(tmp_path):
     """numba's allocation count over a run grows with the loop's calls from Python (its arrays are wrapped once
     per call of a chunk of ticks), not with the ticks: an array made per tick would add at least one per tick."""
-    import subprocess
-    import sys
-
     (tmp_path / "alloc.py").write_text(_ALLOC_SCRIPT)
     p = subprocess.run([sys.executable, str(tmp_path / "alloc.py")], capture_output=True, text=True, timeout=900,
-                       env={**__import__("os").environ, "NUMBA_NRT_STATS": "1"})
+                       env={**os.environ, "NUMBA_NRT_STATS": "1"})
     assert p.returncode == 0, p.stderr
     rows = [line.split() for line in p.stdout.splitlines()]
     assert len(rows) == 6

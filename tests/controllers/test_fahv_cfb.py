@@ -2,6 +2,7 @@
 scheme configuration."""
 
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -56,7 +57,7 @@ def test_lmi_refuses_bad_bounds():
 
 
 def test_lmi_without_cvxpy_says_how_to_install_it(monkeypatch):
-    monkeypatch.setitem(__import__("sys").modules, "cvxpy", None)     # import cvxpy raises ImportError
+    monkeypatch.setitem(sys.modules, "cvxpy", None)     # import cvxpy raises ImportError
     with pytest.raises(ConfigError, match=r"mjtestbed\[lmi\]"):
         design_observer_gain()
     with pytest.raises(ConfigError, match=r"mjtestbed\[lmi\]"):
